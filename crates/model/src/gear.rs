@@ -1,0 +1,200 @@
+//! The gear's vector field, its Jacobian and its modes, as an integrable [`System`].
+
+use crate::params::ModelParams;
+use crate::stiffness::{Segment, StiffnessStream};
+use gearbif_ode::System;
+use std::ops::ControlFlow;
+
+/// The backlash function: continuous and piecewise linear, with the dead zone on the back side,
+///
+/// ```text
+/// g(x, η) = x        for x > 0
+///         = 0        for −η ≤ x ≤ 0
+///         = x + η    for x < −η
+/// ```
+pub fn backlash(x: f64, eta: f64) -> f64 {
+    if x > 0.0 {
+        x
+    } else if x < -eta {
+        x + eta
+    } else {
+        0.0
+    }
+}
+
+/// Which linear piece of `g` the trajectory is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Contact {
+    /// `x > 0`: the drive side is in contact, `g = x`.
+    Drive,
+    /// `−η ≤ x ≤ 0`: inside the backlash gap, `g = 0`.
+    Gap,
+    /// `x < −η`: the back side is in contact, `g = x + η`.
+    Back,
+}
+
+impl Contact {
+    /// The piece that holds `x` (a point on an edge counts as inside the gap).
+    pub fn of(x: f64, eta: f64) -> Contact {
+        if x > 0.0 {
+            Contact::Drive
+        } else if x < -eta {
+            Contact::Back
+        } else {
+            Contact::Gap
+        }
+    }
+
+    /// `(g, ∂g/∂x)` on this piece, continued beyond its edges.
+    #[inline]
+    pub fn g(self, x: f64, eta: f64) -> (f64, f64) {
+        match self {
+            Contact::Drive => (x, 1.0),
+            Contact::Gap => (0.0, 0.0),
+            Contact::Back => (x + eta, 1.0),
+        }
+    }
+}
+
+/// The gear pair of Eq. (1) as a first-order system in `(x, v)`, optionally with its tangent
+/// dynamics: with `N = 6` the state is `(x, v, Φ11, Φ21, Φ12, Φ22)`, the columns of the
+/// fundamental matrix `Φ' = J(τ) Φ`, where
+///
+/// ```text
+/// J = [ 0                  1     ]
+///     [ −k(τ) g'(x)/ω²   −2ζ/ω ]
+/// ```
+///
+/// Modes are the pieces of `g` (state events at the backlash edges `x = 0` and `x = −η`) and the
+/// pieces of `k` (time events at the stiffness switches). Because `g` is continuous, `Φ` needs
+/// no saltation at an edge: only `J` switches.
+#[derive(Debug, Clone)]
+pub struct Gear<const N: usize> {
+    damping: f64,
+    inv_omega2: f64,
+    b0: f64,
+    b1: f64,
+    eta: f64,
+    theta: f64,
+    stiffness: StiffnessStream,
+    piece: Segment,
+    contact: Contact,
+}
+
+impl<const N: usize> Gear<N> {
+    /// The gear at time `t0` and position `x0`, with the stiffness of realization `seed`.
+    /// The parameters must be valid (see [`ModelParams::validate`]).
+    pub fn new(params: &ModelParams, seed: u64, t0: f64, x0: f64) -> Self {
+        assert!(N == 2 || N == 6, "the gear has 2 states, or 6 with its tangent dynamics");
+        let mut stiffness = StiffnessStream::new(&params.stiffness, seed);
+        let mut piece = stiffness.next_segment();
+        while piece.end <= t0 {
+            piece = stiffness.next_segment();
+        }
+        Gear {
+            damping: 2.0 * params.zeta / params.omega,
+            inv_omega2: 1.0 / (params.omega * params.omega),
+            b0: params.b0,
+            b1: params.b1,
+            eta: params.eta,
+            theta: params.theta,
+            stiffness,
+            piece,
+            contact: Contact::of(x0, params.eta),
+        }
+    }
+
+    /// The stiffness now in force.
+    pub fn k(&self) -> f64 {
+        self.piece.k
+    }
+
+    /// The piece of `g` now in force.
+    pub fn contact(&self) -> Contact {
+        self.contact
+    }
+
+    /// How often amplitude noise was clamped at zero so far.
+    pub fn clamped(&self) -> u64 {
+        self.stiffness.clamped()
+    }
+
+    /// The trace of the Jacobian, `−2ζ/ω`, whatever the mode: the sum of the Lyapunov exponents.
+    pub fn jacobian_trace(&self) -> f64 {
+        -self.damping
+    }
+
+    /// The Jacobian `∂f/∂(x, v)` of the current mode, row-major.
+    #[inline]
+    pub fn jacobian(&self, x: f64) -> [[f64; 2]; 2] {
+        let (_, dg) = self.contact.g(x, self.eta);
+        [[0.0, 1.0], [-self.piece.k * dg * self.inv_omega2, -self.damping]]
+    }
+}
+
+impl<const N: usize> System<N> for Gear<N> {
+    #[inline]
+    fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
+        let (x, v) = (y[0], y[1]);
+        let (g, dg) = self.contact.g(x, self.eta);
+        let k = self.piece.k * self.inv_omega2;
+        dy[0] = v;
+        dy[1] = (self.b0 + self.b1 * (t + self.theta).cos()) * self.inv_omega2 - self.damping * v - k * g;
+        if N == 6 {
+            // Φ' = J Φ, column by column.
+            let a = -k * dg;
+            for col in [2, 4] {
+                dy[col] = y[col + 1];
+                dy[col + 1] = a * y[col] - self.damping * y[col + 1];
+            }
+        }
+    }
+
+    fn next_time_event(&mut self, _t: f64) -> Option<f64> {
+        Some(self.piece.end)
+    }
+
+    fn apply_time_event(&mut self, _t: f64, _y: &mut [f64; N]) -> ControlFlow<()> {
+        self.piece = self.stiffness.next_segment();
+        ControlFlow::Continue(())
+    }
+
+    fn event_count(&self) -> usize {
+        2
+    }
+
+    /// Event 0 watches the edge `x = 0`, event 1 the edge `x = −η`; each is non-negative on the
+    /// side of the current piece and inactive (`+1`) where that edge does not bound it.
+    #[inline]
+    fn event(&self, i: usize, _t: f64, y: &[f64; N]) -> f64 {
+        let x = y[0];
+        match (self.contact, i) {
+            (Contact::Drive, 0) => x,
+            (Contact::Gap, 0) => -x,
+            (Contact::Gap, 1) => x + self.eta,
+            (Contact::Back, 0) => -(x + self.eta),
+            _ => 1.0,
+        }
+    }
+
+    #[inline]
+    fn event_rate(&self, i: usize, _t: f64, _y: &[f64; N], dy: &[f64; N]) -> Option<f64> {
+        let v = dy[0];
+        Some(match (self.contact, i) {
+            (Contact::Drive, 0) | (Contact::Gap, 1) => v,
+            (Contact::Gap, 0) | (Contact::Back, 0) => -v,
+            _ => 0.0,
+        })
+    }
+
+    fn apply_state_event(&mut self, i: usize, _t: f64, _y: &mut [f64; N]) -> ControlFlow<()> {
+        self.contact = match (self.contact, i) {
+            (Contact::Drive, 0) => Contact::Gap,
+            (Contact::Gap, 0) => Contact::Drive,
+            (Contact::Gap, 1) => Contact::Back,
+            (Contact::Back, 0) => Contact::Gap,
+            (c, _) => c,
+        };
+        ControlFlow::Continue(())
+    }
+}

@@ -1,0 +1,234 @@
+//! The meshing stiffness `k(τ)` as a lazy, seeded stream of constant pieces.
+//!
+//! Cycle `j` (one tooth entering contact) starts at `τ_j = j·P + φ + ε_j`, never before the end
+//! of the previous high phase. A second tooth pair is then in contact for `d·P`, at `k_hi,j`;
+//! after that one pair carries the load, at `k_min`, until `τ_{j+1}`. With amplitude noise
+//! `k_hi,j = max(0, k_max + σ_k ξ_j)`. Broken teeth change a cycle as [`FaultKind`] says.
+//!
+//! The draws `ε_j ~ N(0, σ_δ²)` and `ξ_j ~ N(0, 1)` come from two ChaCha8 streams (stream 0
+//! and 1) keyed by the task's seed, in cycle order, so the pieces depend on the seed alone. In
+//! `tooth` mode the `Z` draws of each kind are made once, up front, and reused every revolution.
+
+use crate::params::{FaultKind, NoiseMode, StiffnessParams};
+use rand_chacha::ChaCha8Rng;
+use rand_core::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// A piece of constant stiffness on `[start, end)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    pub start: f64,
+    pub end: f64,
+    pub k: f64,
+}
+
+/// One mesh cycle before it is cut into pieces.
+#[derive(Debug, Clone, Copy)]
+struct Cycle {
+    j: i64,
+    start: f64,
+    k_hi: f64,
+}
+
+/// Merging equal neighbours never looks further ahead than this many pieces.
+const MAX_MERGE: usize = 256;
+
+/// The stiffness of one realization, generated lazily and in order.
+#[derive(Debug, Clone)]
+pub struct StiffnessStream {
+    p: StiffnessParams,
+    sigma_delta: f64,
+    high_span: f64,
+    broken: Vec<bool>,
+    pitch: ChaCha8Rng,
+    amplitude: ChaCha8Rng,
+    tooth_eps: Vec<f64>,
+    tooth_xi: Vec<f64>,
+    /// The cycle whose pieces are produced next, and the one after it (its start ends them).
+    current: Cycle,
+    next: Cycle,
+    /// The pieces of `current` not yet handed out.
+    pending: [Option<Segment>; 2],
+    peeked: Option<Segment>,
+    first: bool,
+    clamped: u64,
+    cycles: u64,
+}
+
+impl StiffnessStream {
+    /// The stiffness of the realization with this `seed`. The parameters must be valid.
+    pub fn new(params: &StiffnessParams, seed: u64) -> Self {
+        let z = params.wheel_teeth as usize;
+        let mut pitch = ChaCha8Rng::seed_from_u64(seed);
+        pitch.set_stream(0);
+        let mut amplitude = ChaCha8Rng::seed_from_u64(seed);
+        amplitude.set_stream(1);
+        let sigma_delta = params.sigma_delta_abs();
+        let (mut tooth_eps, mut tooth_xi) = (Vec::new(), Vec::new());
+        if params.noise == NoiseMode::Tooth {
+            if sigma_delta > 0.0 {
+                tooth_eps = (0..z).map(|_| sigma_delta * normal(&mut pitch)).collect();
+            }
+            if params.sigma_k > 0.0 {
+                tooth_xi = (0..z).map(|_| normal(&mut amplitude)).collect();
+            }
+        }
+        let mut broken = vec![false; z];
+        for &t in &params.fault.teeth {
+            broken[t as usize] = true;
+        }
+        let placeholder = Cycle { j: 0, start: 0.0, k_hi: 0.0 };
+        let mut s = StiffnessStream {
+            p: params.clone(),
+            sigma_delta,
+            high_span: params.duty * params.period,
+            broken,
+            pitch,
+            amplitude,
+            tooth_eps,
+            tooth_xi,
+            current: placeholder,
+            next: placeholder,
+            pending: [None, None],
+            peeked: None,
+            first: true,
+            clamped: 0,
+            cycles: 0,
+        };
+        // Start two cycles before τ = 0, so the first piece covers the start of any run.
+        let j0 = (-params.phase / params.period).floor() as i64 - 2;
+        s.current = s.make_cycle(j0, None);
+        s.next = s.make_cycle(j0 + 1, Some(s.current));
+        s.cut_current();
+        s
+    }
+
+    /// How often amplitude noise drove `k_hi` below zero (and was clamped to 0).
+    pub fn clamped(&self) -> u64 {
+        self.clamped
+    }
+
+    /// How many mesh cycles have been generated.
+    pub fn cycles(&self) -> u64 {
+        self.cycles
+    }
+
+    fn tooth(&self, j: i64) -> usize {
+        j.rem_euclid(self.p.wheel_teeth as i64) as usize
+    }
+
+    fn make_cycle(&mut self, j: i64, prev: Option<Cycle>) -> Cycle {
+        self.cycles += 1;
+        let tooth = self.tooth(j);
+        let eps = match self.p.noise {
+            _ if self.sigma_delta == 0.0 => 0.0,
+            NoiseMode::Cycle => self.sigma_delta * normal(&mut self.pitch),
+            NoiseMode::Tooth => self.tooth_eps[tooth],
+        };
+        let xi = match self.p.noise {
+            _ if self.p.sigma_k == 0.0 => 0.0,
+            NoiseMode::Cycle => normal(&mut self.amplitude),
+            NoiseMode::Tooth => self.tooth_xi[tooth],
+        };
+        let nominal = j as f64 * self.p.period + self.p.phase + eps;
+        // Overlapping noisy windows: a cycle starts no earlier than the previous high phase ends.
+        let start = prev.map_or(nominal, |c| nominal.max(c.start + self.high_span));
+        let mut k_hi = self.p.k_max + self.p.sigma_k * xi;
+        if k_hi < 0.0 {
+            k_hi = 0.0;
+            self.clamped += 1;
+        }
+        Cycle { j, start, k_hi }
+    }
+
+    fn present(&self, j: i64) -> bool {
+        !self.broken[self.tooth(j)]
+    }
+
+    /// Cuts `current` into its high and low pieces.
+    fn cut_current(&mut self) {
+        let c = self.current;
+        let high_end = c.start + self.high_span;
+        let (k_high, k_low) = match self.p.fault.kind {
+            FaultKind::MissingPulse => {
+                let k_high = if self.present(c.j) {
+                    c.k_hi
+                } else {
+                    c.k_hi - self.p.fault.severity * (c.k_hi - self.p.k_min)
+                };
+                (k_high, self.p.k_min)
+            }
+            FaultKind::MissingTooth => {
+                // Teeth j−1 and j share the high phase of cycle j; tooth j alone carries the low.
+                let k_high = match (self.present(c.j - 1), self.present(c.j)) {
+                    (true, true) => c.k_hi,
+                    (false, false) => 0.0,
+                    _ => self.p.k_min,
+                };
+                (k_high, if self.present(c.j) { self.p.k_min } else { 0.0 })
+            }
+        };
+        let start = if self.first { f64::NEG_INFINITY } else { c.start };
+        self.first = false;
+        self.pending[0] = Some(Segment { start, end: high_end, k: k_high });
+        self.pending[1] = (self.next.start > high_end).then_some(Segment {
+            start: high_end,
+            end: self.next.start,
+            k: k_low,
+        });
+    }
+
+    fn raw_next(&mut self) -> Segment {
+        loop {
+            for slot in 0..2 {
+                if let Some(s) = self.pending[slot].take() {
+                    return s;
+                }
+            }
+            self.current = self.next;
+            self.next = self.make_cycle(self.current.j + 1, Some(self.current));
+            self.cut_current();
+        }
+    }
+
+    /// The next piece of constant stiffness. Neighbours of equal stiffness are merged, so each
+    /// piece's end is a real switch (up to a bounded look-ahead).
+    pub fn next_segment(&mut self) -> Segment {
+        let mut s = self.peeked.take().unwrap_or_else(|| self.raw_next());
+        for _ in 0..MAX_MERGE {
+            let n = self.raw_next();
+            if n.k == s.k {
+                s.end = n.end;
+            } else {
+                self.peeked = Some(n);
+                break;
+            }
+        }
+        s
+    }
+
+    /// The pieces that cover `[0, tau_end]`, for plots and checks.
+    pub fn pieces_until(params: &StiffnessParams, seed: u64, tau_end: f64) -> Vec<Segment> {
+        let mut stream = StiffnessStream::new(params, seed);
+        let mut out = Vec::new();
+        loop {
+            let s = stream.next_segment();
+            if s.end > 0.0 {
+                out.push(s);
+            }
+            if s.end >= tau_end {
+                return out;
+            }
+        }
+    }
+}
+
+fn normal(rng: &mut ChaCha8Rng) -> f64 {
+    StandardNormal.sample(rng)
+}
+
+/// The value of piecewise-constant pieces at `tau` (right-continuous), or `None` outside them.
+pub fn value_at(pieces: &[Segment], tau: f64) -> Option<f64> {
+    let i = pieces.partition_point(|s| s.end <= tau);
+    pieces.get(i).filter(|s| s.start <= tau).map(|s| s.k)
+}

@@ -1,0 +1,26 @@
+//! # gearbif-store
+//!
+//! Arrow schemas of gearbif's tables and a Parquet writer that never leaves a half-written file
+//! under its final name: it writes to a temporary name beside it and renames on [`ParquetSink::finish`].
+//! Files are zstd-compressed, carry page-level column statistics, and hold the job or model as
+//! JSON in their key-value metadata.
+//!
+//! ```
+//! use gearbif_store::{ParquetSink, StrobeRows};
+//! let dir = std::env::temp_dir().join(format!("gearbif-store-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir).unwrap();
+//! let path = dir.join("strobe.parquet");
+//! let mut rows = StrobeRows::default();
+//! rows.push(0, 1, std::f64::consts::TAU, -1.5, 0.25);
+//! let mut sink = ParquetSink::create(&path, StrobeRows::schema(), &[("gearbif.model".into(), "{}".into())]).unwrap();
+//! sink.write(&rows.take_batch()).unwrap();
+//! let bytes = sink.finish().unwrap();
+//! assert!(bytes > 0 && path.exists());
+//! # std::fs::remove_dir_all(&dir).unwrap();
+//! ```
+
+mod sink;
+mod tables;
+
+pub use sink::{ParquetSink, StoreError, temporary_path};
+pub use tables::{SeriesRows, StrobeRows};

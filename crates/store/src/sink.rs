@@ -1,0 +1,99 @@
+//! An atomic, zstd-compressed Parquet file.
+
+use arrow_array::RecordBatch;
+use arrow_schema::SchemaRef;
+use parquet::arrow::ArrowWriter;
+use parquet::basic::{Compression, ZstdLevel};
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::{EnabledStatistics, WriterProperties};
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+/// A failure to write a table, with the file it concerns.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}: {source}")]
+    Parquet { path: PathBuf, source: parquet::errors::ParquetError },
+}
+
+/// Rows per row group: large enough for good compression and fast scans, small enough that a
+/// writer's buffer stays a few tens of megabytes.
+pub const ROW_GROUP_ROWS: usize = 1 << 20;
+
+/// The temporary name a file is written under before it is renamed to `path`.
+pub fn temporary_path(path: &Path) -> PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".partial");
+    path.with_file_name(name)
+}
+
+/// A Parquet file being written. It appears under its final name only when finished; dropped
+/// unfinished, it removes its temporary file.
+pub struct ParquetSink {
+    path: PathBuf,
+    tmp: PathBuf,
+    writer: Option<ArrowWriter<File>>,
+}
+
+impl ParquetSink {
+    /// Starts `path` (written as `path.partial` until finished) with `schema` and key-value
+    /// `metadata`.
+    pub fn create(path: &Path, schema: SchemaRef, metadata: &[(String, String)]) -> Result<Self, StoreError> {
+        let tmp = temporary_path(path);
+        let file = File::create(&tmp).map_err(|source| StoreError::Io { path: tmp.clone(), source })?;
+        let kv = metadata.iter().map(|(k, v)| KeyValue::new(k.clone(), v.clone())).collect();
+        let props = WriterProperties::builder()
+            .set_compression(Compression::ZSTD(ZstdLevel::try_new(3).expect("zstd level 3 is valid")))
+            .set_statistics_enabled(EnabledStatistics::Page)
+            .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
+            .set_key_value_metadata(Some(kv))
+            .build();
+        let writer = ArrowWriter::try_new(file, schema, Some(props))
+            .map_err(|source| StoreError::Parquet { path: tmp.clone(), source })?;
+        Ok(ParquetSink { path: path.to_path_buf(), tmp, writer: Some(writer) })
+    }
+
+    fn parquet_err(&self, source: parquet::errors::ParquetError) -> StoreError {
+        StoreError::Parquet { path: self.tmp.clone(), source }
+    }
+
+    /// Appends a batch of rows (buffered into the current row group).
+    pub fn write(&mut self, batch: &RecordBatch) -> Result<(), StoreError> {
+        let w = self.writer.as_mut().expect("writer is open until finish");
+        w.write(batch).map_err(|e| StoreError::Parquet { path: self.tmp.clone(), source: e })
+    }
+
+    /// Closes the current row group, so the rows buffered so far go to disk.
+    pub fn flush(&mut self) -> Result<(), StoreError> {
+        let w = self.writer.as_mut().expect("writer is open until finish");
+        w.flush().map_err(|e| StoreError::Parquet { path: self.tmp.clone(), source: e })
+    }
+
+    /// Bytes buffered in memory for the current row group.
+    pub fn in_progress_bytes(&self) -> usize {
+        self.writer.as_ref().map_or(0, |w| w.in_progress_size())
+    }
+
+    /// Writes the footer, syncs, and renames the file to its final name. Returns its size.
+    pub fn finish(mut self) -> Result<u64, StoreError> {
+        let writer = self.writer.take().expect("finish is called once");
+        let file = writer.into_inner().map_err(|e| self.parquet_err(e))?;
+        let io = |source| StoreError::Io { path: self.tmp.clone(), source };
+        file.sync_all().map_err(io)?;
+        let bytes = file.metadata().map_err(io)?.len();
+        drop(file);
+        std::fs::rename(&self.tmp, &self.path)
+            .map_err(|source| StoreError::Io { path: self.path.clone(), source })?;
+        Ok(bytes)
+    }
+}
+
+impl Drop for ParquetSink {
+    fn drop(&mut self) {
+        if self.writer.is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}

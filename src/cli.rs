@@ -1,0 +1,61 @@
+//! The command line (SPEC §3). Its spelling is a contract with users' scripts.
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "gearbif",
+    version,
+    about = "Batch bifurcation engine for a gear pair with backlash and faulty meshing stiffness"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Integrate one trajectory; print a JSON summary and write its strobe points or time series.
+    Trace(TraceArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct TraceArgs {
+    /// A TOML file with the model: a `[model]` table (a job file will do) or the bare model keys.
+    #[arg(long, value_name = "FILE.toml")]
+    pub model: Option<PathBuf>,
+    /// Set one model parameter, such as `stiffness.sigma_k=0.1` or `stiffness.fault.teeth=[0,1]`.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub sets: Vec<String>,
+    /// Initial displacement x(0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub x0: f64,
+    /// Initial velocity x'(0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub v0: f64,
+    /// Forcing periods to record after the transient (one strobe point each).
+    #[arg(long)]
+    pub periods: u64,
+    /// Forcing periods to integrate first and discard.
+    #[arg(long, default_value_t = 0)]
+    pub transient: u64,
+    /// Relative tolerance.
+    #[arg(long, default_value_t = 1e-8)]
+    pub rtol: f64,
+    /// Absolute tolerance.
+    #[arg(long, default_value_t = 1e-8)]
+    pub atol: f64,
+    /// Write a time series every DT in τ (after the transient) instead of the strobe points.
+    #[arg(long, value_name = "DT")]
+    pub dense: Option<f64>,
+    /// Where to write the rows (Parquet).
+    #[arg(long, value_name = "FILE.parquet")]
+    pub out: Option<PathBuf>,
+    /// Seed of the stiffness realization (noise only).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Phase of the stroboscopic section, in [0, 2π).
+    #[arg(long, default_value_t = 0.0)]
+    pub section_phase: f64,
+}

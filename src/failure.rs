@@ -1,0 +1,40 @@
+//! The two kinds of failure and their exit codes.
+
+use std::fmt;
+
+/// A failure of a command: bad input (exit 2) or anything else (exit 1).
+#[derive(Debug)]
+pub enum Failure {
+    /// A bad argument or input file; the message names the file and key.
+    Input(String),
+    /// Any other failure (I/O, an internal error).
+    Other(anyhow::Error),
+}
+
+impl Failure {
+    pub fn input(msg: impl Into<String>) -> Self {
+        Failure::Input(msg.into())
+    }
+
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Failure::Input(_) => 2,
+            Failure::Other(_) => 1,
+        }
+    }
+}
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Failure::Input(m) => f.write_str(m),
+            Failure::Other(e) => write!(f, "{e:#}"),
+        }
+    }
+}
+
+impl<E: Into<anyhow::Error>> From<E> for Failure {
+    fn from(e: E) -> Self {
+        Failure::Other(e.into())
+    }
+}

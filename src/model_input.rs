@@ -1,0 +1,62 @@
+//! Reading a model from a TOML file and `--set` overrides.
+
+use crate::failure::Failure;
+use gearbif_model::ModelParams;
+use std::path::Path;
+
+/// Reads a file as UTF-8 text; a missing or non-UTF-8 file is an input error naming it.
+pub fn read_text(path: &Path) -> Result<String, Failure> {
+    let bytes =
+        std::fs::read(path).map_err(|e| Failure::input(format!("{}: cannot read: {e}", path.display())))?;
+    String::from_utf8(bytes).map_err(|e| {
+        Failure::input(format!(
+            "{}: not UTF-8 text (invalid byte at offset {})",
+            path.display(),
+            e.utf8_error().valid_up_to()
+        ))
+    })
+}
+
+/// A `--set` value: TOML (numbers, booleans, arrays, quoted strings), or else a bare string.
+pub fn parse_value(text: &str) -> toml::Value {
+    format!("v = {text}")
+        .parse::<toml::Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(text.to_string()))
+}
+
+/// The model of `file` (its `[model]` table, or the whole file) with `sets` applied, validated.
+pub fn load_model(file: Option<&Path>, sets: &[String]) -> Result<ModelParams, Failure> {
+    let mut params = match file {
+        None => ModelParams::default(),
+        Some(path) => {
+            let text = read_text(path)?;
+            let mut table: toml::Table = text
+                .parse()
+                .map_err(|e: toml::de::Error| Failure::input(format!("{}: {e}", path.display())))?;
+            let model = match table.remove("model") {
+                Some(toml::Value::Table(m)) => m,
+                Some(_) => {
+                    return Err(Failure::input(format!("{}: model: expected a table", path.display())));
+                }
+                None => table,
+            };
+            let p: ModelParams = toml::Value::Table(model).try_into().map_err(|e: toml::de::Error| {
+                Failure::input(format!("{}: model: {}", path.display(), e.message()))
+            })?;
+            p.normalized().map_err(|e| Failure::input(format!("{}: {e}", path.display())))?
+        }
+    };
+    for set in sets {
+        let (path, value) = set.split_once('=').ok_or_else(|| {
+            Failure::input(format!("--set {set}: expected PATH=VALUE, such as stiffness.sigma_k=0.1"))
+        })?;
+        params = params
+            .with_override(path.trim(), parse_value(value.trim()))
+            .map_err(|e| Failure::input(format!("--set {set}: {e}")))?;
+    }
+    let origin = file.map_or("model".to_string(), |p| p.display().to_string());
+    params.validate().map_err(|e| Failure::input(format!("{origin}: {e}")))?;
+    Ok(params)
+}
