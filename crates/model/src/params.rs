@@ -259,6 +259,35 @@ impl ModelParams {
     }
 }
 
+impl ModelParams {
+    /// A copy with the parameter at dotted `path` (relative to `[model]`, with or without a
+    /// leading `model.`) set to `value`. Unknown paths and values of the wrong type are errors
+    /// that name the path. The result is normalized but not validated.
+    pub fn with_override(&self, path: &str, value: toml::Value) -> Result<ModelParams, ParamError> {
+        let rel = path.strip_prefix("model.").unwrap_or(path);
+        let full = format!("model.{rel}");
+        let mut root = toml::Value::try_from(self).map_err(|e| err(&full, e.to_string()))?;
+        let mut node = &mut root;
+        let keys: Vec<&str> = rel.split('.').collect();
+        for (depth, key) in keys.iter().enumerate() {
+            if key.is_empty() {
+                return Err(err(&full, "empty key in the path"));
+            }
+            let table = node
+                .as_table_mut()
+                .ok_or_else(|| err(&full, format!("`{}` is not a table", keys[..depth].join("."))))?;
+            if depth + 1 == keys.len() {
+                table.insert(key.to_string(), value);
+                break;
+            }
+            node = table.entry(key.to_string()).or_insert_with(|| toml::Value::Table(Default::default()));
+        }
+        let p: ModelParams =
+            root.try_into().map_err(|e: toml::de::Error| err(&full, e.message().to_string()))?;
+        p.normalized()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -288,8 +317,7 @@ mod tests {
         let mut p = ModelParams::default();
         p.stiffness.fault.teeth = vec![50];
         assert_eq!(p.validate().unwrap_err().path, "model.stiffness.fault.teeth");
-        let mut p = ModelParams::default();
-        p.zeta = -0.1;
+        let p = ModelParams { zeta: -0.1, ..ModelParams::default() };
         assert_eq!(p.validate().unwrap_err().path, "model.zeta");
     }
 
@@ -302,34 +330,5 @@ mod tests {
         let p = p.normalized().unwrap();
         assert_eq!(p.stiffness.fault.teeth, vec![0, 1]);
         p.validate().unwrap();
-    }
-}
-
-impl ModelParams {
-    /// A copy with the parameter at dotted `path` (relative to `[model]`, with or without a
-    /// leading `model.`) set to `value`. Unknown paths and values of the wrong type are errors
-    /// that name the path. The result is normalized but not validated.
-    pub fn with_override(&self, path: &str, value: toml::Value) -> Result<ModelParams, ParamError> {
-        let rel = path.strip_prefix("model.").unwrap_or(path);
-        let full = format!("model.{rel}");
-        let mut root = toml::Value::try_from(self).map_err(|e| err(&full, e.to_string()))?;
-        let mut node = &mut root;
-        let keys: Vec<&str> = rel.split('.').collect();
-        for (depth, key) in keys.iter().enumerate() {
-            if key.is_empty() {
-                return Err(err(&full, "empty key in the path"));
-            }
-            let table = node
-                .as_table_mut()
-                .ok_or_else(|| err(&full, format!("`{}` is not a table", keys[..depth].join("."))))?;
-            if depth + 1 == keys.len() {
-                table.insert(key.to_string(), value);
-                break;
-            }
-            node = table.entry(key.to_string()).or_insert_with(|| toml::Value::Table(Default::default()));
-        }
-        let p: ModelParams =
-            root.try_into().map_err(|e: toml::de::Error| err(&full, e.message().to_string()))?;
-        p.normalized()
     }
 }

@@ -374,6 +374,10 @@ impl<'a, const N: usize, S: System<N>> Integrator<'a, N, S> {
             self.next_time_event = self.sys.next_time_event(self.t);
             self.eval_f();
             flow?;
+            if self.next_time_event.is_some_and(|te| !(te > self.t)) {
+                // A system whose next time event does not advance would stall the integration.
+                return ControlFlow::Break(());
+            }
         }
         ControlFlow::Continue(())
     }

@@ -25,7 +25,8 @@ pub trait System<const N: usize> {
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]);
 
     /// The first time event strictly after `t`, or `None`. Called at the start and after every
-    /// time event, so a system may generate its events lazily, in order.
+    /// time event, so a system may generate its events lazily, in order. A time that is not
+    /// after `t` would stall the integration, so it stops it instead (as `Stopped`).
     fn next_time_event(&mut self, _t: f64) -> Option<f64> {
         None
     }

@@ -156,7 +156,7 @@ impl System<2> for Bouncing {
     }
     fn apply_state_event(&mut self, _i: usize, _t: f64, y: &mut [f64; 2]) -> ControlFlow<()> {
         y[0] = 0.0;
-        y[1] = -0.5 * y[1];
+        y[1] *= -0.5;
         ControlFlow::Continue(())
     }
 }
