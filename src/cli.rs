@@ -29,10 +29,10 @@ pub struct TraceArgs {
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub sets: Vec<String>,
     /// Initial displacement x(0).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub x0: f64,
     /// Initial velocity x'(0).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub v0: f64,
     /// Forcing periods to record after the transient (one strobe point each).
     #[arg(long)]
@@ -41,13 +41,13 @@ pub struct TraceArgs {
     #[arg(long, default_value_t = 0)]
     pub transient: u64,
     /// Relative tolerance.
-    #[arg(long, default_value_t = 1e-8)]
+    #[arg(long, default_value_t = 1e-8, allow_hyphen_values = true)]
     pub rtol: f64,
     /// Absolute tolerance.
-    #[arg(long, default_value_t = 1e-8)]
+    #[arg(long, default_value_t = 1e-8, allow_hyphen_values = true)]
     pub atol: f64,
     /// Write a time series every DT in τ (after the transient) instead of the strobe points.
-    #[arg(long, value_name = "DT")]
+    #[arg(long, value_name = "DT", allow_hyphen_values = true)]
     pub dense: Option<f64>,
     /// Where to write the rows (Parquet).
     #[arg(long, value_name = "FILE.parquet")]
@@ -56,6 +56,6 @@ pub struct TraceArgs {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Phase of the stroboscopic section, in [0, 2π).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub section_phase: f64,
 }
