@@ -26,7 +26,7 @@ def main(path: str) -> None:
 
     df = pl.read_parquet(path)
     assert df.height == table.num_rows and df.null_count().sum_horizontal()[0] == 0
-    n_rows, x_min, x_max = duckdb.sql(f"select count(*), min(x), max(x) from '{path}'").fetchone()
+    n_rows, x_min, x_max = duckdb.sql(f"select count(*), min(x), max(x) from '{path}'").fetchall()[0]
     assert n_rows == table.num_rows
     print(f"{path}: {n_rows} strobe rows, x in [{x_min:.4f}, {x_max:.4f}], model omega={model['omega']}")
     print(df.tail(6))
