@@ -1,1 +1,131 @@
-fn main() {}
+//! The core integrator's benchmark (issue #2): gearbif's event-aware Dormand–Prince 5(4)
+//! against a plain DOPRI5 (`ode_solvers::Dopri5`, no events) on the ideal gear
+//! (`ModelParams::default()`) from `[x0, v0] = [−9, 1]`, `rtol = atol = 1e-8`, collecting the
+//! stroboscopic points of 300 and of 3000 forcing periods. Both solvers are in one criterion
+//! group, so they are measured in the same run.
+//!
+//! ```text
+//! cargo bench --bench integrator
+//! ```
+//!
+//! The work counts and the accuracy of the same runs come from
+//! `cargo run --release --example compare_dopri5`.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use gearbif_model::{ModelParams, RunSpec, Sample, backlash, simulate};
+use gearbif_ode::Options;
+use ode_solvers::{Dopri5, OutputType, Vector2};
+use std::f64::consts::TAU;
+use std::hint::black_box;
+use std::ops::ControlFlow;
+use std::time::Duration;
+
+const X0: f64 = -9.0;
+const V0: f64 = 1.0;
+const TOL: f64 = 1e-8;
+
+/// The gear's equation as one vector field for a solver without events: `g` from `x` and the
+/// rectangular `k` from `τ` at every stage (cycle `j` high on `[j·P, j·P + d·P)`).
+struct PlainGear {
+    damping: f64,
+    inv_omega2: f64,
+    b0: f64,
+    b1: f64,
+    eta: f64,
+    theta: f64,
+    period: f64,
+    high_span: f64,
+    k_max: f64,
+    k_min: f64,
+}
+
+impl PlainGear {
+    fn new(p: &ModelParams) -> Self {
+        let s = &p.stiffness;
+        assert!(s.phase == 0.0 && !s.is_noisy() && s.fault.teeth.is_empty(), "the ideal gear only");
+        PlainGear {
+            damping: 2.0 * p.zeta / p.omega,
+            inv_omega2: 1.0 / (p.omega * p.omega),
+            b0: p.b0,
+            b1: p.b1,
+            eta: p.eta,
+            theta: p.theta,
+            period: s.period,
+            high_span: s.duty * s.period,
+            k_max: s.k_max,
+            k_min: s.k_min,
+        }
+    }
+
+    fn k(&self, t: f64) -> f64 {
+        if t.rem_euclid(self.period) < self.high_span { self.k_max } else { self.k_min }
+    }
+}
+
+impl ode_solvers::System<f64, Vector2<f64>> for PlainGear {
+    fn system(&self, t: f64, y: &Vector2<f64>, dy: &mut Vector2<f64>) {
+        let (x, v) = (y[0], y[1]);
+        dy[0] = v;
+        dy[1] = (self.b0 + self.b1 * (t + self.theta).cos()) * self.inv_omega2
+            - self.damping * v
+            - self.k(t) * backlash(x, self.eta) * self.inv_omega2;
+    }
+}
+
+fn gearbif_strobe(params: &ModelParams, periods: u64) -> Vec<[f64; 2]> {
+    let spec = RunSpec { x0: X0, v0: V0, transient: 0, record: periods, section_phase: 0.0, escape: 1e6 };
+    let mut strobe = Vec::with_capacity(periods as usize);
+    let end = simulate::<2, _>(params, 0, &spec, &Options::with_tolerances(TOL, TOL), &mut |s: Sample<2>| {
+        strobe.push(s.y);
+        ControlFlow::Continue(())
+    });
+    assert_eq!(strobe.len() as u64, periods, "{:?}", end.status);
+    strobe
+}
+
+/// The plain DOPRI5 with Hairer's default controller and its dense output every 2π. It ends a
+/// hair past the last strobe time, as `examples/compare_dopri5.rs` explains, and may take more
+/// than `Dopri5::new`'s 100,000 steps.
+fn peer_strobe(params: &ModelParams, periods: u64) -> Vec<[f64; 2]> {
+    let t_end = periods as f64 * TAU + 1e-6;
+    let mut solver = Dopri5::from_param(
+        PlainGear::new(params),
+        0.0,
+        t_end,
+        TAU,
+        Vector2::new(X0, V0),
+        TOL,
+        TOL,
+        0.9,
+        0.04,
+        0.2,
+        10.0,
+        t_end,
+        0.0,
+        u32::MAX - 1,
+        1000,
+        OutputType::Dense,
+    );
+    solver.integrate().expect("plain DOPRI5 failed");
+    let ys = solver.results().get().1;
+    assert_eq!(ys.len() as u64, periods + 1);
+    ys[1..].iter().map(|y| [y[0], y[1]]).collect()
+}
+
+fn ideal_gear(c: &mut Criterion) {
+    let params = ModelParams::default();
+    let mut group = c.benchmark_group("ideal_gear_strobe");
+    group.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(8));
+    for periods in [300u64, 3000] {
+        group.bench_with_input(BenchmarkId::new("gearbif", periods), &periods, |b, &n| {
+            b.iter(|| gearbif_strobe(black_box(&params), n))
+        });
+        group.bench_with_input(BenchmarkId::new("ode_solvers_dopri5", periods), &periods, |b, &n| {
+            b.iter(|| peer_strobe(black_box(&params), n))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, ideal_gear);
+criterion_main!(benches);
