@@ -37,4 +37,6 @@ mod trajectory;
 pub use gear::{Contact, Gear, backlash};
 pub use params::{FaultKind, FaultParams, ModelParams, NoiseMode, ParamError, StiffnessParams};
 pub use stiffness::{Segment, StiffnessStream};
-pub use trajectory::{Grid, RunSpec, Sample, TrajectoryEnd, TrajectoryObserver, TrajectoryStatus, simulate};
+pub use trajectory::{
+    Grid, RunSpec, Sample, TrajectoryEnd, TrajectoryObserver, TrajectoryStatus, simulate, simulate_landed,
+};

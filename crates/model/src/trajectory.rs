@@ -3,7 +3,7 @@
 
 use crate::gear::Gear;
 use crate::params::ModelParams;
-use gearbif_ode::{Dense, Observer, Options, Stats, Status, integrate};
+use gearbif_ode::{Dense, Observer, Options, Outcome, Stats, Status, System, integrate};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 use std::ops::ControlFlow;
@@ -162,9 +162,37 @@ impl<const N: usize, O: TrajectoryObserver<N>> Observer<N> for Watch<'_, N, O> {
     }
 }
 
+fn initial_state<const N: usize>(spec: &RunSpec) -> [f64; N] {
+    let mut y0 = [0.0; N];
+    y0[0] = spec.x0;
+    y0[1] = spec.v0;
+    if N == 6 {
+        y0[2] = 1.0;
+        y0[5] = 1.0;
+    }
+    y0
+}
+
+fn trajectory_end<const N: usize>(out: Outcome<N>, escaped: bool, clamped: u64) -> TrajectoryEnd<N> {
+    let status = match out.status {
+        _ if escaped => TrajectoryStatus::Escaped,
+        Status::Finished | Status::Stopped => TrajectoryStatus::Ok,
+        Status::StepUnderflow | Status::MaxSteps => TrajectoryStatus::StepUnderflow,
+        Status::Chattering => TrajectoryStatus::Chattering,
+    };
+    TrajectoryEnd {
+        status,
+        stopped_early: out.status == Status::Stopped && !escaped,
+        tau: out.t,
+        y: out.y,
+        stats: out.stats,
+        clamped,
+    }
+}
+
 /// Integrates the gear from `(spec.x0, spec.v0)` at `τ = 0` to `spec.end_time()`, with the
-/// stiffness of realization `seed`, handing every strobe point and step to `observer`. With
-/// `N = 6` the tangent dynamics ride along from `Φ(0) = I`.
+/// stiffness of realization `seed`, handing every strobe point (from the dense output) and
+/// every step to `observer`. With `N = 6` the tangent dynamics ride along from `Φ(0) = I`.
 pub fn simulate<const N: usize, O: TrajectoryObserver<N>>(
     params: &ModelParams,
     seed: u64,
@@ -173,28 +201,102 @@ pub fn simulate<const N: usize, O: TrajectoryObserver<N>>(
     observer: &mut O,
 ) -> TrajectoryEnd<N> {
     let mut gear = Gear::<N>::new(params, seed, 0.0, spec.x0);
-    let mut y0 = [0.0; N];
-    y0[0] = spec.x0;
-    y0[1] = spec.v0;
-    if N == 6 {
-        y0[2] = 1.0;
-        y0[5] = 1.0;
-    }
     let mut watch =
         Watch { strobes: Grid::strobe(spec), escape: spec.escape, escaped: false, inner: observer };
-    let out = integrate(&mut gear, 0.0, y0, spec.end_time(), opts, &mut watch);
-    let status = match out.status {
-        _ if watch.escaped => TrajectoryStatus::Escaped,
-        Status::Finished | Status::Stopped => TrajectoryStatus::Ok,
-        Status::StepUnderflow | Status::MaxSteps => TrajectoryStatus::StepUnderflow,
-        Status::Chattering => TrajectoryStatus::Chattering,
+    let out = integrate(&mut gear, 0.0, initial_state(spec), spec.end_time(), opts, &mut watch);
+    trajectory_end(out, watch.escaped, gear.clamped())
+}
+
+/// The gear with the strobe times added to its time events, so that the integration lands on
+/// each one and a hook may change the state there (the tangent vectors' re-orthonormalisation).
+struct Landing<const N: usize, H> {
+    gear: Gear<N>,
+    spec: RunSpec,
+    next_n: u64,
+    next_switch: f64,
+    hook: H,
+}
+
+impl<const N: usize, H> Landing<N, H> {
+    fn next_strobe(&self) -> f64 {
+        self.spec.strobe_time(self.next_n)
+    }
+}
+
+impl<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>> System<N> for Landing<N, H> {
+    #[inline]
+    fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
+        self.gear.rhs(t, y, dy)
+    }
+    fn next_time_event(&mut self, _t: f64) -> Option<f64> {
+        Some(self.next_switch.min(self.next_strobe()))
+    }
+    fn apply_time_event(&mut self, t: f64, y: &mut [f64; N]) -> ControlFlow<()> {
+        if t == self.next_switch {
+            self.gear.apply_time_event(t, y)?;
+            self.next_switch = self.gear.next_time_event(t).unwrap_or(f64::INFINITY);
+        }
+        if t == self.next_strobe() {
+            let n = self.next_n;
+            self.next_n += 1;
+            if n >= *self.spec.strobe_range().start() {
+                (self.hook)(n, t, y)?;
+            }
+        }
+        ControlFlow::Continue(())
+    }
+    fn event_count(&self) -> usize {
+        self.gear.event_count()
+    }
+    #[inline]
+    fn event(&self, i: usize, t: f64, y: &[f64; N]) -> f64 {
+        self.gear.event(i, t, y)
+    }
+    #[inline]
+    fn event_rate(&self, i: usize, t: f64, y: &[f64; N], dy: &[f64; N]) -> Option<f64> {
+        self.gear.event_rate(i, t, y, dy)
+    }
+    fn apply_state_event(&mut self, i: usize, t: f64, y: &mut [f64; N]) -> ControlFlow<()> {
+        self.gear.apply_state_event(i, t, y)
+    }
+}
+
+/// Like [`simulate`], but the integration lands exactly on every strobe time
+/// `τ_n = 2πn + section_phase` (`n` from 1), and `hook(n, τ_n, y)` may change the state there;
+/// it sees the strobe points `spec.strobe_range()` only, and `Break` stops the trajectory.
+/// The strobe times coincide with the stiffness switches for the default stiffness, so landing
+/// on them costs nothing extra there.
+pub fn simulate_landed<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>>(
+    params: &ModelParams,
+    seed: u64,
+    spec: &RunSpec,
+    opts: &Options,
+    hook: H,
+) -> TrajectoryEnd<N> {
+    let mut gear = Gear::<N>::new(params, seed, 0.0, spec.x0);
+    let next_switch = gear.next_time_event(0.0).unwrap_or(f64::INFINITY);
+    let mut sys = Landing { gear, spec: spec.clone(), next_n: 1, next_switch, hook };
+    let mut watch = Watch::<N, NoStrobe> {
+        strobes: Grid::new(0.0, 1.0, 1, 0),
+        escape: spec.escape,
+        escaped: false,
+        inner: &mut NoStrobe,
     };
-    TrajectoryEnd {
-        status,
-        stopped_early: out.status == Status::Stopped && !watch.escaped,
-        tau: out.t,
-        y: out.y,
-        stats: out.stats,
-        clamped: gear.clamped(),
+    let mut out = integrate(&mut sys, 0.0, initial_state(spec), spec.end_time(), opts, &mut watch);
+    // The integration ends on the last strobe time without applying it as an event.
+    if out.status == Status::Finished
+        && out.t == sys.next_strobe()
+        && sys.next_n <= *spec.strobe_range().end()
+    {
+        let _ = (sys.hook)(sys.next_n, out.t, &mut out.y);
+    }
+    trajectory_end(out, watch.escaped, sys.gear.clamped())
+}
+
+struct NoStrobe;
+
+impl<const N: usize> TrajectoryObserver<N> for NoStrobe {
+    fn strobe(&mut self, _sample: Sample<N>) -> ControlFlow<()> {
+        ControlFlow::Continue(())
     }
 }
