@@ -239,9 +239,7 @@ impl<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>> Syste
         if t == self.next_strobe() {
             let n = self.next_n;
             self.next_n += 1;
-            if n >= *self.spec.strobe_range().start() {
-                (self.hook)(n, t, y)?;
-            }
+            (self.hook)(n, t, y)?;
         }
         ControlFlow::Continue(())
     }
@@ -262,8 +260,9 @@ impl<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>> Syste
 }
 
 /// Like [`simulate`], but the integration lands exactly on every strobe time
-/// `τ_n = 2πn + section_phase` (`n` from 1), and `hook(n, τ_n, y)` may change the state there;
-/// it sees the strobe points `spec.strobe_range()` only, and `Break` stops the trajectory.
+/// `τ_n = 2πn + section_phase`, and `hook(n, τ_n, y)` may change the state there. It sees every
+/// `n` from 1 to the last, the transient's too (`spec.strobe_range()` are the recorded ones), and
+/// `Break` stops the trajectory.
 /// The strobe times coincide with the stiffness switches for the default stiffness, so landing
 /// on them costs nothing extra there.
 pub fn simulate_landed<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>>(

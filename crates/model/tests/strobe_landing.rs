@@ -18,7 +18,9 @@ fn dense_strobe_points_agree_with_landed_steps() {
     });
     let mut landed = Vec::new();
     let b = simulate_landed::<2, _>(&p, 0, &spec, &opts, |n, tau, y: &mut [f64; 2]| {
-        landed.push((n, tau, *y));
+        if spec.strobe_range().contains(&n) {
+            landed.push((n, tau, *y));
+        }
         ControlFlow::Continue(())
     });
     assert_eq!(dense.len(), 40);
