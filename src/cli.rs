@@ -18,6 +18,36 @@ pub struct Cli {
 pub enum Command {
     /// Integrate one trajectory; print a JSON summary and write its strobe points or time series.
     Trace(TraceArgs),
+    /// Run a job: every task on every core, streamed to Parquet in DIR; resumable.
+    Run(RunArgs),
+    /// Validate a job; print its task count and an estimate of its cost.
+    Check(CheckArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct RunArgs {
+    /// The job file (TOML, see docs/jobs.md).
+    #[arg(value_name = "JOB.toml")]
+    pub job: PathBuf,
+    /// The output directory [default: results/<job name>/].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Worker threads [default: every core].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Finish an interrupted run in DIR: chunks already written are kept, the rest computed.
+    #[arg(long)]
+    pub resume: bool,
+    /// No progress bar and no summary line.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct CheckArgs {
+    /// The job file (TOML, see docs/jobs.md).
+    #[arg(value_name = "JOB.toml")]
+    pub job: PathBuf,
 }
 
 #[derive(Args, Debug, Clone)]

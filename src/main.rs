@@ -4,14 +4,17 @@
 //! possibly faulty or random meshing stiffness (Litak & Friswell, *Nonlinear Dynamics* 41, 2005).
 //!
 //! The binary is only the command line; the work is done by the crates in `crates/`:
-//! `gearbif-model` (the gear), `gearbif-ode` (the integrator) and `gearbif-store` (Parquet).
+//! `gearbif-model` (the gear), `gearbif-ode` (the integrator), `gearbif-sweep` (jobs, tasks,
+//! the parallel runner) and `gearbif-store` (Parquet).
 //!
 //! Exit codes: 0 on success, 2 for bad arguments or input files (with a message naming the file
 //! and key), 1 for any other failure.
 
+mod check;
 mod cli;
 mod failure;
 mod model_input;
+mod run;
 mod trace;
 
 use clap::Parser;
@@ -28,6 +31,8 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         cli::Command::Trace(args) => trace::run(&args),
+        cli::Command::Run(args) => run::run(&args),
+        cli::Command::Check(args) => check::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -19,8 +19,12 @@
 //! # std::fs::remove_dir_all(&dir).unwrap();
 //! ```
 
+mod read;
 mod sink;
 mod tables;
+mod task_table;
 
+pub use read::{BatchIter, ParquetSource};
 pub use sink::{ParquetSink, StoreError, temporary_path};
 pub use tables::{SeriesRows, StrobeRows};
+pub use task_table::{TaskRow, TaskRows};

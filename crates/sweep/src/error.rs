@@ -1,0 +1,65 @@
+//! Errors of the sweep: a bad job file or request (the user's to fix, exit code 2) and
+//! everything else (exit code 1).
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// A problem with a job file, located as precisely as the file allows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JobError {
+    /// The job file (or `<job>` for text that came from no file).
+    pub file: PathBuf,
+    /// The key path, such as `sweep."model.stiffness.sigma_k".linspace`, where there is one.
+    pub key: Option<String>,
+    /// 1-based line and column, where there is one.
+    pub position: Option<(usize, usize)>,
+    pub message: String,
+}
+
+impl fmt::Display for JobError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file.display())?;
+        if let Some((line, col)) = self.position {
+            write!(f, ":{line}:{col}")?;
+        }
+        if let Some(key) = &self.key {
+            write!(f, ": {key}")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for JobError {}
+
+/// A failure of `check` or `run`.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The job file is malformed or invalid.
+    #[error(transparent)]
+    Job(#[from] JobError),
+    /// A request that cannot be honoured as given, such as resuming a different job or
+    /// writing into a directory that holds other files. The user's to fix.
+    #[error("{0}")]
+    Refused(String),
+    /// Writing or reading the tables failed.
+    #[error(transparent)]
+    Store(#[from] gearbif_store::StoreError),
+    /// Any other I/O failure, with the path it concerns.
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    /// Output that this engine wrote but cannot read back as it should.
+    #[error("{0}")]
+    Corrupt(String),
+}
+
+impl SweepError {
+    /// Whether the user can fix it by changing the job file or the arguments (exit code 2).
+    pub fn is_user_error(&self) -> bool {
+        matches!(self, SweepError::Job(_) | SweepError::Refused(_))
+    }
+
+    pub(crate) fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> SweepError {
+        let path = path.into();
+        move |source| SweepError::Io { path, source }
+    }
+}

@@ -1,0 +1,558 @@
+//! Job files (SPEC §4): reading, validation with located errors, and the normalised job.
+//!
+//! A job file is TOML. Unknown keys are errors, every error names the file, the key path and
+//! the line, and the validated job is *normalised*: every default filled in, the model's
+//! shorthands resolved, the sweep axes in file order. Its JSON ([`Job::to_json`]) goes into
+//! every output file, and its hash ([`Job::fingerprint`]) tells whether two runs are the same job.
+
+use crate::axis::{AxisSpec, InitialSpec};
+use crate::error::JobError;
+use crate::locate::{Located, display_path, line_col};
+use gearbif_model::ModelParams;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::TAU;
+use std::path::{Path, PathBuf};
+
+/// The most model points (the product of the sweep axes' lengths) whose every combination is
+/// validated up front; past this only each value alone and the corners of the box are.
+pub const FULL_VALIDATION_POINTS: u64 = 10_000;
+
+/// The largest `chunk`.
+pub const MAX_CHUNK: u64 = 1 << 20;
+
+/// Strobe rows that a default-sized chunk holds at most (see [`default_chunk`]).
+pub const CHUNK_ROWS: u64 = 1 << 19;
+
+/// The default chunk size: 64 tasks, fewer when `record` is long, so that a chunk's strobe
+/// rows stay under [`CHUNK_ROWS`] (about 15 MB in memory). A function of the job alone.
+pub fn default_chunk(record: u64) -> u64 {
+    (CHUNK_ROWS / record.max(1)).clamp(1, 64)
+}
+
+/// A validated, normalised job.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Job {
+    pub name: String,
+    /// The master seed.
+    pub seed: u64,
+    pub model: ModelParams,
+    pub integrator: IntegratorSection,
+    pub run: RunSection,
+    pub sweep: SweepSection,
+    pub analysis: AnalysisSection,
+}
+
+/// `[integrator]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct IntegratorSection {
+    pub rtol: f64,
+    pub atol: f64,
+    /// A trajectory has escaped once `|x|` or `|v|` exceeds this.
+    pub escape: f64,
+}
+
+impl Default for IntegratorSection {
+    fn default() -> Self {
+        IntegratorSection { rtol: 1e-8, atol: 1e-8, escape: 1e6 }
+    }
+}
+
+/// `[run]` as written; `chunk` may be left out.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct RawRun {
+    transient: u64,
+    record: u64,
+    section_phase: f64,
+    chunk: Option<u64>,
+}
+
+impl Default for RawRun {
+    fn default() -> Self {
+        RawRun { transient: 500, record: 1000, section_phase: 0.0, chunk: None }
+    }
+}
+
+/// `[run]`, normalised.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunSection {
+    /// Forcing periods discarded before the first strobe point.
+    pub transient: u64,
+    /// Strobe points kept per trajectory.
+    pub record: u64,
+    /// The section is at `τ = 2πn + section_phase`.
+    pub section_phase: f64,
+    /// Tasks per chunk: the unit of parallel work, of output files and of resume.
+    pub chunk: u64,
+}
+
+/// One sweep axis: a numeric model parameter by its dotted path, and its values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Axis {
+    /// Such as `model.stiffness.sigma_k`; also the name of its column in `tasks.parquet`.
+    pub path: String,
+    #[serde(flatten)]
+    pub spec: AxisSpec,
+}
+
+/// `[sweep]`, normalised.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepSection {
+    /// The model axes in file order; the first varies slowest.
+    pub axes: Vec<Axis>,
+    pub initial: InitialSpec,
+    /// Noise realizations per point, varying fastest.
+    pub realizations: u32,
+}
+
+/// `[analysis]`: validated and recorded; the labeller that uses it comes later.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AnalysisSection {
+    /// Lyapunov spectrum from the variational equations.
+    pub lyapunov: bool,
+    /// Periods after the transient that the labeller may use.
+    pub label_periods: u64,
+    /// Stop a trajectory once its attractor is certain.
+    pub early_stop: bool,
+    /// Periods per label window.
+    pub window: u64,
+    /// The longest period the labeller looks for.
+    pub max_period: u32,
+}
+
+impl Default for AnalysisSection {
+    fn default() -> Self {
+        AnalysisSection {
+            lyapunov: false,
+            label_periods: 1000,
+            early_stop: false,
+            window: 100,
+            max_period: 64,
+        }
+    }
+}
+
+/// The job file as written, before the sweep is parsed.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawJob {
+    name: String,
+    #[serde(default)]
+    seed: u64,
+    #[serde(default)]
+    model: ModelParams,
+    #[serde(default)]
+    integrator: IntegratorSection,
+    #[serde(default)]
+    run: RawRun,
+    sweep: toml::Table,
+    #[serde(default)]
+    analysis: AnalysisSection,
+}
+
+const AXIS_TAGS: [&str; 3] = ["list", "linspace", "logspace"];
+
+/// Reading one job file: its text, its spans, and how to blame a key.
+struct Reader<'a> {
+    file: &'a Path,
+    doc: Located<'a>,
+}
+
+impl Reader<'_> {
+    fn error<S: AsRef<str>>(&self, path: &[S], message: impl Into<String>) -> JobError {
+        JobError {
+            file: self.file.to_path_buf(),
+            key: (!path.is_empty()).then(|| display_path(path)),
+            position: self.doc.position_of(path),
+            message: message.into(),
+        }
+    }
+
+    fn toml_error(&self, e: &toml::de::Error) -> JobError {
+        let span = e.span();
+        let path = span.as_ref().map(|s| self.doc.path_at(s.start)).unwrap_or_default();
+        JobError {
+            file: self.file.to_path_buf(),
+            key: (!path.is_empty()).then(|| display_path(&path)),
+            position: span.map(|s| self.doc.line_col(s.start)),
+            message: e.message().trim().to_string(),
+        }
+    }
+
+    /// A model parameter error (its path is `model.…`) located at that key.
+    fn param_error(&self, e: &gearbif_model::ParamError) -> JobError {
+        let path: Vec<&str> = e.path.split('.').collect();
+        self.error(&path, e.message.clone())
+    }
+}
+
+impl Job {
+    /// Reads and validates a job file. A file that cannot be read, is not UTF-8, is not TOML,
+    /// or breaks a rule is an error naming the file, the key and the line.
+    pub fn load(path: &Path) -> Result<Job, JobError> {
+        let bytes = std::fs::read(path).map_err(|e| JobError {
+            file: path.to_path_buf(),
+            key: None,
+            position: None,
+            message: format!("cannot read the job file: {e}"),
+        })?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            let valid = e.utf8_error().valid_up_to();
+            let prefix = std::str::from_utf8(&e.as_bytes()[..valid]).unwrap_or("");
+            JobError {
+                file: path.to_path_buf(),
+                key: None,
+                position: Some(line_col(prefix, prefix.len())),
+                message: format!("not UTF-8 text (invalid byte at offset {valid}); job files are UTF-8 TOML"),
+            }
+        })?;
+        Job::parse(&text, path)
+    }
+
+    /// Parses and validates the text of a job file; `file` names it in errors.
+    pub fn parse(text: &str, file: &Path) -> Result<Job, JobError> {
+        let r = Reader { file, doc: Located::new(text) };
+        let raw: RawJob = toml::from_str(text).map_err(|e| r.toml_error(&e))?;
+
+        validate_name(&raw.name).map_err(|m| r.error(&["name"], m))?;
+        let model = raw.model.normalized().map_err(|e| r.param_error(&e))?;
+        model.validate().map_err(|e| r.param_error(&e))?;
+
+        let integ = raw.integrator;
+        for (key, v) in [("rtol", integ.rtol), ("atol", integ.atol), ("escape", integ.escape)] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(
+                    r.error(&["integrator", key], format!("must be a positive, finite number, got {v}"))
+                );
+            }
+        }
+
+        let run = raw.run;
+        if !(0.0..TAU).contains(&run.section_phase) {
+            return Err(
+                r.error(&["run", "section_phase"], format!("must be in [0, 2π), got {}", run.section_phase))
+            );
+        }
+        if run.transient.checked_add(run.record).is_none_or(|t| t > u32::MAX as u64) {
+            return Err(r.error(
+                &["run", "record"],
+                "transient + record must be below 2^32 (the strobe index n is a u32)",
+            ));
+        }
+        let chunk = run.chunk.unwrap_or_else(|| default_chunk(run.record));
+        if !(1..=MAX_CHUNK).contains(&chunk) {
+            return Err(r.error(&["run", "chunk"], format!("must be in 1..={MAX_CHUNK} tasks, got {chunk}")));
+        }
+
+        let a = &raw.analysis;
+        if a.label_periods == 0 {
+            return Err(r.error(&["analysis", "label_periods"], "must be at least 1"));
+        }
+        if a.window == 0 || a.window > a.label_periods {
+            return Err(r.error(
+                &["analysis", "window"],
+                format!("must be in 1..=label_periods ({}), got {}", a.label_periods, a.window),
+            ));
+        }
+        if a.max_period == 0 {
+            return Err(r.error(&["analysis", "max_period"], "must be at least 1"));
+        }
+
+        let sweep = parse_sweep(&r, &raw.sweep, &model)?;
+        let job = Job {
+            name: raw.name,
+            seed: raw.seed,
+            model,
+            integrator: integ,
+            run: RunSection {
+                transient: run.transient,
+                record: run.record,
+                section_phase: run.section_phase,
+                chunk,
+            },
+            sweep,
+            analysis: raw.analysis,
+        };
+        validate_points(&r, &job)?;
+        Ok(job)
+    }
+
+    /// The normalised job as compact JSON: what `gearbif.job` holds in every output file.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("a job serializes")
+    }
+
+    /// A 64-bit FNV-1a hash of [`Job::to_json`], as 16 hex digits: equal for equal normalised
+    /// jobs. It identifies a job; it is not a cryptographic hash.
+    pub fn fingerprint(&self) -> String {
+        format!("{:016x}", fnv1a64(self.to_json().as_bytes()))
+    }
+
+    /// The paths of the sweep axes, in column order.
+    pub fn axis_names(&self) -> Vec<String> {
+        self.sweep.axes.iter().map(|a| a.path.clone()).collect()
+    }
+
+    /// The periods each task integrates: `transient + record`.
+    pub fn periods_per_task(&self) -> u64 {
+        self.run.transient + self.run.record
+    }
+}
+
+/// 64-bit FNV-1a.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
+fn validate_name(name: &str) -> Result<(), String> {
+    let ok = !name.is_empty()
+        && name.len() <= 200
+        && !name.starts_with('.')
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
+    if ok {
+        Ok(())
+    } else {
+        Err(format!(
+            "{name:?} is not a usable job name: use letters, digits, '-', '_' and '.', not starting with '.' (it names the output directory results/<name>/)"
+        ))
+    }
+}
+
+/// Applies one axis value to a model: as a float, or as an integer for integer parameters.
+pub fn apply_axis(
+    model: &ModelParams,
+    path: &str,
+    value: f64,
+) -> Result<ModelParams, gearbif_model::ParamError> {
+    match model.with_override(path, toml::Value::Float(value)) {
+        Ok(m) => Ok(m),
+        Err(e) if value.fract() == 0.0 && value.abs() < 2f64.powi(53) => {
+            model.with_override(path, toml::Value::Integer(value as i64)).map_err(|_| e)
+        }
+        Err(e) => Err(e),
+    }
+}
+
+fn parse_sweep(r: &Reader<'_>, table: &toml::Table, model: &ModelParams) -> Result<SweepSection, JobError> {
+    let mut initial = None;
+    let mut realizations = 1u32;
+    // (path, spec, its key path in the file)
+    let mut axes: Vec<(String, AxisSpec, Vec<String>)> = Vec::new();
+    for (key, value) in table {
+        match key.as_str() {
+            "initial" => {
+                let spec: InitialSpec = value.clone().try_into().map_err(|e: toml::de::Error| {
+                    r.error(&["sweep", "initial"], format!("{}; expected {{ list = [[x0, v0], …] }}, {{ grid = {{ x0 = [a, b, n], v0 = [a, b, n] }} }} or {{ random = {{ n = N, x0 = [a, b], v0 = [a, b] }} }}", e.message().trim()))
+                })?;
+                validate_initial(r, &spec)?;
+                initial = Some(spec);
+            }
+            "realizations" => {
+                realizations =
+                    value.as_integer().and_then(|n| u32::try_from(n).ok()).filter(|&n| n >= 1).ok_or_else(
+                        || {
+                            r.error(
+                                &["sweep", "realizations"],
+                                format!("must be a whole number from 1 to {}, got {value}", u32::MAX),
+                            )
+                        },
+                    )?;
+            }
+            _ => collect_axes(r, &mut vec!["sweep".to_string(), key.clone()], value, &mut axes)?,
+        }
+    }
+    let initial = initial.ok_or_else(|| {
+        r.error(
+            &["sweep"],
+            "missing key `initial`: give the initial conditions, such as initial = { list = [[-9.0, 1.0]] }",
+        )
+    })?;
+
+    // File order, whether a path was written as one quoted key or as nested tables.
+    axes.sort_by_key(|(_, _, at)| r.doc.span_of(at).map_or(usize::MAX, |s| s.start));
+    for (i, (path, _, at)) in axes.iter().enumerate() {
+        if axes[..i].iter().any(|(p, _, _)| p == path) {
+            return Err(r.error(at, format!("the axis {path} is given twice")));
+        }
+    }
+    let mut out = Vec::new();
+    for (path, spec, at) in axes {
+        validate_axis(r, model, &path, &spec, &at)?;
+        out.push(Axis { path, spec });
+    }
+    Ok(SweepSection { axes: out, initial, realizations })
+}
+
+/// Walks `sweep.<key>`: a table with `list`, `linspace` or `logspace` is an axis whose path is
+/// its key path below `sweep`; other tables are descended (`model.stiffness.sigma_k = {…}`
+/// without quotes makes nested tables).
+fn collect_axes(
+    r: &Reader<'_>,
+    at: &mut Vec<String>,
+    value: &toml::Value,
+    axes: &mut Vec<(String, AxisSpec, Vec<String>)>,
+) -> Result<(), JobError> {
+    let path = at[1..].join(".");
+    if !path.starts_with("model.") && path != "model" {
+        return Err(r.error(
+            at,
+            "unknown key; [sweep] takes `initial`, `realizations` and model parameter axes such as \"model.stiffness.sigma_k\" = { linspace = [0.0, 0.4, 201] }",
+        ));
+    }
+    let Some(table) = value.as_table() else {
+        return Err(r.error(at, format!("an axis is a table {{ list = [...] }}, {{ linspace = [a, b, n] }} or {{ logspace = [a, b, n] }}, got {}", value.type_str())));
+    };
+    if table.keys().any(|k| AXIS_TAGS.contains(&k.as_str())) {
+        let spec: AxisSpec = value.clone().try_into().map_err(|e: toml::de::Error| {
+            r.error(at, format!("{}; expected {{ list = [v, …] }}, {{ linspace = [a, b, n] }} or {{ logspace = [a, b, n] }}", e.message().trim()))
+        })?;
+        axes.push((path, spec, at.clone()));
+        return Ok(());
+    }
+    if table.is_empty() {
+        return Err(r.error(at, "an empty table is not an axis; give { list = [...] }, { linspace = [a, b, n] } or { logspace = [a, b, n] }"));
+    }
+    for (k, v) in table {
+        at.push(k.clone());
+        collect_axes(r, at, v, axes)?;
+        at.pop();
+    }
+    Ok(())
+}
+
+fn validate_axis(
+    r: &Reader<'_>,
+    model: &ModelParams,
+    path: &str,
+    spec: &AxisSpec,
+    at: &[String],
+) -> Result<(), JobError> {
+    let (tag, a, b, n) = match spec {
+        AxisSpec::List(v) => {
+            if v.is_empty() {
+                return Err(r.error(at, "empty range: the list has no values"));
+            }
+            ("list", 0.0, 0.0, v.len() as u64)
+        }
+        &AxisSpec::Linspace(a, b, n) => ("linspace", a, b, n),
+        &AxisSpec::Logspace(a, b, n) => ("logspace", a, b, n),
+    };
+    let mut at_tag = at.to_vec();
+    at_tag.push(tag.to_string());
+    if n == 0 {
+        return Err(r.error(&at_tag, format!("empty range: {tag} = [a, b, n] needs n ≥ 1, got n = 0")));
+    }
+    if n > 10_000_000 {
+        return Err(r.error(&at_tag, format!("{n} values on one axis is too many (at most 10^7)")));
+    }
+    if !(a.is_finite() && b.is_finite()) {
+        return Err(r.error(&at_tag, "the ends must be finite numbers"));
+    }
+    if matches!(spec, AxisSpec::Logspace(..)) && (a.abs() > 300.0 || b.abs() > 300.0) {
+        return Err(r.error(&at_tag, "logspace takes exponents (decades): 10^a to 10^b, with |a|, |b| ≤ 300"));
+    }
+    // Every value alone on the base model: the path must exist, be numeric, and give a valid model.
+    let values = spec.values();
+    let checks = if values.len() > 2_000 {
+        vec![values[0], values[values.len() / 2], values[values.len() - 1]]
+    } else {
+        values
+    };
+    for (i, &v) in checks.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(r.error(at, format!("value {i} is not a finite number")));
+        }
+        let m = apply_axis(model, path, v)
+            .map_err(|e| r.error(at, format!("not a numeric model parameter: {}", e.message)))?;
+        m.validate().map_err(|e| r.error(at, format!("{path} = {v} gives an invalid model: {e}")))?;
+    }
+    Ok(())
+}
+
+fn validate_initial(r: &Reader<'_>, spec: &InitialSpec) -> Result<(), JobError> {
+    let at = |tag: &str, key: &str| -> Vec<String> {
+        ["sweep", "initial", tag, key].iter().filter(|s| !s.is_empty()).map(|s| s.to_string()).collect()
+    };
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    match spec {
+        InitialSpec::List(points) => {
+            if points.is_empty() {
+                return Err(r.error(&at("list", ""), "empty range: the list has no initial conditions"));
+            }
+            if let Some(i) = points.iter().position(|p| !finite(p)) {
+                return Err(r.error(&at("list", &i.to_string()), "initial conditions must be finite numbers"));
+            }
+        }
+        InitialSpec::Grid { x0, v0 } => {
+            for (key, (a, b, n)) in [("x0", x0), ("v0", v0)] {
+                if *n == 0 {
+                    return Err(r.error(&at("grid", key), "empty range: [a, b, n] needs n ≥ 1"));
+                }
+                if !finite(&[*a, *b]) {
+                    return Err(r.error(&at("grid", key), "the ends must be finite numbers"));
+                }
+            }
+            if spec.checked_len().is_none_or(|n| n > 1 << 40) {
+                return Err(r.error(&at("grid", ""), "too many grid points"));
+            }
+        }
+        InitialSpec::Random { n, x0, v0 } => {
+            if *n == 0 {
+                return Err(r.error(&at("random", "n"), "empty range: n must be at least 1"));
+            }
+            for (key, box_) in [("x0", x0), ("v0", v0)] {
+                if !finite(box_) || box_[0] > box_[1] {
+                    return Err(r.error(
+                        &at("random", key),
+                        format!("must be [a, b] with finite a ≤ b, got [{}, {}]", box_[0], box_[1]),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Validates the combinations of axis values: all of them for up to
+/// [`FULL_VALIDATION_POINTS`] model points, else the corners of the box. Also checks that the
+/// task count fits.
+fn validate_points(r: &Reader<'_>, job: &Job) -> Result<(), JobError> {
+    let tasks = crate::TaskList::checked_len(job)
+        .ok_or_else(|| r.error(&["sweep"], "the task count overflows 64 bits"))?;
+    if tasks > 1 << 48 {
+        return Err(r.error(&["sweep"], format!("{tasks} tasks is too many (at most 2^48)")));
+    }
+    let axes = &job.sweep.axes;
+    if axes.len() < 2 {
+        return Ok(());
+    }
+    let lens: Vec<u64> = axes.iter().map(|a| a.spec.len()).collect();
+    let points: u64 = lens.iter().product();
+    let combos: Box<dyn Iterator<Item = Vec<u64>>> = if points <= FULL_VALIDATION_POINTS {
+        Box::new((0..points).map(move |p| crate::tasks::digits(p, &lens)))
+    } else {
+        let lens2 = lens.clone();
+        Box::new((0..1u64 << axes.len().min(16)).map(move |mask| {
+            lens2.iter().enumerate().map(|(i, &n)| if mask >> i & 1 == 1 { n - 1 } else { 0 }).collect()
+        }))
+    };
+    for idx in combos {
+        let values: Vec<f64> = idx.iter().zip(axes).map(|(&i, a)| a.spec.value(i)).collect();
+        let m = crate::tasks::model_at(&job.model, axes, &values);
+        if let Err(e) = m.and_then(|m| m.validate().map(|_| ())) {
+            let point: Vec<String> =
+                axes.iter().zip(&values).map(|(a, v)| format!("{} = {v}", a.path)).collect();
+            return Err(
+                r.error(&["sweep"], format!("the point {} gives an invalid model: {e}", point.join(", ")))
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Where `gearbif run` writes by default: `results/<job name>/`.
+pub fn default_out_dir(job: &Job) -> PathBuf {
+    Path::new("results").join(&job.name)
+}

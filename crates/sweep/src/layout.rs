@@ -1,0 +1,258 @@
+//! The output directory (SPEC §5) and its manifest.
+//!
+//! ```text
+//! DIR/manifest.json                 the normalised job, engine, chunks done, counts, timings
+//! DIR/tasks.parquet                 one row per task, in task order (written at the end)
+//! DIR/strobe/part-000000.parquet    strobe rows of chunk 0, in task order, then n
+//! DIR/chunks/tasks-000000.parquet   task rows of chunk 0 (while the run is incomplete)
+//! ```
+//!
+//! Every file is written under a `.partial` name and renamed when complete, so a file under
+//! its final name is whole. A chunk is done when its `chunks/tasks-*.parquet` exists: it is
+//! renamed after the chunk's strobe part.
+
+use crate::error::SweepError;
+use crate::job::Job;
+use serde::{Deserialize, Serialize};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// The manifest's format tag.
+pub const MANIFEST_FORMAT: &str = "gearbif-run/1";
+
+/// The engine's version.
+pub const ENGINE_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The git commit the engine was built from, or `unknown`.
+pub const GIT_COMMIT: &str = match option_env!("GEARBIF_GIT_COMMIT") {
+    Some(c) => c,
+    None => "unknown",
+};
+
+/// Paths inside an output directory.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    pub dir: PathBuf,
+}
+
+impl Layout {
+    pub fn new(dir: &Path) -> Self {
+        Layout { dir: dir.to_path_buf() }
+    }
+    pub fn manifest(&self) -> PathBuf {
+        self.dir.join("manifest.json")
+    }
+    pub fn tasks(&self) -> PathBuf {
+        self.dir.join("tasks.parquet")
+    }
+    pub fn strobe_dir(&self) -> PathBuf {
+        self.dir.join("strobe")
+    }
+    pub fn chunk_dir(&self) -> PathBuf {
+        self.dir.join("chunks")
+    }
+    /// `strobe/part-NNNNNN.parquet`, numbered by the chunk's global index.
+    pub fn strobe_part(&self, chunk: u64) -> PathBuf {
+        self.strobe_dir().join(format!("part-{chunk:06}.parquet"))
+    }
+    /// `chunks/tasks-NNNNNN.parquet`.
+    pub fn chunk_tasks(&self, chunk: u64) -> PathBuf {
+        self.chunk_dir().join(format!("tasks-{chunk:06}.parquet"))
+    }
+}
+
+/// Parses a chunk number from a file name `prefix-NNNNNN.parquet`.
+pub fn chunk_number(name: &str, prefix: &str) -> Option<u64> {
+    let digits = name.strip_prefix(prefix)?.strip_prefix('-')?.strip_suffix(".parquet")?;
+    (digits.len() >= 6 && digits.bytes().all(|b| b.is_ascii_digit())).then(|| digits.parse().ok())?
+}
+
+/// Whether a run is finished.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunState {
+    Running,
+    Complete,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Engine {
+    pub name: String,
+    pub version: String,
+    pub git_commit: String,
+}
+
+impl Engine {
+    pub fn this() -> Self {
+        Engine { name: "gearbif".into(), version: ENGINE_VERSION.into(), git_commit: GIT_COMMIT.into() }
+    }
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ChunkCounts {
+    pub total: u64,
+    /// Tasks per chunk.
+    pub tasks_per_chunk: u64,
+    pub done: u64,
+    /// The chunks done, as inclusive ranges `[first, last]`.
+    pub done_ranges: Vec<[u64; 2]>,
+}
+
+/// Trajectories by their `status`.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StatusCounts {
+    pub ok: u64,
+    pub escaped: u64,
+    #[serde(rename = "step-underflow")]
+    pub step_underflow: u64,
+    pub chattering: u64,
+}
+
+impl StatusCounts {
+    pub fn add(&mut self, status: &str) {
+        match status {
+            "ok" => self.ok += 1,
+            "escaped" => self.escaped += 1,
+            "step-underflow" => self.step_underflow += 1,
+            _ => self.chattering += 1,
+        }
+    }
+
+    pub fn total(&self) -> u64 {
+        self.ok + self.escaped + self.step_underflow + self.chattering
+    }
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Counts {
+    pub tasks: u64,
+    /// Filled in when the run is complete.
+    pub strobe_rows: Option<u64>,
+    pub status: Option<StatusCounts>,
+}
+
+/// Times of the run, summed over the invocations that made it (a resumed run has several).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timings {
+    /// Unix time at which the first invocation started.
+    pub started_unix: f64,
+    /// Unix time of the last update.
+    pub updated_unix: f64,
+    /// Wall-clock seconds spent, summed over invocations (up to each one's last update).
+    pub wall_seconds: f64,
+    /// Seconds spent integrating, summed over tasks: core-seconds.
+    pub task_seconds: f64,
+    /// Tasks integrated, summed over invocations (a chunk cut off by a kill is counted again).
+    pub tasks_computed: u64,
+    /// How many times `gearbif run` worked on this directory.
+    pub invocations: u64,
+    /// Threads of the latest invocation.
+    pub threads: usize,
+}
+
+/// `manifest.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    pub format: String,
+    pub engine: Engine,
+    pub state: RunState,
+    /// [`Job::fingerprint`] of `job`.
+    pub fingerprint: String,
+    /// The job file it was started from, as given.
+    pub job_file: String,
+    pub job: serde_json::Value,
+    pub chunks: ChunkCounts,
+    pub counts: Counts,
+    pub timings: Timings,
+}
+
+impl Manifest {
+    pub fn new(job: &Job, job_file: &Path, chunks: u64) -> Self {
+        Manifest {
+            format: MANIFEST_FORMAT.into(),
+            engine: Engine::this(),
+            state: RunState::Running,
+            fingerprint: job.fingerprint(),
+            job_file: job_file.display().to_string(),
+            job: serde_json::from_str(&job.to_json()).expect("the job's JSON parses"),
+            chunks: ChunkCounts { total: chunks, tasks_per_chunk: job.run.chunk, ..Default::default() },
+            counts: Counts::default(),
+            timings: Timings::default(),
+        }
+    }
+
+    /// Reads a manifest; `None` if there is none.
+    pub fn read(path: &Path) -> Result<Option<Manifest>, SweepError> {
+        let text = match std::fs::read_to_string(path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(SweepError::io(path)(e)),
+        };
+        serde_json::from_str(&text).map(Some).map_err(|e| {
+            SweepError::Refused(format!(
+                "{}: not a gearbif manifest ({e}); refusing to touch this directory",
+                path.display()
+            ))
+        })
+    }
+
+    /// Writes the manifest atomically: to `manifest.json.partial`, synced, then renamed.
+    pub fn write(&self, path: &Path) -> Result<(), SweepError> {
+        let tmp = gearbif_store::temporary_path(path);
+        let mut text = serde_json::to_string_pretty(self).expect("a manifest serializes");
+        text.push('\n');
+        let mut f = std::fs::File::create(&tmp).map_err(SweepError::io(&tmp))?;
+        f.write_all(text.as_bytes()).map_err(SweepError::io(&tmp))?;
+        f.sync_all().map_err(SweepError::io(&tmp))?;
+        drop(f);
+        std::fs::rename(&tmp, path).map_err(SweepError::io(path))
+    }
+
+    /// Records which chunks are done.
+    pub fn set_done(&mut self, done: &[bool]) {
+        self.chunks.done = done.iter().filter(|&&d| d).count() as u64;
+        self.chunks.done_ranges = ranges(done);
+    }
+}
+
+/// The runs of `true` in `flags` as inclusive ranges.
+pub fn ranges(flags: &[bool]) -> Vec<[u64; 2]> {
+    let mut out: Vec<[u64; 2]> = Vec::new();
+    for (i, &f) in flags.iter().enumerate() {
+        if !f {
+            continue;
+        }
+        let i = i as u64;
+        match out.last_mut() {
+            Some(r) if r[1] + 1 == i => r[1] = i,
+            _ => out.push([i, i]),
+        }
+    }
+    out
+}
+
+/// Seconds since the Unix epoch.
+pub fn unix_now() -> f64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chunk_files_are_numbered_by_their_global_index() {
+        let l = Layout::new(Path::new("out"));
+        assert_eq!(l.strobe_part(42), Path::new("out/strobe/part-000042.parquet"));
+        assert_eq!(chunk_number("part-000042.parquet", "part"), Some(42));
+        assert_eq!(chunk_number("tasks-1234567.parquet", "tasks"), Some(1234567));
+        assert_eq!(chunk_number("part-000042.parquet.partial", "part"), None);
+        assert_eq!(chunk_number("part-42.parquet", "part"), None);
+    }
+
+    #[test]
+    fn done_chunks_are_listed_as_ranges() {
+        assert_eq!(ranges(&[true, true, false, true, false, false, true, true]), [[0, 1], [3, 3], [6, 7]]);
+        assert!(ranges(&[false]).is_empty());
+    }
+}

@@ -1,0 +1,54 @@
+//! # gearbif-sweep
+//!
+//! Turns a job file into seeded trajectories on every core and streams their results to
+//! Parquet, resumably.
+//!
+//! - [`Job`]: a job file (SPEC §4) read with located errors and normalised;
+//! - [`TaskList`]: the tasks, a pure function of the job: the cartesian product of the model
+//!   axes (file order, first slowest), the initial conditions and the realizations (fastest),
+//!   each task seeded by [`seed::task_seed`]`(master, task_id)`;
+//! - [`run`]: chunks of tasks on a local rayon pool, one strobe part and one task-rows file per
+//!   chunk, `tasks.parquet` and `manifest.json` at the end, resume after a kill;
+//! - [`estimate`]: the task count and a calibrated cost, for `gearbif check`.
+//!
+//! ```
+//! use gearbif_sweep::{Job, NoProgress, RunOptions, TaskList, run};
+//! use std::path::Path;
+//!
+//! let job = Job::parse(r#"
+//!     name = "doc"
+//!     seed = 1
+//!     [run]
+//!     transient = 5
+//!     record = 3
+//!     [sweep]
+//!     "model.stiffness.sigma_k" = { list = [0.0, 0.1] }
+//!     initial = { list = [[-9.0, 1.0], [-9.0, -1.0]] }
+//! "#, Path::new("doc.toml")).unwrap();
+//! assert_eq!(TaskList::new(&job).len(), 4);
+//!
+//! let out = std::env::temp_dir().join(format!("gearbif-sweep-doc-{}", std::process::id()));
+//! let opts = RunOptions { out: out.clone(), job_file: "doc.toml".into(), threads: Some(1), resume: false };
+//! let summary = run(&job, &opts, &NoProgress).unwrap();
+//! assert_eq!((summary.tasks, summary.strobe_rows), (4, 12));
+//! assert!(out.join("tasks.parquet").is_file() && out.join("strobe/part-000000.parquet").is_file());
+//! # std::fs::remove_dir_all(&out).unwrap();
+//! ```
+
+pub mod axis;
+mod error;
+pub mod estimate;
+pub mod job;
+pub mod layout;
+mod locate;
+pub mod runner;
+pub mod seed;
+pub mod tasks;
+
+pub use axis::{AxisSpec, InitialSpec};
+pub use error::{JobError, SweepError};
+pub use estimate::{Calibration, Estimate, estimate};
+pub use job::{Axis, Job, default_out_dir};
+pub use layout::{Layout, Manifest, RunState, StatusCounts};
+pub use runner::{NoProgress, Progress, RunOptions, RunSummary, run};
+pub use tasks::{Task, TaskList};

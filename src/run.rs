@@ -1,0 +1,90 @@
+//! `gearbif run`: the job on every core, with a progress bar; the work is `gearbif_sweep::run`.
+
+use crate::cli::RunArgs;
+use crate::failure::Failure;
+use gearbif_sweep::{Job, Progress, RunOptions, RunSummary, SweepError, default_out_dir};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
+use std::io::IsTerminal;
+use std::time::Duration;
+
+/// A sweep error as a command failure: the user's to fix (exit 2) or not (exit 1).
+pub fn failure(e: SweepError) -> Failure {
+    if e.is_user_error() { Failure::input(e.to_string()) } else { Failure::Other(e.into()) }
+}
+
+/// Reads and validates a job file.
+pub fn load_job(path: &std::path::Path) -> Result<Job, Failure> {
+    Job::load(path).map_err(|e| failure(e.into()))
+}
+
+/// The progress bar on stderr: tasks done of total, trajectories per second, ETA.
+struct Bar(ProgressBar);
+
+impl Progress for Bar {
+    fn begin(&self, total: u64, done: u64) {
+        self.0.set_length(total);
+        self.0.set_position(done);
+        self.0.reset_eta();
+    }
+
+    fn advance(&self, tasks: u64) {
+        self.0.inc(tasks);
+    }
+}
+
+fn bar(visible: bool) -> ProgressBar {
+    if !visible {
+        return ProgressBar::hidden();
+    }
+    let style =
+        ProgressStyle::with_template("{elapsed_precise} [{wide_bar}] {pos}/{len} tasks · {rate} · ETA {eta}")
+            .expect("the template is valid")
+            .with_key("rate", |s: &ProgressState, w: &mut dyn std::fmt::Write| {
+                let _ = write!(w, "{:.1} trajectories/s", s.per_sec());
+            })
+            .progress_chars("=> ");
+    let pb = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr()).with_style(style);
+    pb.enable_steady_tick(Duration::from_millis(250));
+    pb
+}
+
+pub fn run(args: &RunArgs) -> Result<(), Failure> {
+    let job = load_job(&args.job)?;
+    let out = args.out.clone().unwrap_or_else(|| default_out_dir(&job));
+    let opts = RunOptions { out, job_file: args.job.clone(), threads: args.threads, resume: args.resume };
+    let progress = Bar(bar(!args.quiet && std::io::stderr().is_terminal()));
+    let result = gearbif_sweep::run(&job, &opts, &progress);
+    progress.0.finish_and_clear();
+    let summary = result.map_err(failure)?;
+    if !args.quiet {
+        eprintln!("{}", summary_line(&job, &summary));
+    }
+    Ok(())
+}
+
+fn summary_line(job: &Job, s: &RunSummary) -> String {
+    let dir = s.out.display();
+    if s.already_complete {
+        return format!("gearbif run: {}: already complete in {dir}; nothing to do", job.name);
+    }
+    let st = &s.status;
+    let resumed = if s.chunks_skipped > 0 {
+        format!(", resumed with {} of {} chunks already done", s.chunks_skipped, s.chunks)
+    } else {
+        String::new()
+    };
+    let rate = s.tasks_computed as f64 / s.wall_seconds.max(1e-9);
+    format!(
+        "gearbif run: {}: {} tasks ({} ok, {} escaped, {} step-underflow, {} chattering), {} strobe rows; computed {} tasks in {:.2} s on {} threads, {rate:.1} trajectories/s{resumed} -> {dir}",
+        job.name,
+        s.tasks,
+        st.ok,
+        st.escaped,
+        st.step_underflow,
+        st.chattering,
+        s.strobe_rows,
+        s.tasks_computed,
+        s.wall_seconds,
+        s.threads,
+    )
+}
