@@ -9,6 +9,9 @@ fn readme_commands_are_the_ones_ci_runs() {
     assert_eq!(commands.len(), 2, "the first block holds the main command and the test command");
     assert!(commands[1].starts_with("cargo test"), "the second command runs the tests: {}", commands[1]);
     for c in &commands {
-        assert!(ci.lines().any(|l| l.trim() == *c || l.trim().starts_with(&format!("{c} "))), ".ci/run does not run `{c}`");
+        assert!(
+            ci.lines().any(|l| l.trim() == *c || l.trim().starts_with(&format!("{c} "))),
+            ".ci/run does not run `{c}`"
+        );
     }
 }

@@ -1,0 +1,180 @@
+//! Periodic orbits of the stroboscopic map: detection, Newton shooting on the p-fold map with
+//! the monodromy matrix, and Floquet multipliers.
+
+use faer::Mat;
+use faer::prelude::Solve;
+use gearbif_model::{Gear, ModelParams};
+use gearbif_ode::{NoObserver, Options, Status, integrate};
+use serde::Serialize;
+use std::f64::consts::TAU;
+
+/// The distance used between strobe points: the larger of `|Δx|` and `|Δv|`.
+pub fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).abs().max((a[1] - b[1]).abs())
+}
+
+/// The smallest period `p ≤ max_period` of the strobe sequence: every point of the last
+/// `2·max_period + p` (or all, if fewer) lies within `tol` of the point `p` strobes later.
+/// At least three repetitions must be seen.
+pub fn detect_period(points: &[[f64; 2]], max_period: usize, tol: f64) -> Option<usize> {
+    (1..=max_period).find(|&p| {
+        if points.len() < 3 * p {
+            return false;
+        }
+        let start = points.len().saturating_sub(2 * max_period + p);
+        points[start..].windows(p + 1).all(|w| distance(w[0], w[p]) < tol)
+    })
+}
+
+/// A periodic orbit refined by shooting.
+#[derive(Debug, Clone, Serialize)]
+pub struct Orbit {
+    pub period: usize,
+    /// The strobe index of `points[0]`: the orbit passes `points[i]` at `τ = 2π(n0 + i)`.
+    pub n0: u64,
+    /// The `p` points of the orbit on the section, in time order.
+    pub points: Vec<[f64; 2]>,
+    /// Floquet multipliers of the p-fold map (eigenvalues of the monodromy matrix), as
+    /// `(re, im)`, largest modulus first.
+    pub multipliers: [(f64, f64); 2],
+    /// `|F^p(y) − y|` after the last Newton step.
+    pub residual: f64,
+    /// Whether Newton's iteration met its tolerance; if not, `points` are the detected ones.
+    pub refined: bool,
+}
+
+impl Orbit {
+    /// Stable when every multiplier lies inside the unit circle.
+    pub fn is_stable(&self) -> bool {
+        self.multipliers.iter().all(|&(re, im)| re.hypot(im) < 1.0)
+    }
+
+    /// The largest Lyapunov exponent the multipliers imply, per unit τ.
+    pub fn lyapunov_from_multipliers(&self) -> [f64; 2] {
+        let t = self.period as f64 * TAU;
+        let m = |i: usize| self.multipliers[i].0.hypot(self.multipliers[i].1).ln() / t;
+        [m(0), m(1)]
+    }
+}
+
+/// The p-fold stroboscopic map from `y` at strobe index `n0`: `(F^p(y), M)` with the monodromy
+/// matrix `M = ∂F^p/∂y`, or `None` if the integration fails.
+pub fn flow_map(
+    params: &ModelParams,
+    seed: u64,
+    section_phase: f64,
+    n0: u64,
+    p: usize,
+    y: [f64; 2],
+    opts: &Options,
+) -> Option<([f64; 2], [[f64; 2]; 2])> {
+    let t0 = n0 as f64 * TAU + section_phase;
+    let t1 = (n0 + p as u64) as f64 * TAU + section_phase;
+    let mut gear = Gear::<6>::new(params, seed, t0, y[0]);
+    let out = integrate(&mut gear, t0, [y[0], y[1], 1.0, 0.0, 0.0, 1.0], t1, opts, &mut NoObserver);
+    if out.status != Status::Finished || !out.y.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let z = out.y;
+    Some(([z[0], z[1]], [[z[2], z[4]], [z[3], z[5]]]))
+}
+
+/// Refines the orbit through `guess` (a strobe point at index `n0` of a detected period `p`)
+/// by Newton's method on `F^p(y) − y = 0`, and computes its Floquet multipliers.
+pub fn refine_orbit(
+    params: &ModelParams,
+    seed: u64,
+    section_phase: f64,
+    n0: u64,
+    p: usize,
+    guess: [f64; 2],
+    opts: &Options,
+) -> Option<Orbit> {
+    let mut y = guess;
+    let mut best: Option<([f64; 2], [[f64; 2]; 2], f64)> = None;
+    for _ in 0..12 {
+        let (fy, m) = flow_map(params, seed, section_phase, n0, p, y, opts)?;
+        let r = [fy[0] - y[0], fy[1] - y[1]];
+        let res = r[0].abs().max(r[1].abs());
+        if best.as_ref().is_none_or(|b| res < b.2) {
+            best = Some((y, m, res));
+        } else {
+            break; // Newton stopped converging (a kink of the map near the orbit).
+        }
+        if res < 1e-11 * (1.0 + y[0].abs().max(y[1].abs())) {
+            break;
+        }
+        // (M − I) δ = −r
+        let a = Mat::<f64>::from_fn(2, 2, |i, j| m[i][j] - if i == j { 1.0 } else { 0.0 });
+        let b = Mat::<f64>::from_fn(2, 1, |i, _| -r[i]);
+        let delta = a.partial_piv_lu().solve(&b);
+        if !(delta[(0, 0)].is_finite() && delta[(1, 0)].is_finite()) {
+            break;
+        }
+        y = [y[0] + delta[(0, 0)], y[1] + delta[(1, 0)]];
+    }
+    let (y, m, residual) = best?;
+    let refined = residual < 1e-8 * (1.0 + y[0].abs().max(y[1].abs()));
+    let start = if refined { y } else { guess };
+    let points = orbit_points(params, seed, section_phase, n0, p, start, opts)?;
+    Some(Orbit { period: p, n0, points, multipliers: multipliers(m), residual, refined })
+}
+
+/// The `p` section points of the orbit through `y` at `n0`.
+fn orbit_points(
+    params: &ModelParams,
+    seed: u64,
+    section_phase: f64,
+    n0: u64,
+    p: usize,
+    y: [f64; 2],
+    opts: &Options,
+) -> Option<Vec<[f64; 2]>> {
+    let mut points = vec![y];
+    for i in 1..p {
+        let (next, _) = flow_map(params, seed, section_phase, n0 + i as u64 - 1, 1, points[i - 1], opts)?;
+        points.push(next);
+    }
+    Some(points)
+}
+
+/// Eigenvalues of a 2×2 real matrix (faer), largest modulus first.
+pub fn multipliers(m: [[f64; 2]; 2]) -> [(f64, f64); 2] {
+    let a = Mat::<f64>::from_fn(2, 2, |i, j| m[i][j]);
+    let mut ev: Vec<(f64, f64)> = match a.eigenvalues() {
+        Ok(ev) => ev.iter().map(|c| (c.re, c.im)).collect(),
+        Err(_) => vec![(f64::NAN, 0.0), (f64::NAN, 0.0)],
+    };
+    ev.sort_by(|a, b| b.0.hypot(b.1).total_cmp(&a.0.hypot(a.1)));
+    [ev[0], ev[1]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn detects_the_smallest_period() {
+        let orbit = [[1.0, 0.0], [2.0, 0.5], [3.0, -1.0]];
+        let points: Vec<[f64; 2]> = (0..40).map(|i| orbit[i % 3]).collect();
+        assert_eq!(detect_period(&points, 16, 1e-9), Some(3));
+        let fixed: Vec<[f64; 2]> = vec![[1.0, 1.0]; 10];
+        assert_eq!(detect_period(&fixed, 16, 1e-9), Some(1));
+        let drift: Vec<[f64; 2]> = (0..40).map(|i| [i as f64 * 0.1, 0.0]).collect();
+        assert_eq!(detect_period(&drift, 16, 1e-3), None);
+        // Two repetitions are not enough evidence.
+        assert_eq!(detect_period(&points[..8], 16, 1e-9), None);
+    }
+
+    #[test]
+    fn multipliers_of_a_rotation_and_a_shear() {
+        let (s, c) = 0.3f64.sin_cos();
+        let rot = multipliers([[0.5 * c, -0.5 * s], [0.5 * s, 0.5 * c]]);
+        for (re, im) in rot {
+            assert!((re.hypot(im) - 0.5).abs() < 1e-14);
+            assert!((im.abs() - 0.5 * s).abs() < 1e-14);
+        }
+        let diag = multipliers([[0.2, 5.0], [0.0, -0.9]]);
+        assert!((diag[0].0 + 0.9).abs() < 1e-14 && (diag[1].0 - 0.2).abs() < 1e-14);
+    }
+}
