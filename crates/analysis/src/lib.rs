@@ -7,7 +7,12 @@
 //! - [`periodic`]: the smallest period of the strobe sequence, Newton shooting on the p-fold
 //!   stroboscopic map with the monodromy matrix, and the Floquet multipliers;
 //! - [`label`]: `periodic`, `quasiperiodic`, `chaotic` or `unresolved`, with documented
-//!   thresholds (`docs/analysis.md`).
+//!   thresholds (`docs/analysis.md`);
+//! - [`features`] and [`catalogue`]: trajectories grouped into attractors per sweep point
+//!   (orbits up to a cyclic shift, other attractors by the overlap of their occupied cells),
+//!   with deterministic ids, and early stopping once a trajectory is certain of one;
+//! - [`windows`]: windows of noisy trajectories labelled against the ideal gear's attractors,
+//!   and their jumps.
 //!
 //! ```
 //! use gearbif_analysis::{label, tangent::run_tangent, Label, Thresholds};
@@ -28,9 +33,15 @@
 //! assert_eq!((l, period), (Label::Periodic, Some(3)));
 //! ```
 
+pub mod catalogue;
+pub mod features;
 pub mod label;
 pub mod periodic;
 pub mod tangent;
+pub mod windows;
 
+pub use catalogue::{Attractor, Catalogue, EarlyStop, MatchSettings, StopReason};
+pub use features::Features;
 pub use label::{Label, Thresholds, exponents, label};
 pub use periodic::{Orbit, detect_period, refine_orbit};
+pub use windows::{JumpStats, Window, jump_stats, label_window};

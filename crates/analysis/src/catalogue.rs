@@ -1,0 +1,256 @@
+//! The attractor catalogue of a job: trajectories' features grouped into attractors per sweep
+//! point, with deterministic ids, and the early-stopping test against it.
+//!
+//! Periodic orbits match when they have the same period and agree point by point within
+//! `orbit_tol` up to a cyclic shift. Other attractors match when the cells their strobe points
+//! occupy overlap by at least `min_overlap` of the smaller set (Attractors.jl's featurizing
+//! idea); a match adds the new cells to the attractor. Ids are given in the order in which
+//! `assign` is called, so feeding trajectories in task order gives ids that do not depend on
+//! threads, chunks or shards.
+
+use crate::features::{Features, cell_of, overlap, same_orbit};
+use crate::label::Label;
+use crate::periodic::distance;
+use serde::{Deserialize, Serialize};
+
+/// How attractors are matched and when a trajectory is certain of one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MatchSettings {
+    /// Periodic orbits agree point by point within this distance.
+    pub orbit_tol: f64,
+    /// Cell sets overlap by at least this fraction of the smaller.
+    pub min_overlap: f64,
+    /// The side of the occupancy cells.
+    pub cell: f64,
+    /// Early stop: this many consecutive strobe points on a catalogued orbit, each within
+    /// `stop_tol` of the orbit point that follows the last.
+    pub stop_periodic: u32,
+    pub stop_tol: f64,
+    /// Early stop: this many consecutive strobe points in the cells of a catalogued attractor.
+    pub stop_chaotic: u32,
+}
+
+impl Default for MatchSettings {
+    fn default() -> Self {
+        MatchSettings {
+            orbit_tol: 1e-4,
+            min_overlap: 0.5,
+            cell: crate::features::DEFAULT_CELL,
+            stop_periodic: 10,
+            stop_tol: 1e-3,
+            stop_chaotic: 60,
+        }
+    }
+}
+
+/// One attractor of the catalogue.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Attractor {
+    pub id: u32,
+    /// The sweep point (index into the product of the model axes) it belongs to.
+    pub point: u64,
+    pub label: Label,
+    pub period: Option<u32>,
+    /// The orbit's points (periodic), canonically rotated.
+    pub orbit: Vec<[f64; 2]>,
+    /// The occupied cells (non-periodic), sorted.
+    pub cells: Vec<u64>,
+    /// `λ_max` of the first trajectory that found it, when computed.
+    pub lyapunov_max: Option<f64>,
+    /// Floquet multipliers `(re, im)` of a refined periodic orbit.
+    pub multipliers: Option<[(f64, f64); 2]>,
+    /// Trajectories assigned to it.
+    pub members: u64,
+}
+
+/// The attractors found so far.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Catalogue {
+    pub settings: MatchSettings,
+    pub attractors: Vec<Attractor>,
+}
+
+impl Catalogue {
+    pub fn new(settings: MatchSettings) -> Self {
+        Catalogue { settings, attractors: Vec::new() }
+    }
+
+    /// The attractors of one sweep point.
+    pub fn of_point(&self, point: u64) -> impl Iterator<Item = &Attractor> {
+        self.attractors.iter().filter(move |a| a.point == point)
+    }
+
+    /// The catalogued attractor these features belong to, if any.
+    pub fn find(&self, point: u64, f: &Features) -> Option<u32> {
+        let s = &self.settings;
+        self.of_point(point)
+            .find(|a| match f.label {
+                Label::Unresolved => false,
+                Label::Periodic => a.period == f.period && same_orbit(&a.orbit, &f.orbit, s.orbit_tol),
+                _ => a.label == f.label && overlap(&a.cells, &f.cells) >= s.min_overlap,
+            })
+            .map(|a| a.id)
+    }
+
+    /// The id of the attractor of a trajectory at `point` with features `f`: an existing one
+    /// that matches, or a new one. Unresolved trajectories get no id.
+    pub fn assign(&mut self, point: u64, f: &Features) -> Option<u32> {
+        if f.label == Label::Unresolved {
+            return None;
+        }
+        if let Some(id) = self.find(point, f) {
+            let a = &mut self.attractors[id as usize];
+            a.members += 1;
+            if !f.cells.is_empty() {
+                let mut cells = std::mem::take(&mut a.cells);
+                cells.extend_from_slice(&f.cells);
+                cells.sort_unstable();
+                cells.dedup();
+                a.cells = cells;
+            }
+            return Some(id);
+        }
+        let id = self.attractors.len() as u32;
+        self.attractors.push(Attractor {
+            id,
+            point,
+            label: f.label,
+            period: f.period,
+            orbit: f.orbit.clone(),
+            cells: f.cells.clone(),
+            lyapunov_max: f.lyapunov.map(|l| l[0]),
+            multipliers: None,
+            members: 1,
+        });
+        Some(id)
+    }
+
+    /// Counts one more member of attractor `id` (a trajectory stopped early on it).
+    pub fn add_member(&mut self, id: u32) {
+        self.attractors[id as usize].members += 1;
+    }
+}
+
+/// Why a trajectory stopped before its end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopReason {
+    /// It stayed on a catalogued periodic orbit for `stop_periodic` periods.
+    OnOrbit,
+    /// It stayed in a catalogued attractor's cells for `stop_chaotic` periods.
+    InCells,
+}
+
+impl StopReason {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StopReason::OnOrbit => "on-orbit",
+            StopReason::InCells => "in-cells",
+        }
+    }
+}
+
+/// Watches a trajectory's strobe points and says when it is certain to be on a catalogued
+/// attractor of its sweep point.
+pub struct EarlyStop<'a> {
+    settings: &'a MatchSettings,
+    candidates: Vec<(&'a Attractor, Streak)>,
+}
+
+#[derive(Clone, Copy, Default)]
+struct Streak {
+    /// The orbit index matched last (periodic).
+    phase: usize,
+    count: u32,
+}
+
+impl<'a> EarlyStop<'a> {
+    /// Watches for the attractors of `point` in `catalogue` (unresolved ones excluded).
+    pub fn new(catalogue: &'a Catalogue, point: u64) -> Self {
+        let candidates = catalogue.of_point(point).map(|a| (a, Streak::default())).collect();
+        EarlyStop { settings: &catalogue.settings, candidates }
+    }
+
+    /// Whether there is anything to stop on.
+    pub fn is_empty(&self) -> bool {
+        self.candidates.is_empty()
+    }
+
+    /// The next strobe point. Returns the attractor and the reason once it is certain.
+    pub fn push(&mut self, p: [f64; 2]) -> Option<(u32, StopReason)> {
+        let s = self.settings;
+        for (a, streak) in &mut self.candidates {
+            if a.label == Label::Periodic {
+                let n = a.orbit.len();
+                let expected = (streak.phase + 1) % n;
+                if streak.count > 0 && distance(p, a.orbit[expected]) < s.stop_tol {
+                    streak.phase = expected;
+                    streak.count += 1;
+                } else if let Some(j) = (0..n).find(|&j| distance(p, a.orbit[j]) < s.stop_tol) {
+                    *streak = Streak { phase: j, count: 1 };
+                } else {
+                    streak.count = 0;
+                }
+                if streak.count >= s.stop_periodic {
+                    return Some((a.id, StopReason::OnOrbit));
+                }
+            } else {
+                if a.cells.binary_search(&cell_of(p, s.cell)).is_ok() {
+                    streak.count += 1;
+                } else {
+                    streak.count = 0;
+                }
+                if streak.count >= s.stop_chaotic {
+                    return Some((a.id, StopReason::InCells));
+                }
+            }
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::features::Features;
+
+    fn periodic(points: &[[f64; 2]]) -> Features {
+        Features::new(Label::Periodic, Some(points.len()), points, None, 0.25)
+    }
+
+    #[test]
+    fn ids_follow_first_appearance_and_orbits_match_across_phases() {
+        let mut c = Catalogue::new(MatchSettings::default());
+        let a = [[1.0, 0.0], [2.0, 1.0], [0.5, -1.0]];
+        let b = [[2.0, 1.0], [0.5, -1.0], [1.0, 0.0]];
+        assert_eq!(c.assign(0, &periodic(&a)), Some(0));
+        assert_eq!(c.assign(0, &periodic(&b)), Some(0), "the same orbit, seen one strobe later");
+        assert_eq!(c.assign(1, &periodic(&a)), Some(1), "another sweep point, another attractor");
+        let cloud: Vec<[f64; 2]> =
+            (0..200).map(|i| [(i as f64 * 0.37).sin() * 3.0, (i as f64 * 0.73).cos()]).collect();
+        let chaotic = Features::new(Label::Chaotic, None, &cloud, Some([0.05, -0.2]), 0.25);
+        assert_eq!(c.assign(0, &chaotic), Some(2));
+        let later = Features::new(Label::Chaotic, None, &cloud[50..], Some([0.05, -0.2]), 0.25);
+        assert_eq!(c.assign(0, &later), Some(2));
+        assert_eq!(c.attractors[0].members, 2);
+        assert_eq!(c.assign(0, &Features::new(Label::Unresolved, None, &cloud, None, 0.25)), None);
+    }
+
+    #[test]
+    fn early_stop_needs_a_streak_on_the_orbit_in_order() {
+        let mut c = Catalogue::new(MatchSettings { stop_periodic: 4, ..MatchSettings::default() });
+        let orbit = [[1.0, 0.0], [2.0, 1.0], [0.5, -1.0]];
+        c.assign(0, &periodic(&orbit));
+        let mut es = EarlyStop::new(&c, 0);
+        // Near the points but out of order: never certain.
+        for p in [orbit[0], orbit[2], orbit[1], orbit[0], orbit[2]] {
+            assert_eq!(es.push(p), None);
+        }
+        let mut es = EarlyStop::new(&c, 0);
+        let seq = [orbit[1], orbit[2], orbit[0], orbit[1]];
+        let got: Vec<_> = seq.iter().map(|&p| es.push([p[0] + 1e-5, p[1]])).collect();
+        assert_eq!(got, vec![None, None, None, Some((0, StopReason::OnOrbit))]);
+        assert!(EarlyStop::new(&c, 1).is_empty());
+    }
+}
