@@ -224,7 +224,7 @@ impl Job {
         for (key, v) in [("rtol", integ.rtol), ("atol", integ.atol), ("escape", integ.escape)] {
             if !(v > 0.0 && v.is_finite()) {
                 return Err(
-                    r.error(&["integrator", key], format!("must be a positive, finite number, got {v}"))
+                    r.error(&["integrator", key], format!("must be a positive, finite number, got {v:?}"))
                 );
             }
         }
@@ -453,6 +453,12 @@ fn validate_axis(
     if matches!(spec, AxisSpec::Logspace(..)) && (a.abs() > 300.0 || b.abs() > 300.0) {
         return Err(r.error(&at_tag, "logspace takes exponents (decades): 10^a to 10^b, with |a|, |b| ≤ 300"));
     }
+    if let Some(kind) = non_numeric_kind(model, path) {
+        return Err(r.error(
+            at,
+            format!("not a numeric model parameter: {path} is {kind}; only numbers can be swept"),
+        ));
+    }
     // Every value alone on the base model: the path must exist, be numeric, and give a valid model.
     let values = spec.values();
     let checks = if values.len() > 2_000 {
@@ -469,6 +475,23 @@ fn validate_axis(
         m.validate().map_err(|e| r.error(at, format!("{path} = {v} gives an invalid model: {e}")))?;
     }
     Ok(())
+}
+
+/// What the parameter at `path` is, if it is in the model and not a number ("a string", …).
+fn non_numeric_kind(model: &ModelParams, path: &str) -> Option<String> {
+    let mut node = toml::Value::try_from(model).ok()?;
+    for key in path.strip_prefix("model.").unwrap_or(path).split('.') {
+        node = node.as_table_mut()?.remove(key)?;
+    }
+    match node {
+        toml::Value::Float(_) | toml::Value::Integer(_) => None,
+        toml::Value::Table(_) => Some("a table of parameters".into()),
+        other => Some(format!("{} ({other})", article(other.type_str()))),
+    }
+}
+
+fn article(kind: &str) -> String {
+    if kind.starts_with(['a', 'e', 'i', 'o', 'u']) { format!("an {kind}") } else { format!("a {kind}") }
 }
 
 fn validate_initial(r: &Reader<'_>, spec: &InitialSpec) -> Result<(), JobError> {

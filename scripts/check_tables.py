@@ -1,0 +1,140 @@
+#!/usr/bin/env python3
+"""Read a `gearbif run` output directory with pyarrow, polars and DuckDB; check the tables
+against the contract of SPEC §5 (column names and types, the job in every file's key-value
+metadata, zstd, statistics, task order, no NaN) and the manifest; print a summary.
+
+    python scripts/check_tables.py results/ci-small
+
+Exits non-zero with a message on the first broken rule.
+"""
+import glob
+import json
+import math
+import os
+import sys
+
+import duckdb
+import polars as pl
+import pyarrow as pa
+import pyarrow.compute as pc
+import pyarrow.parquet as pq
+
+TASK_COLUMNS = {
+    "task_id": pa.uint64(),
+    "seed": pa.uint64(),
+    "x0": pa.float64(),
+    "v0": pa.float64(),
+    "realization": pa.uint32(),
+}
+RESULT_COLUMNS = {"status": pa.string(), "rhs_evals": pa.uint64(), "events": pa.uint64()}
+STROBE_COLUMNS = {"task_id": pa.uint64(), "n": pa.uint32(), "tau": pa.float64(), "x": pa.float64(), "v": pa.float64()}
+STATUSES = {"ok", "escaped", "step-underflow", "chattering"}
+
+
+def fail(msg: str) -> None:
+    sys.exit(f"check_tables: {msg}")
+
+
+def check(cond: bool, msg: str) -> None:
+    if not cond:
+        fail(msg)
+
+
+def file_job(path: str) -> dict:
+    """The job JSON in a Parquet file's key-value metadata; also checks zstd and statistics."""
+    meta = pq.read_metadata(path)
+    kv = {k.decode(): v.decode() for k, v in (meta.metadata or {}).items()}
+    check("gearbif.job" in kv, f"{path}: no gearbif.job in the key-value metadata")
+    for rg in range(meta.num_row_groups):
+        for c in range(meta.num_columns):
+            col = meta.row_group(rg).column(c)
+            check(col.compression == "ZSTD", f"{path}: column {col.path_in_schema} is {col.compression}, not ZSTD")
+            check(col.is_stats_set, f"{path}: column {col.path_in_schema} has no statistics")
+    return json.loads(kv["gearbif.job"])
+
+
+def check_schema(path: str, schema: pa.Schema, expected: dict) -> None:
+    got = {f.name: f.type for f in schema}
+    check(got == expected, f"{path}: columns {got} != {expected}")
+
+
+def main(out: str) -> None:
+    manifest = json.load(open(os.path.join(out, "manifest.json")))
+    check(manifest["state"] == "complete", f"{out}: the run is not complete ({manifest['state']})")
+    job = manifest["job"]
+    axes = [a["path"] for a in job["sweep"]["axes"]]
+
+    # tasks.parquet with pyarrow
+    tasks_path = os.path.join(out, "tasks.parquet")
+    tasks = pq.read_table(tasks_path)
+    expected = dict(TASK_COLUMNS)
+    expected.update({a: pa.float64() for a in axes})
+    expected.update(RESULT_COLUMNS)
+    check_schema(tasks_path, tasks.schema, expected)
+    check(list(tasks.column_names) == list(expected), f"{tasks_path}: column order {tasks.column_names}")
+    check(file_job(tasks_path) == job, f"{tasks_path}: gearbif.job differs from the manifest's job")
+    n_tasks = tasks.num_rows
+    check(n_tasks == manifest["counts"]["tasks"], f"{tasks_path}: {n_tasks} rows, manifest says {manifest['counts']['tasks']}")
+    ids = tasks.column("task_id").to_pylist()
+    check(ids == list(range(n_tasks)), f"{tasks_path}: task_id is not 0..{n_tasks} in order")
+    check(set(tasks.column("status").to_pylist()) <= STATUSES, f"{tasks_path}: unknown status")
+    for name in ["x0", "v0", *axes]:
+        col = tasks.column(name)
+        check(col.null_count == 0 and not pc.any(pc.is_nan(col)).as_py(), f"{tasks_path}: {name} has NaN or null")
+
+    # strobe parts with pyarrow
+    parts = sorted(glob.glob(os.path.join(out, "strobe", "*.parquet")))
+    record = job["run"]["record"]
+    check((len(parts) > 0) == (record > 0), f"{out}: {len(parts)} strobe parts with record = {record}")
+    strobe_rows = 0
+    for p in parts:
+        t = pq.read_table(p)
+        check_schema(p, t.schema, STROBE_COLUMNS)
+        check(file_job(p) == job, f"{p}: gearbif.job differs from the manifest's job")
+        strobe_rows += t.num_rows
+    check(strobe_rows == manifest["counts"]["strobe_rows"], f"{out}: {strobe_rows} strobe rows, manifest says {manifest['counts']['strobe_rows']}")
+
+    # polars: the same counts, the status column as str, rows in (task_id, n) order, no NaN
+    pdf = pl.read_parquet(tasks_path)
+    check(pdf.height == n_tasks and pdf.schema["status"] == pl.String and pdf.schema["task_id"] == pl.UInt64, f"polars reads {pdf.schema}")
+    status_counts = {r["status"]: r["len"] for r in pdf.group_by("status").len().iter_rows(named=True)}
+    check(status_counts == {k: v for k, v in manifest["counts"]["status"].items() if v}, f"status counts {status_counts} vs manifest")
+    if parts:
+        sdf = pl.read_parquet(os.path.join(out, "strobe", "*.parquet"))
+        check(sdf.schema["n"] == pl.UInt32 and sdf.height == strobe_rows, f"polars reads strobe {sdf.schema}")
+        keys = sdf.select(["task_id", "n"])
+        check(keys.equals(keys.sort(["task_id", "n"])), "strobe rows are not in (task_id, n) order")
+        check(not keys.is_duplicated().any(), "duplicate strobe rows")
+        check(sdf.select(pl.col(["tau", "x", "v"]).is_nan().any()).sum_horizontal()[0] == 0, "NaN in the strobe rows")
+
+    # DuckDB: a join of the two tables by task_id
+    con = duckdb.connect()
+    con.execute(f"create view tasks as select * from read_parquet('{tasks_path}')")
+    if parts:
+        con.execute(f"create view strobe as select * from read_parquet('{os.path.join(out, 'strobe', '*.parquet')}')")
+        orphans = con.execute("select count(*) from strobe s anti join tasks t using (task_id)").fetchall()[0][0]
+        check(orphans == 0, f"{orphans} strobe rows of no task")
+        x_min, x_max = con.execute("select min(x), max(x) from strobe").fetchall()[0]
+    else:
+        x_min = x_max = math.nan
+    types = dict(con.execute("select column_name, column_type from (describe tasks)").fetchall())
+    check(types["task_id"] == "UBIGINT" and types["realization"] == "UINTEGER" and types["status"] == "VARCHAR", f"DuckDB types {types}")
+    by_axis = ""
+    if axes:
+        a = axes[0]
+        rows = con.execute(f'select "{a}", count(*), avg(rhs_evals) from tasks group by 1 order by 1').fetchall()
+        by_axis = f", {len(rows)} values of {a}"
+
+    size = sum(os.path.getsize(p) for p in parts)
+    per_row = f"{size / strobe_rows:.1f} bytes/strobe row" if strobe_rows else "no strobe rows"
+    print(
+        f"{out}: job '{job['name']}' (fingerprint {manifest['fingerprint']}): {n_tasks} tasks {status_counts}{by_axis}; "
+        f"{strobe_rows} strobe rows in {len(parts)} parts ({per_row}), x in [{x_min:.4f}, {x_max:.4f}]; "
+        f"read by pyarrow {pa.__version__}, polars {pl.__version__}, DuckDB {duckdb.__version__}: OK"
+    )
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    main(sys.argv[1])

@@ -1,0 +1,124 @@
+//! `gearbif run` gives the same tables whatever the thread count, and they hold what SPEC §5
+//! says: the columns and their types, rows in task order, the job in every file's metadata.
+
+mod run_support;
+use run_support::*;
+
+#[test]
+fn one_and_two_threads_give_identical_tables() {
+    let dir = scratch("threads");
+    let (one, two) = (dir.join("one"), dir.join("two"));
+    let job = job("small-noisy.toml");
+    ok(&gearbif(&["run", &job, "--out", one.to_str().unwrap(), "--threads", "1", "--quiet"]));
+    ok(&gearbif(&["run", &job, "--out", two.to_str().unwrap(), "--threads", "2", "--quiet"]));
+
+    let tasks = |d: &std::path::Path| table(&[d.join("tasks.parquet")]);
+    let strobe = |d: &std::path::Path| table(&strobe_parts(d));
+    assert_eq!(tasks(&one), tasks(&two));
+    assert_eq!(strobe(&one), strobe(&two));
+    // Stronger still: the files are byte for byte the same.
+    let (a, b) = (tables_bytes(&one), tables_bytes(&two));
+    assert_eq!(a.len(), b.len());
+    for ((na, ba), (nb, bb)) in a.iter().zip(&b) {
+        assert_eq!(na, nb);
+        assert!(ba == bb, "{na} differs between 1 and 2 threads");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn tables_have_the_contract_columns_in_task_order() {
+    let dir = scratch("columns");
+    let out = dir.join("out");
+    let err = ok(&gearbif(&["run", &job("small-noisy.toml"), "--out", out.to_str().unwrap()]));
+    assert!(err.contains("24 tasks") && err.contains("escaped"), "summary line: {err}");
+
+    let t = table(&[out.join("tasks.parquet")]);
+    let names: Vec<&str> = t.columns.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "task_id",
+            "seed",
+            "x0",
+            "v0",
+            "realization",
+            "model.stiffness.sigma_k",
+            "status",
+            "rhs_evals",
+            "events"
+        ]
+    );
+    let types: Vec<&str> = t.columns.iter().map(|(_, ty)| ty.as_str()).collect();
+    assert_eq!(
+        types,
+        ["UInt64", "UInt64", "Float64", "Float64", "UInt32", "Float64", "Utf8", "UInt64", "UInt64"]
+    );
+    // 3 noise levels × 4 initial conditions × 2 realizations, realization fastest.
+    assert_eq!(t.rows.len(), 24);
+    let ids: Vec<u64> = t.column("task_id").iter().map(Cell::u64).collect();
+    assert_eq!(ids, (0..24).collect::<Vec<_>>());
+    let real: Vec<u64> = t.column("realization").iter().map(Cell::u64).collect();
+    assert_eq!(&real[..4], [0, 1, 0, 1]);
+    let sk: Vec<f64> = t.column("model.stiffness.sigma_k").iter().map(Cell::f64).collect();
+    assert_eq!((sk[0], sk[7], sk[8], sk[23]), (0.0, 0.0, 0.1, 0.3));
+    let x0: Vec<f64> = t.column("x0").iter().map(Cell::f64).collect();
+    assert_eq!(x0[0], x0[1], "realizations share their initial condition");
+    assert_eq!(x0[0], x0[8], "every noise level sees the same initial conditions");
+    assert!(x0.iter().all(|x| (-12.0..4.0).contains(x)));
+    let seeds: Vec<u64> = t.column("seed").iter().map(Cell::u64).collect();
+    let mut distinct = seeds.clone();
+    distinct.sort();
+    distinct.dedup();
+    assert_eq!(distinct.len(), 24, "every task has its own seed");
+    // SplitMix64 from the master seed 20040511: task 0 gets its first output.
+    assert_eq!(seeds[0], gearbif_sweep::seed::task_seed(20040511, 0));
+    // The escape bound of 11 is tight: some trajectories escape, and the run goes on.
+    let status: Vec<String> = t.column("status").iter().map(|c| c.str().to_string()).collect();
+    assert!(status.iter().any(|s| s == "ok") && status.iter().any(|s| s == "escaped"), "{status:?}");
+    assert!(status.iter().all(|s| ["ok", "escaped", "step-underflow", "chattering"].contains(&s.as_str())));
+
+    // Strobe rows: task order, then n; full records for trajectories that stayed, no NaN.
+    let s = table(&strobe_parts(&out));
+    let cols: Vec<(&str, &str)> = s.columns.iter().map(|(n, t)| (n.as_str(), t.as_str())).collect();
+    assert_eq!(
+        cols,
+        [("task_id", "UInt64"), ("n", "UInt32"), ("tau", "Float64"), ("x", "Float64"), ("v", "Float64")]
+    );
+    let keys: Vec<(u64, u64)> = s.rows.iter().map(|r| (r[0].u64(), r[1].u64())).collect();
+    assert!(keys.windows(2).all(|w| w[0] < w[1]), "strobe rows are sorted by (task_id, n)");
+    for (id, st) in status.iter().enumerate() {
+        let n: Vec<u64> = keys.iter().filter(|k| k.0 == id as u64).map(|k| k.1).collect();
+        if st == "ok" {
+            assert_eq!(n, (21..=50).collect::<Vec<_>>(), "task {id}: n = transient+1 ..= transient+record");
+        } else {
+            assert!(n.len() < 30, "task {id} escaped but has all its strobe points");
+        }
+    }
+    for r in &s.rows {
+        let (tau, x, v) = (r[2].f64(), r[3].f64(), r[4].f64());
+        assert!(tau.is_finite() && x.is_finite() && v.is_finite());
+        assert!((tau - r[1].u64() as f64 * std::f64::consts::TAU).abs() < 1e-9, "section phase 0");
+    }
+    // Five chunks of five tasks (the last has four): one strobe part each.
+    assert_eq!(strobe_parts(&out).len(), 5);
+    assert!(!out.join("chunks").exists(), "per-chunk task rows are removed once tasks.parquet is whole");
+
+    // The normalised job is in every Parquet file and in the manifest.
+    let m = manifest(&out);
+    assert_eq!(m["state"], "complete");
+    assert_eq!(m["counts"]["tasks"], 24);
+    assert_eq!(m["counts"]["strobe_rows"].as_u64(), Some(s.rows.len() as u64));
+    assert_eq!(m["chunks"]["done"], 5);
+    assert_eq!(m["job"]["run"]["chunk"], 5);
+    let mut files = vec![out.join("tasks.parquet")];
+    files.extend(strobe_parts(&out));
+    for f in files {
+        let (_, kv) = read(&f);
+        let job = &kv.iter().find(|(k, _)| k == "gearbif.job").expect("gearbif.job in the metadata").1;
+        let job: serde_json::Value = serde_json::from_str(job).unwrap();
+        assert_eq!(job, m["job"], "{}", f.display());
+        assert_eq!(job["sweep"]["axes"][0]["path"], "model.stiffness.sigma_k");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
