@@ -19,11 +19,13 @@
 //! # std::fs::remove_dir_all(&dir).unwrap();
 //! ```
 
+mod encodings;
 mod read;
 mod sink;
 mod tables;
 mod task_table;
 
+pub use encodings::strobe_encodings;
 pub use read::{BatchIter, ParquetSource};
 pub use sink::{ParquetSink, StoreError, temporary_path};
 pub use tables::{SeriesRows, StrobeRows};

@@ -5,7 +5,7 @@ use arrow_schema::SchemaRef;
 use parquet::arrow::ArrowWriter;
 use parquet::basic::{Compression, ZstdLevel};
 use parquet::file::metadata::KeyValue;
-use parquet::file::properties::{EnabledStatistics, WriterProperties};
+use parquet::file::properties::{EnabledStatistics, WriterProperties, WriterPropertiesBuilder};
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
@@ -41,15 +41,28 @@ impl ParquetSink {
     /// Starts `path` (written as `path.partial` until finished) with `schema` and key-value
     /// `metadata`.
     pub fn create(path: &Path, schema: SchemaRef, metadata: &[(String, String)]) -> Result<Self, StoreError> {
+        Self::create_with(path, schema, metadata, |b| b)
+    }
+
+    /// Like [`ParquetSink::create`], with the writer properties adjusted by `tune` (column
+    /// encodings, say; see [`crate::strobe_encodings`]).
+    pub fn create_with(
+        path: &Path,
+        schema: SchemaRef,
+        metadata: &[(String, String)],
+        tune: impl FnOnce(WriterPropertiesBuilder) -> WriterPropertiesBuilder,
+    ) -> Result<Self, StoreError> {
         let tmp = temporary_path(path);
         let file = File::create(&tmp).map_err(|source| StoreError::Io { path: tmp.clone(), source })?;
         let kv = metadata.iter().map(|(k, v)| KeyValue::new(k.clone(), v.clone())).collect();
-        let props = WriterProperties::builder()
-            .set_compression(Compression::ZSTD(ZstdLevel::try_new(3).expect("zstd level 3 is valid")))
-            .set_statistics_enabled(EnabledStatistics::Page)
-            .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
-            .set_key_value_metadata(Some(kv))
-            .build();
+        let props = tune(
+            WriterProperties::builder()
+                .set_compression(Compression::ZSTD(ZstdLevel::try_new(3).expect("zstd level 3 is valid")))
+                .set_statistics_enabled(EnabledStatistics::Page)
+                .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
+                .set_key_value_metadata(Some(kv)),
+        )
+        .build();
         let writer = ArrowWriter::try_new(file, schema, Some(props))
             .map_err(|source| StoreError::Parquet { path: tmp.clone(), source })?;
         Ok(ParquetSink { path: path.to_path_buf(), tmp, writer: Some(writer) })

@@ -17,7 +17,7 @@ use crate::tasks::{Task, TaskList};
 use arrow_array::{Array, RecordBatch, StringArray};
 use gearbif_model::{ModelParams, RunSpec, Sample, TrajectoryObserver, simulate};
 use gearbif_ode::Options;
-use gearbif_store::{ParquetSink, ParquetSource, StrobeRows, TaskRow, TaskRows};
+use gearbif_store::{ParquetSink, ParquetSource, StrobeRows, TaskRow, TaskRows, strobe_encodings};
 use rayon::prelude::*;
 use serde_json::json;
 use std::ops::ControlFlow;
@@ -405,10 +405,11 @@ impl Ctx<'_> {
             "chunk": c, "first_task": range.start, "tasks": range.end - range.start, "strobe_rows": strobe_rows,
         });
         if self.tasks.job().run.record > 0 {
-            let mut sink = ParquetSink::create(
+            let mut sink = ParquetSink::create_with(
                 &self.layout.strobe_part(c),
                 StrobeRows::schema(),
                 &self.metadata(chunk_meta.clone()),
+                strobe_encodings,
             )?;
             for o in &mut outputs {
                 if !o.strobe.is_empty() {
