@@ -86,19 +86,20 @@ impl Catalogue {
         let s = &self.settings;
         self.of_point(point)
             .find(|a| match f.label {
-                Label::Unresolved => false,
                 Label::Periodic => a.period == f.period && same_orbit(&a.orbit, &f.orbit, s.orbit_tol),
+                // Without exponents a bounded non-periodic trajectory is unresolved on its own,
+                // but its cells can still show it on a catalogued non-periodic attractor.
+                Label::Unresolved => {
+                    a.label != Label::Periodic && overlap(&a.cells, &f.cells) >= s.min_overlap
+                }
                 _ => a.label == f.label && overlap(&a.cells, &f.cells) >= s.min_overlap,
             })
             .map(|a| a.id)
     }
 
     /// The id of the attractor of a trajectory at `point` with features `f`: an existing one
-    /// that matches, or a new one. Unresolved trajectories get no id.
+    /// that matches, or a new one. An unresolved trajectory may match but never founds one.
     pub fn assign(&mut self, point: u64, f: &Features) -> Option<u32> {
-        if f.label == Label::Unresolved {
-            return None;
-        }
         if let Some(id) = self.find(point, f) {
             let a = &mut self.attractors[id as usize];
             a.members += 1;
@@ -110,6 +111,9 @@ impl Catalogue {
                 a.cells = cells;
             }
             return Some(id);
+        }
+        if f.label == Label::Unresolved {
+            return None;
         }
         let id = self.attractors.len() as u32;
         self.attractors.push(Attractor {
@@ -170,6 +174,11 @@ impl<'a> EarlyStop<'a> {
     pub fn new(catalogue: &'a Catalogue, point: u64) -> Self {
         let candidates = catalogue.of_point(point).map(|a| (a, Streak::default())).collect();
         EarlyStop { settings: &catalogue.settings, candidates }
+    }
+
+    /// The watched attractor with this id.
+    pub fn attractor(&self, id: u32) -> Option<&'a Attractor> {
+        self.candidates.iter().map(|(a, _)| *a).find(|a| a.id == id)
     }
 
     /// Whether there is anything to stop on.
@@ -234,7 +243,11 @@ mod tests {
         let later = Features::new(Label::Chaotic, None, &cloud[50..], Some([0.05, -0.2]), 0.25);
         assert_eq!(c.assign(0, &later), Some(2));
         assert_eq!(c.attractors[0].members, 2);
-        assert_eq!(c.assign(0, &Features::new(Label::Unresolved, None, &cloud, None, 0.25)), None);
+        // Unresolved on its own, but on the catalogued cloud's cells: it joins it...
+        assert_eq!(c.assign(0, &Features::new(Label::Unresolved, None, &cloud, None, 0.25)), Some(2));
+        // ...and elsewhere founds nothing.
+        let far: Vec<[f64; 2]> = cloud.iter().map(|p| [p[0] + 100.0, p[1]]).collect();
+        assert_eq!(c.assign(0, &Features::new(Label::Unresolved, None, &far, None, 0.25)), None);
     }
 
     #[test]

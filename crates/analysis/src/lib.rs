@@ -36,6 +36,7 @@
 pub mod catalogue;
 pub mod features;
 pub mod label;
+pub mod mapper;
 pub mod periodic;
 pub mod tangent;
 pub mod windows;
@@ -43,5 +44,6 @@ pub mod windows;
 pub use catalogue::{Attractor, Catalogue, EarlyStop, MatchSettings, StopReason};
 pub use features::Features;
 pub use label::{Label, Thresholds, exponents, label};
+pub use mapper::{Mapped, MapperSettings, Watch, map_trajectory};
 pub use periodic::{Orbit, detect_period, refine_orbit};
 pub use windows::{JumpStats, Window, jump_stats, label_window};

@@ -1,0 +1,189 @@
+//! The attractor mapper: one trajectory in, its label, exponents, features, windows and (with
+//! early stopping) the catalogued attractor it is certain of out. Basin maps, bifurcation
+//! diagrams and jump statistics are loops over [`map_trajectory`].
+
+use crate::catalogue::{Attractor, EarlyStop, MatchSettings, StopReason};
+use crate::features::Features;
+use crate::label::{Label, Thresholds, exponents, label};
+use crate::tangent::orthonormalize;
+use crate::windows::{JumpStats, Window, jump_stats, label_window};
+use gearbif_model::{ModelParams, RunSpec, TrajectoryEnd, simulate_landed};
+use gearbif_ode::{Options, Stats};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::TAU;
+use std::ops::ControlFlow;
+
+/// How trajectories are analysed (the job's `[analysis]`, resolved).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapperSettings {
+    /// Integrate the tangent dynamics for the Lyapunov spectrum and the windows' exponents.
+    pub lyapunov: bool,
+    /// Periods after the transient that the labeller uses.
+    pub label_periods: u64,
+    /// Periods per window (0: no windows).
+    pub window: u64,
+    pub thresholds: Thresholds,
+    pub matching: MatchSettings,
+    /// A regular window lies within this mean distance of a reference orbit to be assigned it.
+    pub near: f64,
+}
+
+impl Default for MapperSettings {
+    fn default() -> Self {
+        MapperSettings {
+            lyapunov: true,
+            label_periods: 1000,
+            window: 100,
+            thresholds: Thresholds::default(),
+            matching: MatchSettings::default(),
+            near: 1.0,
+        }
+    }
+}
+
+/// Everything the mapper learnt of one trajectory.
+#[derive(Debug, Clone)]
+pub struct Mapped {
+    pub status: gearbif_model::TrajectoryStatus,
+    pub stats: Stats,
+    pub label: Label,
+    pub period: Option<u32>,
+    /// `[λ_max, λ_min]` per unit τ over the labelled periods (not for early-stopped runs).
+    pub lyapunov: Option<[f64; 2]>,
+    pub features: Features,
+    /// The strobe index of `features.orbit[0]` (periodic).
+    pub orbit_n0: Option<u64>,
+    /// The catalogued attractor the run stopped on, and why.
+    pub stopped: Option<(u32, StopReason)>,
+    /// Periods integrated in all.
+    pub periods: u64,
+    pub windows: Vec<Window>,
+    pub jumps: Option<JumpStats>,
+}
+
+/// What to watch for while mapping: catalogued attractors to stop on, and the reference
+/// (noise-free) attractors that windows are labelled against.
+pub struct Watch<'a> {
+    pub early_stop: Option<EarlyStop<'a>>,
+    pub references: &'a [&'a Attractor],
+}
+
+/// Maps one trajectory. `on_record(n, τ, [x, v])` receives the `spec.record` strobe points after
+/// the transient; the labeller sees `settings.label_periods` of them, whatever `record` is. With
+/// early stopping the run ends once its attractor is certain, but never before the recorded
+/// points are all written.
+pub fn map_trajectory(
+    params: &ModelParams,
+    seed: u64,
+    spec: &RunSpec,
+    opts: &Options,
+    settings: &MapperSettings,
+    watch: Watch<'_>,
+    on_record: impl FnMut(u64, f64, [f64; 2]),
+) -> Mapped {
+    if settings.lyapunov {
+        drive::<6>(params, seed, spec, opts, settings, watch, on_record)
+    } else {
+        drive::<2>(params, seed, spec, opts, settings, watch, on_record)
+    }
+}
+
+fn drive<const N: usize>(
+    params: &ModelParams,
+    seed: u64,
+    spec: &RunSpec,
+    opts: &Options,
+    settings: &MapperSettings,
+    mut watch: Watch<'_>,
+    mut on_record: impl FnMut(u64, f64, [f64; 2]),
+) -> Mapped {
+    let transient = spec.transient;
+    let full = RunSpec { record: spec.record.max(settings.label_periods), ..spec.clone() };
+    let last_record = transient + spec.record;
+    // The recorded points are written in full; with none to write, a run may stop at once.
+    let stop_from = if spec.record == 0 { 0 } else { last_record };
+    let last_label = transient + settings.label_periods;
+    let mut points: Vec<[f64; 2]> = Vec::with_capacity(settings.label_periods.min(1 << 16) as usize);
+    let mut logs: Vec<[f64; 2]> = Vec::new();
+    let mut first_label_n = None;
+    let mut stopped = None;
+    let mut periods = 0;
+    let end: TrajectoryEnd<N> = simulate_landed::<N, _>(params, seed, &full, opts, |n, tau, y| {
+        periods = n;
+        let stretch = (N == 6).then(|| {
+            let y6: &mut [f64; 6] = (&mut y[..]).try_into().expect("N is 6");
+            orthonormalize(y6)
+        });
+        let p = [y[0], y[1]];
+        if n > transient && n <= last_record {
+            on_record(n, tau, p);
+        }
+        if n > transient && n <= last_label {
+            first_label_n.get_or_insert(n);
+            points.push(p);
+            if let Some(s) = stretch {
+                logs.push(s);
+            }
+        }
+        if let Some(es) = &mut watch.early_stop
+            && let Some(hit) = es.push(p)
+        {
+            stopped.get_or_insert(hit);
+        }
+        if stopped.is_some() && n >= stop_from { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+    });
+
+    let logs_opt = (N == 6 && !logs.is_empty()).then_some(&logs[..]);
+    let (label, period, lyapunov) = match stopped {
+        Some((id, _)) => {
+            let a = watch.early_stop.as_ref().and_then(|es| es.attractor(id));
+            (a.map_or(Label::Unresolved, |a| a.label), a.and_then(|a| a.period), None)
+        }
+        None => {
+            let (l, p) = label(&points, logs_opt, &settings.thresholds);
+            (l, p.map(|p| p as u32), logs_opt.and_then(exponents))
+        }
+    };
+    let features =
+        Features::new(label, period.map(|p| p as usize), &points, lyapunov, settings.matching.cell);
+    let orbit_n0 = match (period, first_label_n) {
+        (Some(p), Some(first)) if !features.orbit.is_empty() && stopped.is_none() => {
+            let tail = &points[points.len() - p as usize..];
+            let k = tail.iter().position(|q| *q == features.orbit[0]).unwrap_or(0);
+            Some(first + (points.len() - p as usize + k) as u64)
+        }
+        _ => None,
+    };
+
+    let (windows, jumps) =
+        if settings.window > 0 && !watch.references.is_empty() && N == 6 && stopped.is_none() {
+            let w = settings.window as usize;
+            let windows: Vec<Window> = points
+                .chunks_exact(w)
+                .zip(logs.chunks_exact(w))
+                .enumerate()
+                .map(|(i, (pts, ls))| {
+                    let ftle = ls.iter().map(|l| l[0]).sum::<f64>() / (w as f64 * TAU);
+                    label_window(i as u32, pts, ftle, watch.references, settings.near, settings.matching.cell)
+                })
+                .collect();
+            let stats = jump_stats(&windows, settings.window);
+            (windows, Some(stats))
+        } else {
+            (Vec::new(), None)
+        };
+
+    Mapped {
+        status: end.status,
+        stats: end.stats,
+        label,
+        period,
+        lyapunov,
+        features,
+        orbit_n0,
+        stopped,
+        periods,
+        windows,
+        jumps,
+    }
+}

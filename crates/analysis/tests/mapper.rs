@@ -1,0 +1,131 @@
+//! The attractor mapper on the ideal gear: the paper's two attractors, a small basin grid with
+//! and without early stopping, and windows of a noisy run against the ideal gear's attractors.
+
+use gearbif_analysis::{Catalogue, EarlyStop, Label, MapperSettings, MatchSettings, Watch, map_trajectory};
+use gearbif_model::{ModelParams, RunSpec, StiffnessParams};
+use gearbif_ode::Options;
+
+fn spec(x0: f64, v0: f64, transient: u64) -> RunSpec {
+    RunSpec { x0, v0, transient, record: 0, section_phase: 0.0, escape: 1e6 }
+}
+
+fn settings(lyapunov: bool, label_periods: u64) -> MapperSettings {
+    MapperSettings { lyapunov, label_periods, ..MapperSettings::default() }
+}
+
+fn catalogue_of_the_two_attractors(p: &ModelParams) -> Catalogue {
+    let mut c = Catalogue::new(MatchSettings::default());
+    for (x0, v0) in [(-9.0, 1.0), (-9.0, -1.0)] {
+        let m = map_trajectory(
+            p,
+            0,
+            &spec(x0, v0, 300),
+            &Options::default(),
+            &settings(true, 600),
+            Watch { early_stop: None, references: &[] },
+            |_, _, _| {},
+        );
+        c.assign(0, &m.features);
+    }
+    c
+}
+
+#[test]
+fn the_two_initial_conditions_find_the_two_attractors() {
+    let p = ModelParams::default();
+    let c = catalogue_of_the_two_attractors(&p);
+    assert_eq!(c.attractors.len(), 2);
+    assert_eq!((c.attractors[0].label, c.attractors[0].period), (Label::Periodic, Some(3)));
+    assert_eq!(c.attractors[1].label, Label::Chaotic);
+    assert!(c.attractors[1].lyapunov_max.unwrap() > 0.03);
+}
+
+#[test]
+fn a_basin_grid_shows_both_attractors_with_and_without_early_stopping() {
+    let p = ModelParams::default();
+    let pilot = catalogue_of_the_two_attractors(&p);
+    let grid: Vec<(f64, f64)> = (0..6)
+        .flat_map(|i| (0..5).map(move |j| (-12.0 + 16.0 * i as f64 / 5.0, -4.0 + 8.0 * j as f64 / 4.0)))
+        .collect();
+    let mut full_ids = Vec::new();
+    let mut fast_ids = Vec::new();
+    let (mut full_periods, mut fast_periods) = (0, 0);
+    for &(x0, v0) in &grid {
+        // Without early stopping: label from the whole record, then look the features up.
+        let m = map_trajectory(
+            &p,
+            0,
+            &spec(x0, v0, 300),
+            &Options::default(),
+            &settings(false, 300),
+            Watch { early_stop: None, references: &[] },
+            |_, _, _| {},
+        );
+        full_periods += m.periods;
+        full_ids.push(pilot.find(0, &m.features));
+        // With early stopping against the catalogue.
+        let es = EarlyStop::new(&pilot, 0);
+        let f = map_trajectory(
+            &p,
+            0,
+            &spec(x0, v0, 300),
+            &Options::default(),
+            &settings(false, 300),
+            Watch { early_stop: Some(es), references: &[] },
+            |_, _, _| {},
+        );
+        fast_periods += f.periods;
+        fast_ids.push(f.stopped.map(|s| s.0).or_else(|| pilot.find(0, &f.features)));
+    }
+    assert!(full_ids.contains(&Some(0)) && full_ids.contains(&Some(1)), "both basins: {full_ids:?}");
+    assert_eq!(full_ids, fast_ids, "early stopping finds the same attractor for every cell");
+    assert!(
+        fast_periods * 3 < full_periods,
+        "early stopping integrated {fast_periods} periods vs {full_periods}"
+    );
+}
+
+#[test]
+fn windows_of_a_noisy_run_are_labelled_against_the_ideal_gear() {
+    let ideal = ModelParams::default();
+    let refs = catalogue_of_the_two_attractors(&ideal);
+    let references: Vec<&_> = refs.attractors.iter().collect();
+    let noisy = ModelParams {
+        stiffness: StiffnessParams { sigma_k: 0.1, ..Default::default() },
+        ..Default::default()
+    };
+    let m = map_trajectory(
+        &noisy,
+        3,
+        &spec(-9.0, -1.0, 100),
+        &Options::default(),
+        &settings(true, 1000),
+        Watch { early_stop: None, references: &references },
+        |_, _, _| {},
+    );
+    assert_eq!(m.windows.len(), 10);
+    let j = m.jumps.unwrap();
+    // σ_k = 0.1 from the chaotic side stays chaotic, on the ideal gear's chaotic attractor.
+    assert!(
+        m.windows.iter().all(|w| w.label == Label::Chaotic && w.attractor_id == Some(1)),
+        "{:?}",
+        m.windows
+    );
+    assert_eq!((j.regular_fraction, j.jumps), (0.0, 0));
+    // The ideal gear from the regular side: every window regular, on the orbit.
+    let r = map_trajectory(
+        &ideal,
+        0,
+        &spec(-9.0, 1.0, 100),
+        &Options::default(),
+        &settings(true, 500),
+        Watch { early_stop: None, references: &references },
+        |_, _, _| {},
+    );
+    assert!(
+        r.windows.iter().all(|w| w.label == Label::Periodic && w.attractor_id == Some(0)),
+        "{:?}",
+        r.windows
+    );
+    assert_eq!(r.jumps.unwrap().regular_fraction, 1.0);
+}
