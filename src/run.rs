@@ -25,6 +25,9 @@ impl Progress for Bar {
         self.0.set_length(total);
         self.0.set_position(done);
         self.0.reset_eta();
+        if !self.0.is_hidden() {
+            self.0.enable_steady_tick(Duration::from_millis(250));
+        }
     }
 
     fn advance(&self, tasks: u64) {
@@ -43,9 +46,7 @@ fn bar(visible: bool) -> ProgressBar {
                 let _ = write!(w, "{:.1} trajectories/s", s.per_sec());
             })
             .progress_chars("=> ");
-    let pb = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr()).with_style(style);
-    pb.enable_steady_tick(Duration::from_millis(250));
-    pb
+    ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr()).with_style(style)
 }
 
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
