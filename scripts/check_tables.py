@@ -27,6 +27,17 @@ TASK_COLUMNS = {
     "realization": pa.uint32(),
 }
 RESULT_COLUMNS = {"status": pa.string(), "rhs_evals": pa.uint64(), "events": pa.uint64()}
+# The labeller's columns (SPEC §5): checked when present.
+LABEL_COLUMNS = {
+    "label": pa.string(),
+    "period": pa.uint32(),
+    "attractor_id": pa.uint32(),
+    "lyapunov_max": pa.float64(),
+    "lyapunov_min": pa.float64(),
+    "regular_fraction": pa.float64(),
+    "jumps": pa.uint32(),
+}
+LABELS = {"periodic", "quasiperiodic", "chaotic", "unresolved"}
 STROBE_COLUMNS = {"task_id": pa.uint64(), "n": pa.uint32(), "tau": pa.float64(), "x": pa.float64(), "v": pa.float64()}
 STATUSES = {"ok", "escaped", "step-underflow", "chattering"}
 
@@ -70,8 +81,15 @@ def main(out: str) -> None:
     expected = dict(TASK_COLUMNS)
     expected.update({a: pa.float64() for a in axes})
     expected.update(RESULT_COLUMNS)
+    expected.update({k: v for k, v in LABEL_COLUMNS.items() if k in tasks.column_names})
     check_schema(tasks_path, tasks.schema, expected)
-    check(list(tasks.column_names) == list(expected), f"{tasks_path}: column order {tasks.column_names}")
+    inputs = list(TASK_COLUMNS) + axes
+    check(list(tasks.column_names[: len(inputs)]) == inputs, f"{tasks_path}: column order {tasks.column_names}")
+    if "label" in tasks.column_names:
+        check(set(tasks.column("label").to_pylist()) <= LABELS, f"{tasks_path}: unknown label")
+    for name in ["lyapunov_max", "lyapunov_min", "regular_fraction"]:
+        if name in tasks.column_names:
+            check(not pc.any(pc.is_nan(tasks.column(name))).as_py(), f"{tasks_path}: NaN in {name} (write null)")
     check(file_job(tasks_path) == job, f"{tasks_path}: gearbif.job differs from the manifest's job")
     n_tasks = tasks.num_rows
     check(n_tasks == manifest["counts"]["tasks"], f"{tasks_path}: {n_tasks} rows, manifest says {manifest['counts']['tasks']}")
@@ -124,6 +142,16 @@ def main(out: str) -> None:
         a = axes[0]
         rows = con.execute(f'select "{a}", count(*), avg(rhs_evals) from tasks group by 1 order by 1').fetchall()
         by_axis = f", {len(rows)} values of {a}"
+
+    # The labeller's other tables, when present: readable, with the job in their metadata.
+    extra = []
+    for name in ["windows.parquet", "attractors.parquet"]:
+        path = os.path.join(out, name)
+        if os.path.exists(path):
+            check(file_job(path) == job, f"{path}: gearbif.job differs from the manifest's job")
+            extra.append(f"{name} {pq.read_metadata(path).num_rows} rows")
+    if extra:
+        by_axis += "; " + ", ".join(extra)
 
     size = sum(os.path.getsize(p) for p in parts)
     per_row = f"{size / strobe_rows:.1f} bytes/strobe row" if strobe_rows else "no strobe rows"
