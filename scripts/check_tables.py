@@ -37,6 +37,21 @@ LABEL_COLUMNS = {
     "regular_fraction": pa.float64(),
     "jumps": pa.uint32(),
 }
+# Columns after the contract's, documented in docs/jobs.md.
+EXTRA_COLUMNS = {
+    "periods": pa.uint64(),
+    "stop_reason": pa.string(),
+    "mean_dwell_regular": pa.float64(),
+    "mean_dwell_chaotic": pa.float64(),
+    "clamped": pa.uint64(),
+}
+WINDOW_COLUMNS = {
+    "task_id": pa.uint64(),
+    "window": pa.uint32(),
+    "label": pa.string(),
+    "attractor_id": pa.uint32(),
+    "ftle": pa.float64(),
+}
 LABELS = {"periodic", "quasiperiodic", "chaotic", "unresolved"}
 STROBE_COLUMNS = {"task_id": pa.uint64(), "n": pa.uint32(), "tau": pa.float64(), "x": pa.float64(), "v": pa.float64()}
 STATUSES = {"ok", "escaped", "step-underflow", "chattering"}
@@ -81,12 +96,14 @@ def main(out: str) -> None:
     expected = dict(TASK_COLUMNS)
     expected.update({a: pa.float64() for a in axes})
     expected.update(RESULT_COLUMNS)
-    expected.update({k: v for k, v in LABEL_COLUMNS.items() if k in tasks.column_names})
+    expected.update(LABEL_COLUMNS)
+    expected.update(EXTRA_COLUMNS)
     check_schema(tasks_path, tasks.schema, expected)
+    contract = list(TASK_COLUMNS) + axes + ["status", "label", "period", "attractor_id", "lyapunov_max", "lyapunov_min", "regular_fraction", "jumps", "rhs_evals", "events"]
+    check(list(tasks.column_names[: len(contract)]) == contract, f"{tasks_path}: column order {tasks.column_names}")
     inputs = list(TASK_COLUMNS) + axes
     check(list(tasks.column_names[: len(inputs)]) == inputs, f"{tasks_path}: column order {tasks.column_names}")
-    if "label" in tasks.column_names:
-        check(set(tasks.column("label").to_pylist()) <= LABELS, f"{tasks_path}: unknown label")
+    check(set(tasks.column("label").to_pylist()) <= LABELS, f"{tasks_path}: unknown label")
     for name in ["lyapunov_max", "lyapunov_min", "regular_fraction"]:
         if name in tasks.column_names:
             check(not pc.any(pc.is_nan(tasks.column(name))).as_py(), f"{tasks_path}: NaN in {name} (write null)")
@@ -143,13 +160,25 @@ def main(out: str) -> None:
         rows = con.execute(f'select "{a}", count(*), avg(rhs_evals) from tasks group by 1 order by 1').fetchall()
         by_axis = f", {len(rows)} values of {a}"
 
-    # The labeller's other tables, when present: readable, with the job in their metadata.
+    # The labeller's other tables: readable, with the job in their metadata, ids that resolve.
     extra = []
-    for name in ["windows.parquet", "attractors.parquet"]:
-        path = os.path.join(out, name)
-        if os.path.exists(path):
-            check(file_job(path) == job, f"{path}: gearbif.job differs from the manifest's job")
-            extra.append(f"{name} {pq.read_metadata(path).num_rows} rows")
+    windows_path = os.path.join(out, "windows.parquet")
+    attractors_path = os.path.join(out, "attractors.parquet")
+    windows = pq.read_table(windows_path)
+    check_schema(windows_path, windows.schema, WINDOW_COLUMNS)
+    attractors = pq.read_table(attractors_path)
+    check(attractors.schema.field("attractor_id").type == pa.uint32(), f"{attractors_path}: attractor_id type")
+    check(attractors.schema.field("x").type == pa.list_(pa.float64()), f"{attractors_path}: x is not a list of f64")
+    known = set(attractors.column("attractor_id").to_pylist())
+    check(known == set(range(attractors.num_rows)), f"{attractors_path}: ids are not 0..n")
+    used = {i for i in tasks.column("attractor_id").to_pylist() if i is not None}
+    used |= {i for i in windows.column("attractor_id").to_pylist() if i is not None}
+    check(used <= known, f"{out}: attractor ids {used - known} are not in the catalogue")
+    for name, path in [("windows.parquet", windows_path), ("attractors.parquet", attractors_path)]:
+        check(file_job(path) == job, f"{path}: gearbif.job differs from the manifest's job")
+        extra.append(f"{name} {pq.read_metadata(path).num_rows} rows")
+    labels = con.execute("select label, count(*) from tasks group by 1 order by 1").fetchall()
+    extra.append("labels " + ", ".join(f"{l} {n}" for l, n in labels))
     if extra:
         by_axis += "; " + ", ".join(extra)
 

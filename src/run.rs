@@ -59,8 +59,38 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let summary = result.map_err(failure)?;
     if !args.quiet {
         eprintln!("{}", summary_line(&job, &summary));
+        for line in basin_lines(&summary) {
+            eprintln!("{line}");
+        }
     }
     Ok(())
+}
+
+/// Basin fractions per sweep point, at most a screenful.
+fn basin_lines(s: &RunSummary) -> Vec<String> {
+    const MAX: usize = 40;
+    let mut lines: Vec<String> = s
+        .basins
+        .iter()
+        .take(MAX)
+        .map(|b| {
+            let point: Vec<String> = b.axes.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+            let at = if point.is_empty() { String::new() } else { format!(" at {}", point.join(", ")) };
+            let period = b.period.map_or(String::new(), |p| format!(" (period {p})"));
+            format!(
+                "  basin{at}: attractor {} {}{period}: {:.4} ± {:.4} ({} trajectories)",
+                b.attractor_id,
+                b.label.as_str(),
+                b.fraction,
+                b.stderr,
+                b.members
+            )
+        })
+        .collect();
+    if s.basins.len() > MAX {
+        lines.push(format!("  … {} more in manifest.json", s.basins.len() - MAX));
+    }
+    lines
 }
 
 fn summary_line(job: &Job, s: &RunSummary) -> String {

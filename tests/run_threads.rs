@@ -45,14 +45,30 @@ fn tables_have_the_contract_columns_in_task_order() {
             "realization",
             "model.stiffness.sigma_k",
             "status",
+            "label",
+            "period",
+            "attractor_id",
+            "lyapunov_max",
+            "lyapunov_min",
+            "regular_fraction",
+            "jumps",
             "rhs_evals",
-            "events"
+            "events",
+            "periods",
+            "stop_reason",
+            "mean_dwell_regular",
+            "mean_dwell_chaotic",
+            "clamped"
         ]
     );
     let types: Vec<&str> = t.columns.iter().map(|(_, ty)| ty.as_str()).collect();
     assert_eq!(
         types,
-        ["UInt64", "UInt64", "Float64", "Float64", "UInt32", "Float64", "Utf8", "UInt64", "UInt64"]
+        [
+            "UInt64", "UInt64", "Float64", "Float64", "UInt32", "Float64", "Utf8", "Utf8", "UInt32",
+            "UInt32", "Float64", "Float64", "Float64", "UInt32", "UInt64", "UInt64", "UInt64", "Utf8",
+            "Float64", "Float64", "UInt64"
+        ]
     );
     // 3 noise levels × 4 initial conditions × 2 realizations, realization fastest.
     assert_eq!(t.rows.len(), 24);

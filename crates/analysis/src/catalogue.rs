@@ -62,6 +62,21 @@ pub struct Attractor {
     pub multipliers: Option<[(f64, f64); 2]>,
     /// Trajectories assigned to it.
     pub members: u64,
+    /// A reference attractor (of the ideal gear at the sweep point's parameters, for windows)
+    /// rather than one of the job's own.
+    #[serde(default)]
+    pub reference: bool,
+    /// Where it was first seen, for refining it: the realization's seed and, for an orbit, the
+    /// strobe index of `orbit[0]`.
+    #[serde(default)]
+    pub origin: Origin,
+}
+
+/// Where a trajectory's features come from.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Origin {
+    pub seed: u64,
+    pub n0: Option<u64>,
 }
 
 /// The attractors found so far.
@@ -76,15 +91,26 @@ impl Catalogue {
         Catalogue { settings, attractors: Vec::new() }
     }
 
-    /// The attractors of one sweep point.
+    /// The job's own attractors at one sweep point.
     pub fn of_point(&self, point: u64) -> impl Iterator<Item = &Attractor> {
-        self.attractors.iter().filter(move |a| a.point == point)
+        self.attractors.iter().filter(move |a| a.point == point && !a.reference)
+    }
+
+    /// The reference attractors filed under one sweep point.
+    pub fn references_of(&self, point: u64) -> impl Iterator<Item = &Attractor> {
+        self.attractors.iter().filter(move |a| a.point == point && a.reference)
     }
 
     /// The catalogued attractor these features belong to, if any.
     pub fn find(&self, point: u64, f: &Features) -> Option<u32> {
+        self.find_kind(point, f, false)
+    }
+
+    fn find_kind(&self, point: u64, f: &Features, reference: bool) -> Option<u32> {
         let s = &self.settings;
-        self.of_point(point)
+        self.attractors
+            .iter()
+            .filter(|a| a.point == point && a.reference == reference)
             .find(|a| match f.label {
                 Label::Periodic => a.period == f.period && same_orbit(&a.orbit, &f.orbit, s.orbit_tol),
                 // Without exponents a bounded non-periodic trajectory is unresolved on its own,
@@ -99,8 +125,17 @@ impl Catalogue {
 
     /// The id of the attractor of a trajectory at `point` with features `f`: an existing one
     /// that matches, or a new one. An unresolved trajectory may match but never founds one.
-    pub fn assign(&mut self, point: u64, f: &Features) -> Option<u32> {
-        if let Some(id) = self.find(point, f) {
+    pub fn assign(&mut self, point: u64, f: &Features, origin: Origin) -> Option<u32> {
+        self.assign_kind(point, f, origin, false)
+    }
+
+    /// Like [`Catalogue::assign`], for the reference attractors filed under `point`.
+    pub fn assign_reference(&mut self, point: u64, f: &Features, origin: Origin) -> Option<u32> {
+        self.assign_kind(point, f, origin, true)
+    }
+
+    fn assign_kind(&mut self, point: u64, f: &Features, origin: Origin, reference: bool) -> Option<u32> {
+        if let Some(id) = self.find_kind(point, f, reference) {
             let a = &mut self.attractors[id as usize];
             a.members += 1;
             if !f.cells.is_empty() {
@@ -126,6 +161,8 @@ impl Catalogue {
             lyapunov_max: f.lyapunov.map(|l| l[0]),
             multipliers: None,
             members: 1,
+            reference,
+            origin,
         });
         Some(id)
     }
@@ -233,28 +270,42 @@ mod tests {
         let mut c = Catalogue::new(MatchSettings::default());
         let a = [[1.0, 0.0], [2.0, 1.0], [0.5, -1.0]];
         let b = [[2.0, 1.0], [0.5, -1.0], [1.0, 0.0]];
-        assert_eq!(c.assign(0, &periodic(&a)), Some(0));
-        assert_eq!(c.assign(0, &periodic(&b)), Some(0), "the same orbit, seen one strobe later");
-        assert_eq!(c.assign(1, &periodic(&a)), Some(1), "another sweep point, another attractor");
+        assert_eq!(c.assign(0, &periodic(&a), Origin::default()), Some(0));
+        assert_eq!(
+            c.assign(0, &periodic(&b), Origin::default()),
+            Some(0),
+            "the same orbit, seen one strobe later"
+        );
+        assert_eq!(
+            c.assign(1, &periodic(&a), Origin::default()),
+            Some(1),
+            "another sweep point, another attractor"
+        );
         let cloud: Vec<[f64; 2]> =
             (0..200).map(|i| [(i as f64 * 0.37).sin() * 3.0, (i as f64 * 0.73).cos()]).collect();
         let chaotic = Features::new(Label::Chaotic, None, &cloud, Some([0.05, -0.2]), 0.25);
-        assert_eq!(c.assign(0, &chaotic), Some(2));
+        assert_eq!(c.assign(0, &chaotic, Origin::default()), Some(2));
         let later = Features::new(Label::Chaotic, None, &cloud[50..], Some([0.05, -0.2]), 0.25);
-        assert_eq!(c.assign(0, &later), Some(2));
+        assert_eq!(c.assign(0, &later, Origin::default()), Some(2));
         assert_eq!(c.attractors[0].members, 2);
         // Unresolved on its own, but on the catalogued cloud's cells: it joins it...
-        assert_eq!(c.assign(0, &Features::new(Label::Unresolved, None, &cloud, None, 0.25)), Some(2));
+        assert_eq!(
+            c.assign(0, &Features::new(Label::Unresolved, None, &cloud, None, 0.25), Origin::default()),
+            Some(2)
+        );
         // ...and elsewhere founds nothing.
         let far: Vec<[f64; 2]> = cloud.iter().map(|p| [p[0] + 100.0, p[1]]).collect();
-        assert_eq!(c.assign(0, &Features::new(Label::Unresolved, None, &far, None, 0.25)), None);
+        assert_eq!(
+            c.assign(0, &Features::new(Label::Unresolved, None, &far, None, 0.25), Origin::default()),
+            None
+        );
     }
 
     #[test]
     fn early_stop_needs_a_streak_on_the_orbit_in_order() {
         let mut c = Catalogue::new(MatchSettings { stop_periodic: 4, ..MatchSettings::default() });
         let orbit = [[1.0, 0.0], [2.0, 1.0], [0.5, -1.0]];
-        c.assign(0, &periodic(&orbit));
+        c.assign(0, &periodic(&orbit), Origin::default());
         let mut es = EarlyStop::new(&c, 0);
         // Near the points but out of order: never certain.
         for p in [orbit[0], orbit[2], orbit[1], orbit[0], orbit[2]] {

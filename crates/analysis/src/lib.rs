@@ -41,7 +41,7 @@ pub mod periodic;
 pub mod tangent;
 pub mod windows;
 
-pub use catalogue::{Attractor, Catalogue, EarlyStop, MatchSettings, StopReason};
+pub use catalogue::{Attractor, Catalogue, EarlyStop, MatchSettings, Origin, StopReason};
 pub use features::Features;
 pub use label::{Label, Thresholds, exponents, label};
 pub use mapper::{Mapped, MapperSettings, Watch, map_trajectory};

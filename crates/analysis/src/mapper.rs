@@ -59,6 +59,8 @@ pub struct Mapped {
     pub periods: u64,
     pub windows: Vec<Window>,
     pub jumps: Option<JumpStats>,
+    /// How often amplitude noise was clamped at zero.
+    pub clamped: u64,
 }
 
 /// What to watch for while mapping: catalogued attractors to stop on, and the reference
@@ -185,5 +187,6 @@ fn drive<const N: usize>(
         periods,
         windows,
         jumps,
+        clamped: end.clamped,
     }
 }

@@ -25,7 +25,7 @@ fn catalogue_of_the_two_attractors(p: &ModelParams) -> Catalogue {
             Watch { early_stop: None, references: &[] },
             |_, _, _| {},
         );
-        c.assign(0, &m.features);
+        c.assign(0, &m.features, gearbif_analysis::catalogue::Origin::default());
     }
     c
 }

@@ -19,12 +19,14 @@
 //! # std::fs::remove_dir_all(&dir).unwrap();
 //! ```
 
+mod analysis_tables;
 mod encodings;
 mod read;
 mod sink;
 mod tables;
 mod task_table;
 
+pub use analysis_tables::{AttractorRow, AttractorRows, WindowRows};
 pub use encodings::strobe_encodings;
 pub use read::{BatchIter, ParquetSource};
 pub use sink::{ParquetSink, StoreError, temporary_path};

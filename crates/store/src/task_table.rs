@@ -1,6 +1,7 @@
 //! Rows of `tasks.parquet`: one per trajectory, with one column per sweep axis.
 
-use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
+use arrow_array::builder::{Float64Builder, StringBuilder, UInt32Builder, UInt64Builder};
+use arrow_array::{ArrayRef, RecordBatch};
 use arrow_schema::{DataType, Field, Schema, SchemaRef};
 use std::sync::Arc;
 
@@ -16,25 +17,62 @@ pub struct TaskRow<'a> {
     pub axes: &'a [f64],
     /// `ok`, `escaped`, `step-underflow` or `chattering`.
     pub status: &'a str,
+    /// `periodic`, `quasiperiodic`, `chaotic` or `unresolved`.
+    pub label: &'a str,
+    pub period: Option<u32>,
+    /// Given when the job's attractor catalogue is assembled; `None` in chunk files.
+    pub attractor_id: Option<u32>,
+    pub lyapunov_max: Option<f64>,
+    pub lyapunov_min: Option<f64>,
+    pub regular_fraction: Option<f64>,
+    pub jumps: u32,
     pub rhs_evals: u64,
     pub events: u64,
+    /// Forcing periods integrated.
+    pub periods: u64,
+    /// Why the run stopped early (`on-orbit`, `in-cells`), if it did.
+    pub stop_reason: Option<&'a str>,
+    pub mean_dwell_regular: Option<f64>,
+    pub mean_dwell_chaotic: Option<f64>,
+    /// How often amplitude noise was clamped at zero.
+    pub clamped: u64,
 }
 
-/// Column buffers of `tasks.parquet`: `task_id` (u64), `seed` (u64), `x0`, `v0`,
-/// `realization` (u32), one f64 column per sweep axis named by its path, `status` (string),
-/// `rhs_evals` (u64), `events` (u64).
-#[derive(Debug, Clone)]
+/// Column buffers of `tasks.parquet` (SPEC §5): `task_id`, `seed`, `x0`, `v0`, `realization`,
+/// one f64 column per sweep axis named by its path, then `status`, `label`, `period`,
+/// `attractor_id`, `lyapunov_max`, `lyapunov_min`, `regular_fraction`, `jumps`, `rhs_evals`,
+/// `events`, and after those `periods`, `stop_reason`, `mean_dwell_regular`,
+/// `mean_dwell_chaotic`, `clamped`. Values that were not computed are null, never NaN.
+#[derive(Debug)]
 pub struct TaskRows {
     schema: SchemaRef,
-    task_id: Vec<u64>,
-    seed: Vec<u64>,
-    x0: Vec<f64>,
-    v0: Vec<f64>,
-    realization: Vec<u32>,
-    axes: Vec<Vec<f64>>,
-    status: Vec<String>,
-    rhs_evals: Vec<u64>,
-    events: Vec<u64>,
+    task_id: UInt64Builder,
+    seed: UInt64Builder,
+    x0: Float64Builder,
+    v0: Float64Builder,
+    realization: UInt32Builder,
+    axes: Vec<Float64Builder>,
+    status: StringBuilder,
+    label: StringBuilder,
+    period: UInt32Builder,
+    attractor_id: UInt32Builder,
+    lyapunov_max: Float64Builder,
+    lyapunov_min: Float64Builder,
+    regular_fraction: Float64Builder,
+    jumps: UInt32Builder,
+    rhs_evals: UInt64Builder,
+    events: UInt64Builder,
+    periods: UInt64Builder,
+    stop_reason: StringBuilder,
+    mean_dwell_regular: Float64Builder,
+    mean_dwell_chaotic: Float64Builder,
+    clamped: UInt64Builder,
+    len: usize,
+}
+
+/// `Some(v)` for finite `v`: no NaN reaches a table.
+fn finite(v: Option<f64>) -> Option<f64> {
+    v.filter(|v| v.is_finite())
 }
 
 impl TaskRows {
@@ -43,15 +81,28 @@ impl TaskRows {
     pub fn new(axis_names: &[String]) -> Self {
         TaskRows {
             schema: Self::schema(axis_names),
-            task_id: Vec::new(),
-            seed: Vec::new(),
-            x0: Vec::new(),
-            v0: Vec::new(),
-            realization: Vec::new(),
-            axes: vec![Vec::new(); axis_names.len()],
-            status: Vec::new(),
-            rhs_evals: Vec::new(),
-            events: Vec::new(),
+            task_id: UInt64Builder::new(),
+            seed: UInt64Builder::new(),
+            x0: Float64Builder::new(),
+            v0: Float64Builder::new(),
+            realization: UInt32Builder::new(),
+            axes: (0..axis_names.len()).map(|_| Float64Builder::new()).collect(),
+            status: StringBuilder::new(),
+            label: StringBuilder::new(),
+            period: UInt32Builder::new(),
+            attractor_id: UInt32Builder::new(),
+            lyapunov_max: Float64Builder::new(),
+            lyapunov_min: Float64Builder::new(),
+            regular_fraction: Float64Builder::new(),
+            jumps: UInt32Builder::new(),
+            rhs_evals: UInt64Builder::new(),
+            events: UInt64Builder::new(),
+            periods: UInt64Builder::new(),
+            stop_reason: StringBuilder::new(),
+            mean_dwell_regular: Float64Builder::new(),
+            mean_dwell_chaotic: Float64Builder::new(),
+            clamped: UInt64Builder::new(),
+            len: 0,
         }
     }
 
@@ -67,8 +118,20 @@ impl TaskRows {
         fields.extend(axis_names.iter().map(|n| Field::new(n, DataType::Float64, false)));
         fields.extend([
             Field::new("status", DataType::Utf8, false),
+            Field::new("label", DataType::Utf8, false),
+            Field::new("period", DataType::UInt32, true),
+            Field::new("attractor_id", DataType::UInt32, true),
+            Field::new("lyapunov_max", DataType::Float64, true),
+            Field::new("lyapunov_min", DataType::Float64, true),
+            Field::new("regular_fraction", DataType::Float64, true),
+            Field::new("jumps", DataType::UInt32, false),
             Field::new("rhs_evals", DataType::UInt64, false),
             Field::new("events", DataType::UInt64, false),
+            Field::new("periods", DataType::UInt64, false),
+            Field::new("stop_reason", DataType::Utf8, true),
+            Field::new("mean_dwell_regular", DataType::Float64, true),
+            Field::new("mean_dwell_chaotic", DataType::Float64, true),
+            Field::new("clamped", DataType::UInt64, false),
         ]);
         Arc::new(Schema::new(fields))
     }
@@ -76,42 +139,70 @@ impl TaskRows {
     /// Appends a row. It must have one value per axis.
     pub fn push(&mut self, row: &TaskRow<'_>) {
         assert_eq!(row.axes.len(), self.axes.len(), "one value per sweep axis");
-        self.task_id.push(row.task_id);
-        self.seed.push(row.seed);
-        self.x0.push(row.x0);
-        self.v0.push(row.v0);
-        self.realization.push(row.realization);
+        self.task_id.append_value(row.task_id);
+        self.seed.append_value(row.seed);
+        self.x0.append_value(row.x0);
+        self.v0.append_value(row.v0);
+        self.realization.append_value(row.realization);
         for (col, &v) in self.axes.iter_mut().zip(row.axes) {
-            col.push(v);
+            col.append_value(v);
         }
-        self.status.push(row.status.to_string());
-        self.rhs_evals.push(row.rhs_evals);
-        self.events.push(row.events);
+        self.status.append_value(row.status);
+        self.label.append_value(row.label);
+        self.period.append_option(row.period);
+        self.attractor_id.append_option(row.attractor_id);
+        self.lyapunov_max.append_option(finite(row.lyapunov_max));
+        self.lyapunov_min.append_option(finite(row.lyapunov_min));
+        self.regular_fraction.append_option(finite(row.regular_fraction));
+        self.jumps.append_value(row.jumps);
+        self.rhs_evals.append_value(row.rhs_evals);
+        self.events.append_value(row.events);
+        self.periods.append_value(row.periods);
+        self.stop_reason.append_option(row.stop_reason);
+        self.mean_dwell_regular.append_option(finite(row.mean_dwell_regular));
+        self.mean_dwell_chaotic.append_option(finite(row.mean_dwell_chaotic));
+        self.clamped.append_value(row.clamped);
+        self.len += 1;
     }
 
     pub fn len(&self) -> usize {
-        self.task_id.len()
+        self.len
     }
 
     pub fn is_empty(&self) -> bool {
-        self.task_id.is_empty()
+        self.len == 0
     }
 
     /// The rows as a record batch, leaving the buffers empty.
     pub fn take_batch(&mut self) -> RecordBatch {
         let mut cols: Vec<ArrayRef> = vec![
-            Arc::new(UInt64Array::from(std::mem::take(&mut self.task_id))),
-            Arc::new(UInt64Array::from(std::mem::take(&mut self.seed))),
-            Arc::new(Float64Array::from(std::mem::take(&mut self.x0))),
-            Arc::new(Float64Array::from(std::mem::take(&mut self.v0))),
-            Arc::new(UInt32Array::from(std::mem::take(&mut self.realization))),
+            Arc::new(self.task_id.finish()),
+            Arc::new(self.seed.finish()),
+            Arc::new(self.x0.finish()),
+            Arc::new(self.v0.finish()),
+            Arc::new(self.realization.finish()),
         ];
         for col in &mut self.axes {
-            cols.push(Arc::new(Float64Array::from(std::mem::take(col))));
+            cols.push(Arc::new(col.finish()));
         }
-        cols.push(Arc::new(StringArray::from(std::mem::take(&mut self.status))));
-        cols.push(Arc::new(UInt64Array::from(std::mem::take(&mut self.rhs_evals))));
-        cols.push(Arc::new(UInt64Array::from(std::mem::take(&mut self.events))));
+        cols.extend::<[ArrayRef; 15]>([
+            Arc::new(self.status.finish()),
+            Arc::new(self.label.finish()),
+            Arc::new(self.period.finish()),
+            Arc::new(self.attractor_id.finish()),
+            Arc::new(self.lyapunov_max.finish()),
+            Arc::new(self.lyapunov_min.finish()),
+            Arc::new(self.regular_fraction.finish()),
+            Arc::new(self.jumps.finish()),
+            Arc::new(self.rhs_evals.finish()),
+            Arc::new(self.events.finish()),
+            Arc::new(self.periods.finish()),
+            Arc::new(self.stop_reason.finish()),
+            Arc::new(self.mean_dwell_regular.finish()),
+            Arc::new(self.mean_dwell_chaotic.finish()),
+            Arc::new(self.clamped.finish()),
+        ]);
+        self.len = 0;
         RecordBatch::try_new(self.schema.clone(), cols).expect("columns match the schema")
     }
 }
@@ -131,13 +222,25 @@ mod tests {
             realization: 0,
             axes: &[0.25],
             status: "ok",
+            label: "chaotic",
+            period: None,
+            attractor_id: Some(1),
+            lyapunov_max: Some(f64::NAN),
+            lyapunov_min: Some(-0.2),
+            regular_fraction: Some(0.0),
+            jumps: 0,
             rhs_evals: 100,
             events: 4,
+            periods: 600,
+            stop_reason: None,
+            mean_dwell_regular: None,
+            mean_dwell_chaotic: Some(600.0),
+            clamped: 0,
         });
         let batch = rows.take_batch();
         let names: Vec<_> = batch.schema().fields().iter().map(|f| f.name().clone()).collect();
         assert_eq!(
-            names,
+            names[..16],
             [
                 "task_id",
                 "seed",
@@ -146,11 +249,19 @@ mod tests {
                 "realization",
                 "model.stiffness.sigma_k",
                 "status",
+                "label",
+                "period",
+                "attractor_id",
+                "lyapunov_max",
+                "lyapunov_min",
+                "regular_fraction",
+                "jumps",
                 "rhs_evals",
                 "events"
             ]
         );
         assert_eq!(batch.num_rows(), 1);
+        assert!(batch.column_by_name("lyapunov_max").unwrap().is_null(0), "a NaN is written as null");
         assert!(rows.is_empty());
     }
 }

@@ -4,7 +4,11 @@
 //! DIR/manifest.json                 the normalised job, engine, chunks done, counts, timings
 //! DIR/tasks.parquet                 one row per task, in task order (written at the end)
 //! DIR/strobe/part-000000.parquet    strobe rows of chunk 0, in task order, then n
+//! DIR/attractors.parquet            the attractor catalogue (written at the end)
+//! DIR/windows.parquet               labelled windows of noisy or faulty runs (at the end)
 //! DIR/chunks/tasks-000000.parquet   task rows of chunk 0 (while the run is incomplete)
+//! DIR/chunks/features-000000.json   their attractor features, for the catalogue
+//! DIR/chunks/windows-000000.parquet their windows
 //! ```
 //!
 //! Every file is written under a `.partial` name and renamed when complete, so a file under
@@ -58,6 +62,20 @@ impl Layout {
     /// `chunks/tasks-NNNNNN.parquet`.
     pub fn chunk_tasks(&self, chunk: u64) -> PathBuf {
         self.chunk_dir().join(format!("tasks-{chunk:06}.parquet"))
+    }
+    /// `chunks/features-NNNNNN.json`: what the attractor catalogue needs of each task.
+    pub fn chunk_features(&self, chunk: u64) -> PathBuf {
+        self.chunk_dir().join(format!("features-{chunk:06}.json"))
+    }
+    /// `chunks/windows-NNNNNN.parquet`.
+    pub fn chunk_windows(&self, chunk: u64) -> PathBuf {
+        self.chunk_dir().join(format!("windows-{chunk:06}.parquet"))
+    }
+    pub fn windows(&self) -> PathBuf {
+        self.dir.join("windows.parquet")
+    }
+    pub fn attractors(&self) -> PathBuf {
+        self.dir.join("attractors.parquet")
     }
 }
 
@@ -129,6 +147,9 @@ pub struct Counts {
     /// Filled in when the run is complete.
     pub strobe_rows: Option<u64>,
     pub status: Option<StatusCounts>,
+    /// Attractors in the catalogue (with the reference ones), when complete.
+    #[serde(default)]
+    pub attractors: Option<u64>,
 }
 
 /// Times of the run, summed over the invocations that made it (a resumed run has several).
@@ -164,6 +185,9 @@ pub struct Manifest {
     pub chunks: ChunkCounts,
     pub counts: Counts,
     pub timings: Timings,
+    /// Basin fractions per sweep point, with binomial standard errors, when complete.
+    #[serde(default)]
+    pub basins: Vec<crate::analysis::Basin>,
 }
 
 impl Manifest {
@@ -178,6 +202,7 @@ impl Manifest {
             chunks: ChunkCounts { total: chunks, tasks_per_chunk: job.run.chunk, ..Default::default() },
             counts: Counts::default(),
             timings: Timings::default(),
+            basins: Vec::new(),
         }
     }
 

@@ -35,6 +35,7 @@
 //! # std::fs::remove_dir_all(&out).unwrap();
 //! ```
 
+pub mod analysis;
 pub mod axis;
 mod error;
 pub mod estimate;

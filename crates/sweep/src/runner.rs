@@ -10,20 +10,24 @@
 //! Nothing here depends on the thread count or on the order in which chunks finish: a chunk's
 //! files are a function of the job and the chunk index alone.
 
+use crate::analysis::{self, Assigned, Basin, Prior, TaskFeatures};
 use crate::error::SweepError;
 use crate::job::Job;
 use crate::layout::{Layout, Manifest, RunState, StatusCounts, Timings, chunk_number, unix_now};
 use crate::tasks::{Task, TaskList};
-use arrow_array::{Array, RecordBatch, StringArray};
-use gearbif_model::{ModelParams, RunSpec, Sample, TrajectoryObserver, simulate};
+use arrow_array::{Array, RecordBatch, StringArray, UInt32Array};
+use gearbif_analysis::{Catalogue, Label, Mapped, MapperSettings};
+use gearbif_model::{ModelParams, RunSpec};
 use gearbif_ode::Options;
-use gearbif_store::{ParquetSink, ParquetSource, StrobeRows, TaskRow, TaskRows, strobe_encodings};
+use gearbif_store::{
+    AttractorRow, AttractorRows, ParquetSink, ParquetSource, StrobeRows, TaskRow, TaskRows, WindowRows,
+    strobe_encodings,
+};
 use rayon::prelude::*;
 use serde_json::json;
-use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// How often, at most, the manifest is rewritten while a run goes on.
@@ -76,6 +80,10 @@ pub struct RunSummary {
     pub threads: usize,
     /// The directory already held the complete output; nothing was done.
     pub already_complete: bool,
+    /// Basin fractions per sweep point.
+    pub basins: Vec<Basin>,
+    /// Attractors in the catalogue.
+    pub attractors: u64,
 }
 
 /// Runs `job` into `opts.out`. See the module docs for the layout and the resume rules.
@@ -113,6 +121,8 @@ pub fn run(job: &Job, opts: &RunOptions, progress: &dyn Progress) -> Result<RunS
             task_seconds: 0.0,
             threads,
             already_complete: true,
+            basins: m.basins.clone(),
+            attractors: m.counts.attractors.unwrap_or(0),
         });
     }
 
@@ -149,12 +159,21 @@ pub fn run(job: &Job, opts: &RunOptions, progress: &dyn Progress) -> Result<RunS
         .sum();
     progress.begin(tasks.len(), done_tasks);
 
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("gearbif-worker-{i}"))
+        .build()
+        .map_err(|e| SweepError::Corrupt(format!("cannot start {threads} worker threads: {e}")))?;
+    let options = Options::with_tolerances(job.integrator.rtol, job.integrator.atol);
+    let prior = pool.install(|| analysis::prior(&tasks, &options))?;
     let ctx = Ctx {
         tasks: &tasks,
         layout: &layout,
         job_json: job.to_json(),
         axis_names: job.axis_names(),
-        options: Options::with_tolerances(job.integrator.rtol, job.integrator.atol),
+        options,
+        settings: analysis::mapper_settings(job),
+        prior,
         progress,
         task_nanos: AtomicU64::new(0),
         computed: AtomicU64::new(0),
@@ -162,19 +181,17 @@ pub fn run(job: &Job, opts: &RunOptions, progress: &dyn Progress) -> Result<RunS
         started,
         previous,
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .thread_name(|i| format!("gearbif-worker-{i}"))
-        .build()
-        .map_err(|e| SweepError::Corrupt(format!("cannot start {threads} worker threads: {e}")))?;
     pool.install(|| todo.par_iter().with_max_len(1).try_for_each(|&c| ctx.run_chunk(c)))?;
 
-    let (strobe_rows, status) = assemble(&layout, &tasks, &ctx.job_json)?;
+    let assembled = assemble(&layout, &tasks, &ctx.job_json, ctx.prior.catalogue.clone())?;
+    let (strobe_rows, status) = (assembled.strobe_rows, assembled.status.clone());
     let mut live = ctx.state.into_inner().expect("no worker panicked holding the state");
     let m = &mut live.manifest;
     m.state = RunState::Complete;
     m.counts.strobe_rows = Some(strobe_rows);
     m.counts.status = Some(status.clone());
+    m.counts.attractors = Some(assembled.attractors);
+    m.basins = assembled.basins.clone();
     m.timings = ctx_timings(&ctx.previous, started, &ctx.task_nanos, &ctx.computed);
     m.set_done(&live.done);
     m.write(&layout.manifest())?;
@@ -195,6 +212,8 @@ pub fn run(job: &Job, opts: &RunOptions, progress: &dyn Progress) -> Result<RunS
         task_seconds: ctx.task_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
         threads,
         already_complete: false,
+        basins: assembled.basins,
+        attractors: assembled.attractors,
     })
 }
 
@@ -287,6 +306,8 @@ struct Ctx<'a> {
     job_json: String,
     axis_names: Vec<String>,
     options: Options,
+    settings: MapperSettings,
+    prior: Prior,
     progress: &'a dyn Progress,
     task_nanos: AtomicU64,
     computed: AtomicU64,
@@ -305,25 +326,8 @@ struct Live {
 /// One task's results.
 struct TaskOutput {
     task: Task,
-    status: &'static str,
-    rhs_evals: u64,
-    events: u64,
+    mapped: Mapped,
     strobe: StrobeRows,
-}
-
-/// Collects a task's strobe rows; a non-finite point is skipped, never written.
-struct StrobeCollector {
-    task_id: u64,
-    rows: StrobeRows,
-}
-
-impl TrajectoryObserver<2> for StrobeCollector {
-    fn strobe(&mut self, s: Sample<2>) -> ControlFlow<()> {
-        if s.tau.is_finite() && s.y.iter().all(|v| v.is_finite()) {
-            self.rows.push(self.task_id, s.index as u32, s.tau, s.y[0], s.y[1]);
-        }
-        ControlFlow::Continue(())
-    }
 }
 
 fn ctx_timings(previous: &Timings, started: Instant, nanos: &AtomicU64, computed: &AtomicU64) -> Timings {
@@ -356,19 +360,18 @@ impl Ctx<'_> {
             section_phase: job.run.section_phase,
             escape: job.integrator.escape,
         };
-        let mut obs = StrobeCollector { task_id: id, rows: StrobeRows::default() };
+        let mut rows = StrobeRows::default();
         let t0 = Instant::now();
-        let end = simulate::<2, _>(model, task.seed, &spec, &self.options, &mut obs);
+        let mapped = self.prior.map(&task, model, &spec, &self.options, &self.settings, |n, tau, p| {
+            // A non-finite point is skipped, never written.
+            if tau.is_finite() && p.iter().all(|v| v.is_finite()) {
+                rows.push(id, n as u32, tau, p[0], p[1]);
+            }
+        });
         self.task_nanos.fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
         self.computed.fetch_add(1, Ordering::Relaxed);
         self.progress.advance(1);
-        TaskOutput {
-            task,
-            status: end.status.as_str(),
-            rhs_evals: end.stats.rhs_evals,
-            events: end.stats.events,
-            strobe: obs.rows,
-        }
+        TaskOutput { task, mapped, strobe: rows }
     }
 
     fn run_chunk(&self, c: u64) -> Result<(), SweepError> {
@@ -418,9 +421,42 @@ impl Ctx<'_> {
             }
             sink.finish()?;
         }
+        // Windows and features first: the task rows' final name marks the chunk done.
+        if outputs.iter().any(|o| !o.mapped.windows.is_empty()) {
+            let mut windows = WindowRows::default();
+            for o in &outputs {
+                for w in &o.mapped.windows {
+                    windows.push(o.task.id, w.index, w.label.as_str(), w.attractor_id, w.ftle);
+                }
+            }
+            let mut sink = ParquetSink::create(
+                &self.layout.chunk_windows(c),
+                WindowRows::schema(),
+                &self.metadata(chunk_meta.clone()),
+            )?;
+            sink.write(&windows.take_batch())?;
+            sink.finish()?;
+        }
+        let features: Vec<TaskFeatures> = outputs
+            .iter()
+            .map(|o| TaskFeatures {
+                task_id: o.task.id,
+                point: o.task.point,
+                seed: o.task.seed,
+                stopped: o.mapped.stopped.map(|s| s.0),
+                orbit_n0: o.mapped.orbit_n0,
+                features: o.mapped.features.clone(),
+            })
+            .collect();
+        write_json(&self.layout.chunk_features(c), &features)?;
         let mut rows = TaskRows::new(&self.axis_names);
         for o in &outputs {
-            let t = &o.task;
+            let (t, m) = (&o.task, &o.mapped);
+            let regular_fraction = m.jumps.map(|j| j.regular_fraction).or(match m.label {
+                Label::Periodic => Some(1.0),
+                Label::Chaotic => Some(0.0),
+                _ => None,
+            });
             rows.push(&TaskRow {
                 task_id: t.id,
                 seed: t.seed,
@@ -428,9 +464,21 @@ impl Ctx<'_> {
                 v0: t.v0,
                 realization: t.realization,
                 axes: &models[(t.point - first_point) as usize].1,
-                status: o.status,
-                rhs_evals: o.rhs_evals,
-                events: o.events,
+                status: m.status.as_str(),
+                label: m.label.as_str(),
+                period: m.period,
+                attractor_id: None,
+                lyapunov_max: m.lyapunov.map(|l| l[0]),
+                lyapunov_min: m.lyapunov.map(|l| l[1]),
+                regular_fraction,
+                jumps: m.jumps.map_or(0, |j| j.jumps),
+                rhs_evals: m.stats.rhs_evals,
+                events: m.stats.events,
+                periods: m.periods,
+                stop_reason: m.stopped.map(|s| s.1.as_str()),
+                mean_dwell_regular: m.jumps.and_then(|j| j.mean_dwell_regular),
+                mean_dwell_chaotic: m.jumps.and_then(|j| j.mean_dwell_chaotic),
+                clamped: m.clamped,
             });
         }
         let mut sink = ParquetSink::create(
@@ -455,18 +503,68 @@ impl Ctx<'_> {
     }
 }
 
-/// Writes `tasks.parquet` from the chunks' task rows, in chunk order, and returns the strobe
-/// row count and the status counts.
-fn assemble(layout: &Layout, tasks: &TaskList, job_json: &str) -> Result<(u64, StatusCounts), SweepError> {
-    let schema = TaskRows::schema(&tasks.job().axis_names());
+/// What assembling the chunks gave.
+pub(crate) struct Assembled {
+    pub strobe_rows: u64,
+    pub status: StatusCounts,
+    pub basins: Vec<Basin>,
+    pub attractors: u64,
+}
+
+/// Writes an atomic JSON file.
+fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), SweepError> {
+    let tmp = gearbif_store::temporary_path(path);
+    let text = serde_json::to_vec(value).expect("plain data serializes");
+    std::fs::write(&tmp, text).map_err(SweepError::io(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(SweepError::io(path))
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, SweepError> {
+    let bytes = std::fs::read(path).map_err(SweepError::io(path))?;
+    serde_json::from_slice(&bytes).map_err(|e| SweepError::Corrupt(format!("{}: {e}", path.display())))
+}
+
+/// Assembles the job's tables from its chunks, in task order: the attractor catalogue (the
+/// prior's attractors first, then each task's, matched or new), `tasks.parquet` with the
+/// attractor ids, `attractors.parquet` and `windows.parquet`.
+fn assemble(
+    layout: &Layout,
+    tasks: &TaskList,
+    job_json: &str,
+    mut catalogue: Catalogue,
+) -> Result<Assembled, SweepError> {
+    let job = tasks.job();
+    let axis_names = job.axis_names();
     let meta = vec![
         ("gearbif.job".to_string(), job_json.to_string()),
         ("gearbif.version".to_string(), crate::layout::ENGINE_VERSION.to_string()),
     ];
+
+    let mut assigned: Vec<Assigned> = Vec::with_capacity(tasks.len() as usize);
+    for c in 0..tasks.chunks() {
+        let path = layout.chunk_features(c);
+        let features: Vec<TaskFeatures> = read_json(&path)?;
+        for f in &features {
+            if f.task_id != assigned.len() as u64 {
+                return Err(SweepError::Corrupt(format!(
+                    "{}: task {} out of order",
+                    path.display(),
+                    f.task_id
+                )));
+            }
+            assigned.push(analysis::assign(&mut catalogue, f));
+        }
+    }
+    analysis::refine(&mut catalogue, tasks);
+    let basins = analysis::basins(&catalogue, tasks);
+
+    let schema = TaskRows::schema(&axis_names);
+    let id_col = schema.index_of("attractor_id").expect("tasks schema has attractor_id");
+    let label_col = schema.index_of("label").expect("tasks schema has label");
     let mut sink = ParquetSink::create(&layout.tasks(), schema.clone(), &meta)?;
     let mut strobe_rows = 0;
     let mut status = StatusCounts::default();
-    let mut next_task = 0;
+    let mut next_task = 0u64;
     for c in 0..tasks.chunks() {
         let path = layout.chunk_tasks(c);
         let source = ParquetSource::open(&path)?;
@@ -485,8 +583,7 @@ fn assemble(layout: &Layout, tasks: &TaskList, job_json: &str) -> Result<(u64, S
             return Err(corrupt("wrong number of rows"));
         }
         for batch in source.batches(ASSEMBLY_BATCH)? {
-            let batch = RecordBatch::try_new(schema.clone(), batch?.columns().to_vec())
-                .map_err(|e| corrupt(&format!("columns differ from the tasks schema: {e}")))?;
+            let batch = batch?;
             let ids = batch
                 .column_by_name("task_id")
                 .and_then(|a| a.as_any().downcast_ref::<arrow_array::UInt64Array>())
@@ -504,9 +601,61 @@ fn assemble(layout: &Layout, tasks: &TaskList, job_json: &str) -> Result<(u64, S
             for i in 0..st.len() {
                 status.add(st.value(i));
             }
+            let these = &assigned[ids.value(0) as usize..=ids.value(ids.len() - 1) as usize];
+            let mut columns = batch.columns().to_vec();
+            columns[id_col] = Arc::new(UInt32Array::from_iter(these.iter().map(|a| a.attractor_id)));
+            columns[label_col] =
+                Arc::new(StringArray::from_iter_values(these.iter().map(|a| a.label.as_str())));
+            let batch = RecordBatch::try_new(schema.clone(), columns)
+                .map_err(|e| corrupt(&format!("columns differ from the tasks schema: {e}")))?;
             sink.write(&batch)?;
         }
     }
     sink.finish()?;
-    Ok((strobe_rows, status))
+
+    let mut rows = AttractorRows::new(&axis_names);
+    for a in &catalogue.attractors {
+        let (x, v): (Vec<f64>, Vec<f64>) = if a.orbit.is_empty() {
+            a.cells
+                .iter()
+                .map(|&c| gearbif_analysis::features::cell_centre(c, catalogue.settings.cell))
+                .map(|p| (p[0], p[1]))
+                .unzip()
+        } else {
+            a.orbit.iter().map(|p| (p[0], p[1])).unzip()
+        };
+        let basin = basins.iter().find(|b| b.attractor_id == a.id);
+        rows.push(&AttractorRow {
+            attractor_id: a.id,
+            kind: if a.reference { "reference" } else { "attractor" },
+            label: a.label.as_str(),
+            period: a.period,
+            axes: &tasks.point_values(a.point),
+            members: a.members,
+            basin_fraction: basin.map(|b| b.fraction),
+            basin_stderr: basin.map(|b| b.stderr),
+            x: &x,
+            v: &v,
+            lyapunov_max: a.lyapunov_max,
+            multipliers: a.multipliers,
+            refined: a.period.map(|_| a.multipliers.is_some()),
+        });
+    }
+    let mut sink = ParquetSink::create(&layout.attractors(), AttractorRows::schema(&axis_names), &meta)?;
+    sink.write(&rows.take_batch())?;
+    sink.finish()?;
+
+    let mut sink = ParquetSink::create(&layout.windows(), WindowRows::schema(), &meta)?;
+    for c in 0..tasks.chunks() {
+        let path = layout.chunk_windows(c);
+        if !path.is_file() {
+            continue;
+        }
+        for batch in ParquetSource::open(&path)?.batches(ASSEMBLY_BATCH)? {
+            sink.write(&batch?)?;
+        }
+    }
+    sink.finish()?;
+
+    Ok(Assembled { strobe_rows, status, basins, attractors: catalogue.attractors.len() as u64 })
 }

@@ -1,0 +1,313 @@
+//! The analysis side of a run (issue #4): what is known before the tasks run (the reference
+//! attractors of the ideal gear, for the windows of noisy runs, and a pilot catalogue for early
+//! stopping), each task's mapping, and the job's attractor catalogue assembled in task order.
+//!
+//! Everything here is a function of the job alone: the prior is recomputed identically by every
+//! invocation, resume and shard, and the catalogue is assembled from the chunks in task order.
+
+use crate::error::SweepError;
+use crate::job::Job;
+use crate::tasks::{Task, TaskList};
+use gearbif_analysis::{
+    Attractor, Catalogue, EarlyStop, Features, Label, Mapped, MapperSettings, MatchSettings, Origin,
+    Thresholds, Watch, map_trajectory, refine_orbit,
+};
+use gearbif_model::{FaultParams, ModelParams, RunSpec};
+use gearbif_ode::Options;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+
+/// Pilot trajectories per sweep point for early stopping.
+pub const PILOT_TRAJECTORIES: u64 = 16;
+
+/// Tolerance of the Newton shooting that refines periodic attractors.
+pub const SHOOTING_TOL: f64 = 1e-12;
+
+/// The mapper's settings for a job.
+pub fn mapper_settings(job: &Job) -> MapperSettings {
+    let a = &job.analysis;
+    MapperSettings {
+        lyapunov: a.lyapunov,
+        label_periods: a.label_periods,
+        window: a.window,
+        thresholds: Thresholds { max_period: a.max_period as usize, ..Thresholds::default() },
+        matching: MatchSettings::default(),
+        ..MapperSettings::default()
+    }
+}
+
+/// The ideal gear at the same parameters: no noise, no broken teeth.
+pub fn ideal(m: &ModelParams) -> ModelParams {
+    let mut m = m.clone();
+    m.stiffness.sigma_delta = None;
+    m.stiffness.sigma_delta_rel = None;
+    m.stiffness.sigma_k = 0.0;
+    m.stiffness.fault = FaultParams::default();
+    m
+}
+
+/// Whether a model departs from the ideal gear (noise or broken teeth).
+pub fn is_perturbed(m: &ModelParams) -> bool {
+    m.stiffness.is_noisy() || !m.stiffness.fault.teeth.is_empty()
+}
+
+/// Initial conditions of the reference runs: the paper's two and a 3×3 grid over the region of
+/// its Fig. 4c.
+fn reference_initials() -> Vec<[f64; 2]> {
+    let mut v = vec![[-9.0, 1.0], [-9.0, -1.0]];
+    for x0 in [-12.0, -4.0, 4.0] {
+        for v0 in [-4.0, 0.0, 4.0] {
+            v.push([x0, v0]);
+        }
+    }
+    v
+}
+
+/// What is known before the tasks run.
+#[derive(Debug, Clone)]
+pub struct Prior {
+    /// Reference attractors, then the pilot's attractors; the job's own follow at assembly.
+    pub catalogue: Catalogue,
+    /// Per sweep point: the reference attractors its windows are labelled against.
+    pub references: Vec<Vec<u32>>,
+    /// Per sweep point: whether its tasks stop early.
+    pub early_stop: Vec<bool>,
+}
+
+fn spec_for(job: &Job, x0: f64, v0: f64) -> RunSpec {
+    RunSpec {
+        x0,
+        v0,
+        transient: job.run.transient,
+        record: 0,
+        section_phase: job.run.section_phase,
+        escape: job.integrator.escape,
+    }
+}
+
+fn quiet() -> Watch<'static> {
+    Watch { early_stop: None, references: &[] }
+}
+
+/// Computes the prior of a job: a pure function of the job.
+pub fn prior(tasks: &TaskList, opts: &Options) -> Result<Prior, SweepError> {
+    let job = tasks.job();
+    let settings = mapper_settings(job);
+    let full = MapperSettings { lyapunov: true, ..settings.clone() };
+    let points = tasks.points();
+    let models: Vec<ModelParams> = (0..points)
+        .map(|p| tasks.model(p).map_err(|e| SweepError::Refused(format!("sweep point {p}: {e}"))))
+        .collect::<Result<_, _>>()?;
+    let mut catalogue = Catalogue::new(settings.matching.clone());
+    let mut references = vec![Vec::new(); points as usize];
+    let mut early_stop = vec![false; points as usize];
+
+    // Reference attractors, shared by the sweep points with the same ideal gear.
+    if settings.window > 0 && settings.lyapunov {
+        let mut groups: HashMap<String, Vec<u32>> = HashMap::new();
+        for p in 0..points {
+            let m = &models[p as usize];
+            if !is_perturbed(m) {
+                continue;
+            }
+            let reference = ideal(m);
+            let key = serde_json::to_string(&reference).expect("a model serializes");
+            if let Some(ids) = groups.get(&key) {
+                references[p as usize] = ids.clone();
+                continue;
+            }
+            let mapped: Vec<Mapped> = reference_initials()
+                .par_iter()
+                .map(|&[x0, v0]| {
+                    map_trajectory(&reference, 0, &spec_for(job, x0, v0), opts, &full, quiet(), |_, _, _| {})
+                })
+                .collect();
+            let mut ids = Vec::new();
+            for m in &mapped {
+                if let Some(id) =
+                    catalogue.assign_reference(p, &m.features, Origin { seed: 0, n0: m.orbit_n0 })
+                    && !ids.contains(&id)
+                {
+                    ids.push(id);
+                }
+            }
+            groups.insert(key, ids.clone());
+            references[p as usize] = ids;
+        }
+    }
+
+    // Pilot catalogues for early stopping, on the sweep points without noise.
+    if job.analysis.early_stop {
+        let initial = tasks.initial_count();
+        let per_point = initial * job.sweep.realizations as u64;
+        for p in 0..points {
+            if models[p as usize].stiffness.is_noisy() {
+                continue;
+            }
+            early_stop[p as usize] = true;
+            let n = PILOT_TRAJECTORIES.min(initial);
+            let pilots: Vec<Task> = (0..n)
+                .map(|i| tasks.task(p * per_point + i * initial / n * job.sweep.realizations as u64))
+                .collect();
+            let mapped: Vec<Mapped> = pilots
+                .par_iter()
+                .map(|t| {
+                    map_trajectory(
+                        &models[p as usize],
+                        t.seed,
+                        &spec_for(job, t.x0, t.v0),
+                        opts,
+                        &full,
+                        quiet(),
+                        |_, _, _| {},
+                    )
+                })
+                .collect();
+            for (t, m) in pilots.iter().zip(&mapped) {
+                if m.status == gearbif_model::TrajectoryStatus::Ok {
+                    catalogue.assign(p, &m.features, Origin { seed: t.seed, n0: m.orbit_n0 });
+                }
+            }
+        }
+    }
+    for a in &mut catalogue.attractors {
+        a.members = 0;
+    }
+    Ok(Prior { catalogue, references, early_stop })
+}
+
+impl Prior {
+    /// Maps one task of `point`.
+    pub fn map(
+        &self,
+        task: &Task,
+        model: &ModelParams,
+        spec: &RunSpec,
+        opts: &Options,
+        settings: &MapperSettings,
+        on_record: impl FnMut(u64, f64, [f64; 2]),
+    ) -> Mapped {
+        let p = task.point as usize;
+        let refs: Vec<&Attractor> =
+            self.references[p].iter().map(|&id| &self.catalogue.attractors[id as usize]).collect();
+        let early_stop =
+            self.early_stop[p].then(|| EarlyStop::new(&self.catalogue, task.point)).filter(|e| !e.is_empty());
+        map_trajectory(
+            model,
+            task.seed,
+            spec,
+            opts,
+            settings,
+            Watch { early_stop, references: &refs },
+            on_record,
+        )
+    }
+}
+
+/// What the catalogue needs of a task, kept per chunk until assembly.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TaskFeatures {
+    pub task_id: u64,
+    pub point: u64,
+    pub seed: u64,
+    /// The pilot attractor the run stopped on.
+    pub stopped: Option<u32>,
+    pub orbit_n0: Option<u64>,
+    pub features: Features,
+}
+
+/// A task's place in the catalogue.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Assigned {
+    pub attractor_id: Option<u32>,
+    /// The label, which an unresolved run takes from the non-periodic attractor it joined.
+    pub label: Label,
+}
+
+/// Adds a task to the catalogue, in task order.
+pub fn assign(catalogue: &mut Catalogue, t: &TaskFeatures) -> Assigned {
+    let id = match t.stopped {
+        Some(id) => {
+            catalogue.add_member(id);
+            Some(id)
+        }
+        None => catalogue.assign(t.point, &t.features, Origin { seed: t.seed, n0: t.orbit_n0 }),
+    };
+    let label = match (t.features.label, id) {
+        (Label::Unresolved, Some(id)) => catalogue.attractors[id as usize].label,
+        (l, _) => l,
+    };
+    Assigned { attractor_id: id, label }
+}
+
+/// Refines the periodic attractors of the catalogue by Newton shooting and records their
+/// Floquet multipliers (in parallel; the result does not depend on the order).
+pub fn refine(catalogue: &mut Catalogue, tasks: &TaskList) {
+    let job = tasks.job();
+    let opts = Options::with_tolerances(SHOOTING_TOL, SHOOTING_TOL);
+    let results: Vec<Option<gearbif_analysis::Orbit>> = catalogue
+        .attractors
+        .par_iter()
+        .map(|a| {
+            let (Some(p), Some(n0), Some(&guess)) = (a.period, a.origin.n0, a.orbit.first()) else {
+                return None;
+            };
+            let model = tasks.model(a.point).ok()?;
+            let model = if a.reference { ideal(&model) } else { model };
+            refine_orbit(&model, a.origin.seed, job.run.section_phase, n0, p as usize, guess, &opts)
+        })
+        .collect();
+    for (a, r) in catalogue.attractors.iter_mut().zip(results) {
+        if let Some(orbit) = r {
+            a.multipliers = Some(orbit.multipliers);
+            if orbit.refined {
+                a.orbit = gearbif_analysis::features::canonical_orbit(&orbit.points);
+            }
+        }
+    }
+}
+
+/// One attractor's share of its sweep point's trajectories.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Basin {
+    pub point: u64,
+    /// The sweep point's axis values, by path.
+    pub axes: serde_json::Map<String, serde_json::Value>,
+    pub attractor_id: u32,
+    pub label: Label,
+    pub period: Option<u32>,
+    pub members: u64,
+    pub fraction: f64,
+    /// The binomial standard error `sqrt(f(1 − f)/n)`.
+    pub stderr: f64,
+}
+
+/// Basin fractions of the job's attractors, per sweep point.
+pub fn basins(catalogue: &Catalogue, tasks: &TaskList) -> Vec<Basin> {
+    let n = (tasks.initial_count() * tasks.job().sweep.realizations as u64) as f64;
+    let names = tasks.job().axis_names();
+    catalogue
+        .attractors
+        .iter()
+        .filter(|a| !a.reference)
+        .map(|a| {
+            let f = a.members as f64 / n;
+            let axes = names
+                .iter()
+                .zip(tasks.point_values(a.point))
+                .map(|(k, v)| (k.clone(), serde_json::json!(v)))
+                .collect();
+            Basin {
+                point: a.point,
+                axes,
+                attractor_id: a.id,
+                label: a.label,
+                period: a.period,
+                members: a.members,
+                fraction: f,
+                stderr: (f * (1.0 - f) / n).sqrt(),
+            }
+        })
+        .collect()
+}
