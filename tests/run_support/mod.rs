@@ -158,7 +158,8 @@ pub fn strobe_parts(dir: &Path) -> Vec<PathBuf> {
 
 /// Every file of an output directory (relative path, bytes), manifest excluded.
 pub fn tables_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut files = vec![dir.join("tasks.parquet")];
+    let mut files =
+        vec![dir.join("tasks.parquet"), dir.join("attractors.parquet"), dir.join("windows.parquet")];
     files.extend(strobe_parts(dir));
     files
         .iter()

@@ -1,0 +1,87 @@
+//! Basin maps: the ideal gear's grid of initial conditions shows both of its attractors, early
+//! stopping gives every cell the attractor a full run gives it, and attractor ids and basin
+//! fractions do not depend on the thread count.
+
+mod run_support;
+use run_support::*;
+
+fn labels_and_ids(dir: &std::path::Path) -> Vec<(String, Option<u64>, Option<String>)> {
+    let t = table(&[dir.join("tasks.parquet")]);
+    let (label, id, stop) = (t.col("label"), t.col("attractor_id"), t.col("stop_reason"));
+    t.rows
+        .iter()
+        .map(|r| {
+            let id = match &r[id] {
+                Cell::Null => None,
+                c => Some(c.u64()),
+            };
+            let stop = match &r[stop] {
+                Cell::Null => None,
+                c => Some(c.str().to_string()),
+            };
+            (r[label].str().to_string(), id, stop)
+        })
+        .collect()
+}
+
+#[test]
+fn a_basin_grid_shows_both_attractors_identically_on_one_and_two_threads() {
+    let dir = scratch("basins");
+    let (one, two, full) = (dir.join("one"), dir.join("two"), dir.join("full"));
+    let job = job("basin-small.toml");
+    ok(&gearbif(&["run", &job, "--out", one.to_str().unwrap(), "--threads", "1", "--quiet"]));
+    let summary = ok(&gearbif(&["run", &job, "--out", two.to_str().unwrap(), "--threads", "2"]));
+
+    // The same bytes, ids and basin fractions whatever the thread count.
+    let (a, b) = (tables_bytes(&one), tables_bytes(&two));
+    for ((na, ba), (nb, bb)) in a.iter().zip(&b) {
+        assert_eq!(na, nb);
+        assert!(ba == bb, "{na} differs between 1 and 2 threads");
+    }
+    let (m1, m2) = (manifest(&one), manifest(&two));
+    assert_eq!(m1["basins"], m2["basins"]);
+
+    // Both attractors of Fig. 4c have a basin on the grid, and the fractions add up.
+    let basins = m1["basins"].as_array().unwrap();
+    let kinds: Vec<(&str, Option<u64>)> =
+        basins.iter().map(|b| (b["label"].as_str().unwrap(), b["period"].as_u64())).collect();
+    assert!(kinds.contains(&("periodic", Some(3))) && kinds.contains(&("chaotic", None)), "{kinds:?}");
+    let total: f64 = basins.iter().map(|b| b["fraction"].as_f64().unwrap()).sum();
+    assert!(total > 0.9 && total <= 1.0 + 1e-12, "basin fractions add up to {total}");
+    for b in basins {
+        let (f, se) = (b["fraction"].as_f64().unwrap(), b["stderr"].as_f64().unwrap());
+        assert!(f > 0.0 && (se - (f * (1.0 - f) / 20.0).sqrt()).abs() < 1e-12, "binomial error {b}");
+    }
+    assert!(
+        summary.contains("basin") && summary.contains("periodic (period 3)"),
+        "run prints the basins: {summary}"
+    );
+
+    // Early stopping ends runs early, with a reason, and gives the labels of a full run.
+    let stopped = labels_and_ids(&one);
+    assert!(stopped.iter().filter(|r| r.2.is_some()).count() >= 15, "most cells stop early: {stopped:?}");
+    let no_stop = dir.join("no-stop.toml");
+    std::fs::write(
+        &no_stop,
+        std::fs::read_to_string(&job)
+            .unwrap()
+            .replace("early_stop = true", "early_stop = false")
+            .replace("lyapunov = false", "lyapunov = true"),
+    )
+    .unwrap();
+    ok(&gearbif(&["run", no_stop.to_str().unwrap(), "--out", full.to_str().unwrap(), "--quiet"]));
+    let full_labels: Vec<String> = labels_and_ids(&full).into_iter().map(|r| r.0).collect();
+    let stopped_labels: Vec<String> = stopped.iter().map(|r| r.0.clone()).collect();
+    // The full run labels every cell from its own exponents; early stopping from its catalogue match.
+    assert_eq!(stopped_labels, full_labels);
+    let periods = |d: &std::path::Path| -> u64 {
+        table(&[d.join("tasks.parquet")]).column("periods").iter().map(Cell::u64).sum()
+    };
+    assert!(
+        periods(&one) * 2 < periods(&full),
+        "early stopping integrates less: {} vs {}",
+        periods(&one),
+        periods(&full)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
