@@ -2,7 +2,7 @@
 """Read a `gearbif trace` Parquet file with pyarrow, polars and DuckDB, check its schema and
 metadata, and print the last strobe points.
 
-    python scripts/read_trace.py results/quickstart/trace.parquet
+    python scripts/read_trace.py results/trace/fig4a.parquet
 """
 import json
 import sys
