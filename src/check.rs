@@ -34,6 +34,8 @@ pub fn run(args: &CheckArgs) -> Result<(), Failure> {
         e.core_seconds / cores as f64
     );
     println!("output: {}/", default_out_dir(&job).display());
+    let figures: Vec<&str> = job.plot.figures.iter().map(|f| f.name()).collect();
+    println!("figures: {}", if figures.is_empty() { "none".to_string() } else { figures.join(", ") });
     if e.realizations > 1
         && !job.model.stiffness.is_noisy()
         && job.sweep.axes.iter().all(|a| !a.path.contains("sigma"))

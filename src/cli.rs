@@ -22,6 +22,8 @@ pub enum Command {
     Run(RunArgs),
     /// Validate a job; print its task count and an estimate of its cost.
     Check(CheckArgs),
+    /// Draw the figures a finished run's job calls for into DIR/figures/*.png.
+    Plot(PlotArgs),
 }
 
 #[derive(Args, Debug, Clone)]
@@ -39,6 +41,23 @@ pub struct RunArgs {
     #[arg(long)]
     pub resume: bool,
     /// No progress bar and no summary line.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Do not draw the figures at the end (draw them later with `gearbif plot DIR`).
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct PlotArgs {
+    /// The output directory of a finished run.
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+    /// Take the `[plot]` section from this job file instead of the run's: its other sections
+    /// must be the run's.
+    #[arg(long, value_name = "JOB.toml")]
+    pub job: Option<PathBuf>,
+    /// No summary line.
     #[arg(long)]
     pub quiet: bool,
 }

@@ -14,6 +14,7 @@ mod check;
 mod cli;
 mod failure;
 mod model_input;
+mod plot;
 mod run;
 mod trace;
 
@@ -33,6 +34,7 @@ fn main() -> ExitCode {
         cli::Command::Trace(args) => trace::run(&args),
         cli::Command::Run(args) => run::run(&args),
         cli::Command::Check(args) => check::run(&args),
+        cli::Command::Plot(args) => plot::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

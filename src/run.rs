@@ -63,6 +63,9 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
             eprintln!("{line}");
         }
     }
+    if !args.no_plots {
+        plot_after_run(&summary.out, summary.already_complete, args.quiet)?;
+    }
     Ok(())
 }
 
@@ -118,4 +121,23 @@ fn summary_line(job: &Job, s: &RunSummary) -> String {
         s.wall_seconds,
         s.threads,
     )
+}
+
+/// Draws the figures of a run that has just completed (`--no-plots` skips this). A shard's run,
+/// whose tables are left to `gearbif merge`, has none to draw yet, and a run that was already
+/// complete keeps the figures it has. A failure is reported; the tables stay as they are.
+fn plot_after_run(out: &std::path::Path, already_complete: bool, quiet: bool) -> Result<(), Failure> {
+    if crate::plot::check_finished(out).is_err() || (already_complete && out.join("figures").is_dir()) {
+        return Ok(());
+    }
+    let written = crate::plot::draw(out).map_err(|e| {
+        Failure::Other(anyhow::anyhow!(
+            "the run is complete in {dir}, but drawing its figures failed: {e}; the tables are intact: draw the figures again with `gearbif plot {dir}`",
+            dir = out.display()
+        ))
+    })?;
+    if !quiet {
+        eprintln!("{}", crate::plot::summary(out, &written));
+    }
+    Ok(())
 }

@@ -8,6 +8,7 @@
 use crate::axis::{AxisSpec, InitialSpec};
 use crate::error::JobError;
 use crate::locate::{Located, display_path, line_col};
+use crate::plot_section::{PlotSection, RawPlot};
 use gearbif_model::ModelParams;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
@@ -40,6 +41,9 @@ pub struct Job {
     pub run: RunSection,
     pub sweep: SweepSection,
     pub analysis: AnalysisSection,
+    /// `[plot]`: the figures and how to draw them (see `plot_section`).
+    #[serde(default)]
+    pub plot: PlotSection,
 }
 
 /// `[integrator]`.
@@ -150,6 +154,8 @@ struct RawJob {
     sweep: toml::Table,
     #[serde(default)]
     analysis: AnalysisSection,
+    #[serde(default)]
+    plot: RawPlot,
 }
 
 const AXIS_TAGS: [&str; 3] = ["list", "linspace", "logspace"];
@@ -261,7 +267,7 @@ impl Job {
         }
 
         let sweep = parse_sweep(&r, &raw.sweep, &model)?;
-        let job = Job {
+        let mut job = Job {
             name: raw.name,
             seed: raw.seed,
             model,
@@ -274,8 +280,10 @@ impl Job {
             },
             sweep,
             analysis: raw.analysis,
+            plot: PlotSection::default(),
         };
         validate_points(&r, &job)?;
+        job.plot = raw.plot.normalise(&job).map_err(|(path, m)| r.error(&path, m))?;
         Ok(job)
     }
 

@@ -1,0 +1,345 @@
+//! What the figures are drawn from: the finished run's manifest, `tasks.parquet`,
+//! `attractors.parquet`, `windows.parquet` and the strobe parts, read with the arrow reader.
+
+use crate::failure::Failure;
+use anyhow::{Context, anyhow};
+use arrow_array::{Array, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
+use gearbif_sweep::{Job, TaskList};
+use parquet::arrow::ProjectionMask;
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use std::collections::{BTreeMap, HashMap};
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+/// Rows per batch read.
+const BATCH: usize = 1 << 16;
+
+/// One task's results, from `tasks.parquet`.
+#[derive(Debug, Clone, Default)]
+pub struct TaskResult {
+    pub label: String,
+    pub period: Option<u32>,
+    pub attractor_id: Option<u32>,
+    pub regular_fraction: Option<f64>,
+}
+
+/// One attractor of the catalogue.
+#[derive(Debug, Clone)]
+pub struct AttractorInfo {
+    pub label: String,
+    pub period: Option<u32>,
+    pub reference: bool,
+}
+
+/// A finished run, ready to draw.
+pub struct RunData {
+    pub dir: PathBuf,
+    pub job: Job,
+    pub tasks: TaskList,
+    /// By task id.
+    pub results: Vec<TaskResult>,
+    pub attractors: BTreeMap<u32, AttractorInfo>,
+}
+
+/// A strobe point of one task.
+#[derive(Debug, Clone, Copy)]
+pub struct StrobePoint {
+    pub task: u64,
+    pub n: u32,
+    pub x: f64,
+    pub v: f64,
+}
+
+/// Why `dir` is not a finished, unsharded run, if it is not: the caller's mistake (exit 2).
+pub fn check_finished(dir: &Path) -> Result<serde_json::Value, Failure> {
+    let shown = dir.display();
+    if !dir.is_dir() {
+        return Err(Failure::input(format!(
+            "{shown}: not a directory; give the output directory of a finished `gearbif run`"
+        )));
+    }
+    let path = dir.join("manifest.json");
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            let hint = if dir.join("shards").is_dir() {
+                format!(
+                    "; it holds the shards of a sharded run: join them with `gearbif merge {shown}` first"
+                )
+            } else {
+                String::new()
+            };
+            return Err(Failure::input(format!(
+                "{shown}: not a gearbif run directory (no manifest.json){hint}"
+            )));
+        }
+        Err(e) => return Err(Failure::Other(anyhow!("{}: {e}", path.display()))),
+    };
+    let manifest: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| Failure::input(format!("{}: not a gearbif manifest ({e})", path.display())))?;
+    if manifest.get("format").and_then(|f| f.as_str()).is_none_or(|f| !f.starts_with("gearbif-run/")) {
+        return Err(Failure::input(format!(
+            "{}: not a gearbif manifest (no gearbif-run format)",
+            path.display()
+        )));
+    }
+    if manifest.get("state").and_then(|s| s.as_str()) != Some("complete") {
+        let chunks = &manifest["chunks"];
+        return Err(Failure::input(format!(
+            "{shown}: the run is not finished ({} of {} chunks done); finish it with `gearbif run {} --out {shown} --resume`, then draw its figures",
+            chunks["done"].as_u64().unwrap_or(0),
+            chunks["total"].as_u64().unwrap_or(0),
+            manifest["job_file"].as_str().unwrap_or("JOB.toml"),
+        )));
+    }
+    if !dir.join("tasks.parquet").is_file() {
+        return Err(Failure::input(format!(
+            "{shown}: the manifest says complete but tasks.parquet is missing"
+        )));
+    }
+    Ok(manifest)
+}
+
+impl RunData {
+    /// Reads a finished run. A directory that is not one is the caller's mistake (exit 2).
+    pub fn open(dir: &Path) -> Result<RunData, Failure> {
+        let manifest = check_finished(dir)?;
+        let value = manifest.get("job").cloned().unwrap_or_default();
+        let has_plot = value.get("plot").is_some();
+        let mut job: Job = serde_json::from_value(value).map_err(|e| {
+            Failure::input(format!(
+                "{}: its job cannot be read by this gearbif ({e}); draw it with the build that ran it",
+                dir.join("manifest.json").display()
+            ))
+        })?;
+        if !has_plot {
+            // A run from before `[plot]`: what its job would call for now.
+            job.plot = gearbif_sweep::plot_section::default_for(&job);
+        }
+        let tasks = TaskList::new(&job);
+        let results = read_tasks(&dir.join("tasks.parquet"), tasks.len())?;
+        let attractors = read_attractors(&dir.join("attractors.parquet"))?;
+        Ok(RunData { dir: dir.to_path_buf(), job, tasks, results, attractors })
+    }
+
+    /// Initial conditions per model point.
+    pub fn initial_count(&self) -> u64 {
+        self.tasks.initial_count()
+    }
+
+    pub fn realizations(&self) -> u64 {
+        self.job.sweep.realizations as u64
+    }
+
+    /// The index of task `id`'s initial condition.
+    pub fn initial_index(&self, id: u64) -> u64 {
+        (id / self.realizations()) % self.initial_count()
+    }
+
+    /// The first task of model point `p`.
+    pub fn first_task(&self, point: u64) -> u64 {
+        point * self.initial_count() * self.realizations()
+    }
+
+    /// The window labels of the tasks `want` accepts, from `windows.parquet`: task → the label
+    /// of each window, by window index.
+    pub fn windows(&self, want: impl Fn(u64) -> bool) -> anyhow::Result<HashMap<u64, Vec<(u32, String)>>> {
+        let mut out: HashMap<u64, Vec<(u32, String)>> = HashMap::new();
+        let path = self.dir.join("windows.parquet");
+        if !path.is_file() {
+            return Ok(out);
+        }
+        for batch in batches(&path, None)? {
+            let batch = batch?;
+            let ids = column::<UInt64Array>(&batch, "task_id", &path)?;
+            let index = column::<UInt32Array>(&batch, "window", &path)?;
+            let label = column::<StringArray>(&batch, "label", &path)?;
+            for i in 0..batch.num_rows() {
+                let id = ids.value(i);
+                if want(id) {
+                    out.entry(id).or_default().push((index.value(i), label.value(i).to_string()));
+                }
+            }
+        }
+        for w in out.values_mut() {
+            w.sort_by_key(|(i, _)| *i);
+        }
+        Ok(out)
+    }
+
+    /// The label of strobe point `n` of task `id`: its window's (looked up in `windows`), or the
+    /// task's own when it has no window there.
+    pub fn point_label<'a>(
+        &'a self,
+        windows: &'a HashMap<u64, Vec<(u32, String)>>,
+        id: u64,
+        n: u32,
+    ) -> &'a str {
+        let own = &self.results[id as usize].label;
+        let Some(ws) = windows.get(&id) else { return own };
+        let Some(w) =
+            (n as u64).checked_sub(self.job.run.transient + 1).map(|k| k / self.job.analysis.window.max(1))
+        else {
+            return own;
+        };
+        ws.binary_search_by_key(&w, |(i, _)| *i as u64).map_or(own.as_str(), |i| ws[i].1.as_str())
+    }
+
+    /// The strobe points of the tasks `want` accepts, thinned to about one in `stride`
+    /// (a deterministic pseudo-random choice by task and `n`, so that no period aliases).
+    pub fn strobe(&self, want: impl Fn(u64) -> bool, stride: u64) -> anyhow::Result<Vec<StrobePoint>> {
+        let mut out = Vec::new();
+        let dir = self.dir.join("strobe");
+        if !dir.is_dir() {
+            return Ok(out);
+        }
+        let mut parts: Vec<PathBuf> = std::fs::read_dir(&dir)
+            .with_context(|| format!("{}", dir.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+                name.starts_with("part-") && name.ends_with(".parquet")
+            })
+            .collect();
+        parts.sort();
+        for path in parts {
+            let file = File::open(&path).with_context(|| format!("{}", path.display()))?;
+            let builder = ParquetRecordBatchReaderBuilder::try_new(file)
+                .with_context(|| format!("{}", path.display()))?;
+            // A part's tasks, from its chunk metadata: skip parts with none wanted.
+            let range = builder
+                .metadata()
+                .file_metadata()
+                .key_value_metadata()
+                .and_then(|kv| kv.iter().find(|k| k.key == "gearbif.chunk").and_then(|k| k.value.clone()))
+                .and_then(|v| serde_json::from_str::<serde_json::Value>(&v).ok())
+                .and_then(|c| Some((c["first_task"].as_u64()?, c["tasks"].as_u64()?)));
+            if let Some((first, n)) = range
+                && !(first..first + n).any(&want)
+            {
+                continue;
+            }
+            let mask = ProjectionMask::columns(builder.parquet_schema(), ["task_id", "n", "x", "v"]);
+            let reader = builder
+                .with_projection(mask)
+                .with_batch_size(BATCH)
+                .build()
+                .with_context(|| format!("{}", path.display()))?;
+            for batch in reader {
+                let batch = batch.with_context(|| format!("{}", path.display()))?;
+                let ids = column::<UInt64Array>(&batch, "task_id", &path)?;
+                let ns = column::<UInt32Array>(&batch, "n", &path)?;
+                let xs = column::<Float64Array>(&batch, "x", &path)?;
+                let vs = column::<Float64Array>(&batch, "v", &path)?;
+                for i in 0..batch.num_rows() {
+                    let (task, n) = (ids.value(i), ns.value(i));
+                    if want(task) && keep(task, n, stride) {
+                        out.push(StrobePoint { task, n, x: xs.value(i), v: vs.value(i) });
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Whether the strobe row `(task, n)` is among the one in `stride` kept.
+fn keep(task: u64, n: u32, stride: u64) -> bool {
+    if stride <= 1 {
+        return true;
+    }
+    let mut z = task.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (n as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    (z ^ (z >> 31)).is_multiple_of(stride)
+}
+
+/// The stride that keeps about `max` of `rows` rows.
+pub fn stride(rows: u64, max: u64) -> u64 {
+    rows.div_ceil(max.max(1)).max(1)
+}
+
+fn batches(
+    path: &Path,
+    columns: Option<&[&str]>,
+) -> anyhow::Result<parquet::arrow::arrow_reader::ParquetRecordBatchReader> {
+    let file = File::open(path).with_context(|| format!("{}", path.display()))?;
+    let mut builder =
+        ParquetRecordBatchReaderBuilder::try_new(file).with_context(|| format!("{}", path.display()))?;
+    if let Some(cols) = columns {
+        let present: Vec<&str> = cols
+            .iter()
+            .copied()
+            .filter(|c| builder.schema().fields().iter().any(|f| f.name() == c))
+            .collect();
+        let mask = ProjectionMask::columns(builder.parquet_schema(), present);
+        builder = builder.with_projection(mask);
+    }
+    builder.with_batch_size(BATCH).build().with_context(|| format!("{}", path.display()))
+}
+
+fn column<'a, T: 'static>(batch: &'a RecordBatch, name: &str, path: &Path) -> anyhow::Result<&'a T> {
+    batch
+        .column_by_name(name)
+        .and_then(|a| a.as_any().downcast_ref::<T>())
+        .ok_or_else(|| anyhow!("{}: no column {name} of the expected type", path.display()))
+}
+
+fn optional<'a, T: 'static>(batch: &'a RecordBatch, name: &str) -> Option<&'a T> {
+    batch.column_by_name(name).and_then(|a| a.as_any().downcast_ref::<T>())
+}
+
+fn read_tasks(path: &Path, count: u64) -> Result<Vec<TaskResult>, Failure> {
+    let mut out = vec![TaskResult { label: "unresolved".into(), ..Default::default() }; count as usize];
+    let cols = ["task_id", "label", "period", "attractor_id", "regular_fraction"];
+    for batch in batches(path, Some(&cols))? {
+        let batch = batch.with_context(|| format!("{}", path.display()))?;
+        let ids = column::<UInt64Array>(&batch, "task_id", path)?;
+        let label = optional::<StringArray>(&batch, "label");
+        let period = optional::<UInt32Array>(&batch, "period");
+        let attractor = optional::<UInt32Array>(&batch, "attractor_id");
+        let regular = optional::<Float64Array>(&batch, "regular_fraction");
+        for i in 0..batch.num_rows() {
+            let id = ids.value(i);
+            let Some(r) = out.get_mut(id as usize) else {
+                return Err(Failure::Other(anyhow!(
+                    "{}: task {id} is not in the job's {count} tasks",
+                    path.display()
+                )));
+            };
+            let get_u32 = |a: Option<&UInt32Array>| a.filter(|a| a.is_valid(i)).map(|a| a.value(i));
+            if let Some(l) = label {
+                r.label = l.value(i).to_string();
+            }
+            r.period = get_u32(period);
+            r.attractor_id = get_u32(attractor);
+            r.regular_fraction = regular.filter(|a| a.is_valid(i)).map(|a| a.value(i));
+        }
+    }
+    Ok(out)
+}
+
+fn read_attractors(path: &Path) -> Result<BTreeMap<u32, AttractorInfo>, Failure> {
+    let mut out = BTreeMap::new();
+    if !path.is_file() {
+        return Ok(out);
+    }
+    for batch in batches(path, Some(&["attractor_id", "kind", "label", "period"]))? {
+        let batch = batch.with_context(|| format!("{}", path.display()))?;
+        let ids = column::<UInt32Array>(&batch, "attractor_id", path)?;
+        let label = column::<StringArray>(&batch, "label", path)?;
+        let period = optional::<UInt32Array>(&batch, "period");
+        let kind = optional::<StringArray>(&batch, "kind");
+        for i in 0..batch.num_rows() {
+            out.insert(
+                ids.value(i),
+                AttractorInfo {
+                    label: label.value(i).to_string(),
+                    period: period.filter(|a| a.is_valid(i)).map(|a| a.value(i)),
+                    reference: kind.is_some_and(|k| k.value(i) == "reference"),
+                },
+            );
+        }
+    }
+    Ok(out)
+}

@@ -1,0 +1,98 @@
+//! `gearbif plot DIR`: the figures a finished run's job calls for (its `[plot]` section, or
+//! what its sweep suggests), drawn with plotters into `DIR/figures/<figure>.png`.
+//!
+//! The tables are read back with the parquet crate's arrow reader ([`data`]); each figure is
+//! one function of [`figures`]; the font is embedded ([`style`]), so no system font is needed.
+
+mod data;
+mod figures;
+mod style;
+
+use crate::cli::PlotArgs;
+use crate::failure::Failure;
+use anyhow::anyhow;
+use data::RunData;
+use gearbif_sweep::{Figure, Job};
+use std::path::{Path, PathBuf};
+
+pub use data::check_finished;
+
+pub fn run(args: &PlotArgs) -> Result<(), Failure> {
+    let plot_from = args.job.as_deref().map(crate::run::load_job).transpose()?;
+    let written =
+        draw_with(&args.dir, plot_from.as_ref().map(|j| (args.job.as_deref().unwrap_or(Path::new("")), j)))?;
+    if !args.quiet {
+        eprintln!("{}", summary(&args.dir, &written));
+    }
+    Ok(())
+}
+
+/// The line that says what was drawn.
+pub fn summary(dir: &Path, written: &[PathBuf]) -> String {
+    let names: Vec<String> =
+        written.iter().filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned())).collect();
+    format!(
+        "gearbif plot: {} figure{} in {}: {}",
+        names.len(),
+        if names.len() == 1 { "" } else { "s" },
+        dir.join("figures").display(),
+        if names.is_empty() { "none called for".to_string() } else { names.join(", ") }
+    )
+}
+
+/// Draws every figure of the run in `dir` and returns the files written. A directory that is
+/// not a finished run is an input error (exit 2); a figure that cannot be drawn is an error
+/// (exit 1) once the others have been drawn.
+pub fn draw(dir: &Path) -> Result<Vec<PathBuf>, Failure> {
+    draw_with(dir, None)
+}
+
+/// [`draw`], with the `[plot]` section of another job file (given by its path, for messages),
+/// whose other sections must be the run's.
+pub fn draw_with(dir: &Path, plot_from: Option<(&Path, &Job)>) -> Result<Vec<PathBuf>, Failure> {
+    let mut run = RunData::open(dir)?;
+    if let Some((file, job)) = plot_from {
+        let same = Job { plot: run.job.plot.clone(), ..job.clone() };
+        if same != run.job {
+            return Err(Failure::input(format!(
+                "{}: job '{}' is not the job of the run in {} ('{}', fingerprint {}) in more than its [plot] section; give the job file the run was made from",
+                file.display(),
+                job.name,
+                dir.display(),
+                run.job.name,
+                run.job.fingerprint(),
+            )));
+        }
+        run.job.plot = job.plot.clone();
+    }
+    style::register_fonts();
+    let out = dir.join("figures");
+    std::fs::create_dir_all(&out).map_err(|e| anyhow!("{}: {e}", out.display()))?;
+    let mut written = Vec::new();
+    let mut failed = Vec::new();
+    for &figure in &run.job.plot.figures {
+        let path = out.join(format!("{}.png", figure.name()));
+        let result = match figure {
+            Figure::Bifurcation => figures::bifurcation(&run, &path),
+            Figure::Poincare => figures::poincare(&run, &path),
+            Figure::Basin => figures::basin(&run, &path),
+            Figure::Timeseries => figures::timeseries(&run, &path),
+            Figure::Stiffness => figures::stiffness(&run, &path),
+            Figure::RegularFraction => figures::regular_fraction(&run, &path),
+        };
+        match result {
+            Ok(()) => written.push(path),
+            Err(e) => failed.push(format!("{}: {e:#}", figure.name())),
+        }
+    }
+    if !failed.is_empty() {
+        return Err(Failure::Other(anyhow!(
+            "{} of {} figures could not be drawn in {}: {}",
+            failed.len(),
+            run.job.plot.figures.len(),
+            out.display(),
+            failed.join("; ")
+        )));
+    }
+    Ok(written)
+}

@@ -1,0 +1,217 @@
+//! `gearbif plot DIR` and the figures `gearbif run` draws at its end, through the real binary:
+//! the PNG files a job calls for, each a valid PNG of the job's size with something drawn on it,
+//! and exit code 2 for a directory that is not a finished run.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn gearbif(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gearbif")).args(args).output().expect("the binary runs")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn ok(out: &Output) -> String {
+    let err = stderr(out);
+    assert!(out.status.success(), "exit {:?}, stderr: {err}", out.status.code());
+    err
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gearbif-plot-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// An amplitude-noise sweep from the paper's two initial conditions, every figure but the
+/// basin map, at 640 × 480.
+const SWEEP_JOB: &str = r#"
+name = "plot-sweep"
+seed = 20040511
+[run]
+transient = 30
+record = 40
+[sweep]
+"model.stiffness.sigma_k" = { list = [0.0, 0.2] }
+initial = { list = [[-9.0, 1.0], [-9.0, -1.0]] }
+realizations = 2
+[analysis]
+lyapunov = true
+label_periods = 40
+window = 10
+[plot]
+figures = ["bifurcation", "poincare", "timeseries", "stiffness", "regular-fraction"]
+width = 640
+height = 480
+timeseries = 3
+"#;
+
+/// A small grid of initial conditions without strobe rows: no `[plot]`, so a basin map and the
+/// stiffness are inferred, at the default 1200 × 800.
+const BASIN_JOB: &str = r#"
+name = "plot-basin"
+seed = 1
+[run]
+transient = 20
+record = 0
+[sweep]
+initial = { grid = { x0 = [-12.0, 4.0, 4], v0 = [-4.0, 4.0, 3] } }
+[analysis]
+lyapunov = true
+label_periods = 60
+window = 20
+early_stop = true
+"#;
+
+/// A decoded PNG: width, height and RGB(A) pixels.
+struct Image {
+    width: u32,
+    height: u32,
+    pixels: Vec<[u8; 3]>,
+}
+
+/// Checks the PNG signature and the IHDR chunk by hand, then decodes the pixels.
+fn read_png(path: &Path) -> Image {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}: not a PNG signature", path.display());
+    assert_eq!(&bytes[12..16], b"IHDR", "{}: the first chunk is not IHDR", path.display());
+    let width = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let height = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    let decoder = png::Decoder::new(std::io::Cursor::new(&bytes));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), (width, height));
+    let step = info.color_type.samples();
+    assert!(step >= 3, "{}: not an RGB image", path.display());
+    let pixels = buf[..info.buffer_size()].chunks(step).map(|p| [p[0], p[1], p[2]]).collect();
+    Image { width, height, pixels }
+}
+
+/// Asserts a figure is `w × h`, not blank, and has coloured marks (points or curves), not only
+/// black text and grey grid lines on white.
+fn assert_figure(path: &Path, w: u32, h: u32) {
+    let img = read_png(path);
+    assert_eq!((img.width, img.height), (w, h), "{}", path.display());
+    let background = img.pixels[0];
+    assert_eq!(background, [255, 255, 255], "{}: the background is white", path.display());
+    let drawn = img.pixels.iter().filter(|&&p| p != background).count();
+    assert!(drawn > 1000, "{}: only {drawn} pixels differ from the background", path.display());
+    let coloured = img
+        .pixels
+        .iter()
+        .filter(|p| {
+            let (lo, hi) = (*p.iter().min().unwrap(), *p.iter().max().unwrap());
+            hi - lo > 60
+        })
+        .count();
+    assert!(coloured > 100, "{}: only {coloured} coloured pixels", path.display());
+}
+
+#[test]
+fn plot_draws_the_figures_the_job_calls_for() {
+    let dir = scratch("sweep");
+    let job = dir.join("sweep.toml");
+    std::fs::write(&job, SWEEP_JOB).unwrap();
+    let out = dir.join("out");
+    let err = ok(&gearbif(&["run", s(&job), "--out", s(&out), "--quiet", "--no-plots"]));
+    assert!(!out.join("figures").exists(), "--no-plots draws nothing: {err}");
+
+    let err = ok(&gearbif(&["plot", s(&out)]));
+    assert!(err.contains("5 figures"), "{err}");
+    let names = ["bifurcation", "poincare", "timeseries", "stiffness", "regular-fraction"];
+    let mut files: Vec<String> = std::fs::read_dir(out.join("figures"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    let mut expected: Vec<String> = names.iter().map(|n| format!("{n}.png")).collect();
+    expected.sort();
+    assert_eq!(files, expected, "only the figures asked for, and no .partial left");
+    for n in names {
+        assert_figure(&out.join("figures").join(format!("{n}.png")), 640, 480);
+    }
+
+    // Drawing again gives the same bytes.
+    let before = std::fs::read(out.join("figures/bifurcation.png")).unwrap();
+    ok(&gearbif(&["plot", s(&out), "--quiet"]));
+    assert_eq!(before, std::fs::read(out.join("figures/bifurcation.png")).unwrap());
+
+    // Another [plot] for the same run, from a job file that differs in nothing else.
+    let wider = dir.join("wider.toml");
+    std::fs::write(&wider, SWEEP_JOB.replace("width = 640", "width = 720")).unwrap();
+    ok(&gearbif(&["plot", s(&out), "--job", s(&wider), "--quiet"]));
+    assert_figure(&out.join("figures/stiffness.png"), 720, 480);
+    let other = dir.join("other.toml");
+    std::fs::write(&other, SWEEP_JOB.replace("seed = 20040511", "seed = 7")).unwrap();
+    let o = gearbif(&["plot", s(&out), "--job", s(&other)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("in more than its [plot] section"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn run_draws_the_inferred_figures_at_its_end() {
+    let dir = scratch("basin");
+    let job = dir.join("basin.toml");
+    std::fs::write(&job, BASIN_JOB).unwrap();
+    let out = dir.join("out");
+    let err = ok(&gearbif(&["run", s(&job), "--out", s(&out)]));
+    assert!(err.contains("gearbif plot: 2 figures"), "{err}");
+    assert_figure(&out.join("figures/basin.png"), 1200, 800);
+    assert_figure(&out.join("figures/stiffness.png"), 1200, 800);
+    assert!(!out.join("figures/bifurcation.png").exists());
+
+    // `gearbif check` shows nothing of it, but a job's [plot] is validated like the rest.
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, format!("{BASIN_JOB}[plot]\nfigures = [\"bifurcation\"]\n")).unwrap();
+    let o = gearbif(&["check", s(&bad)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("plot.figures") && stderr(&o).contains("needs a model axis"),
+        "{}",
+        stderr(&o)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn plot_refuses_what_is_not_a_finished_run() {
+    let dir = scratch("refuse");
+    // Nothing there, and an empty directory.
+    let missing = dir.join("missing");
+    let o = gearbif(&["plot", s(&missing)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not a directory"), "{}", stderr(&o));
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = gearbif(&["plot", s(&empty)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not a gearbif run directory (no manifest.json)"), "{}", stderr(&o));
+    assert!(!empty.join("figures").exists());
+
+    // A run whose manifest says it is still running.
+    let job = dir.join("basin.toml");
+    std::fs::write(&job, BASIN_JOB).unwrap();
+    let out = dir.join("out");
+    ok(&gearbif(&["run", s(&job), "--out", s(&out), "--quiet", "--no-plots"]));
+    let manifest = out.join("manifest.json");
+    let text = std::fs::read_to_string(&manifest).unwrap();
+    std::fs::write(&manifest, text.replace("\"state\": \"complete\"", "\"state\": \"running\"")).unwrap();
+    let o = gearbif(&["plot", s(&out)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the run is not finished") && stderr(&o).contains("--resume"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.join("figures").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
