@@ -169,7 +169,20 @@ fn run_draws_the_inferred_figures_at_its_end() {
     assert_figure(&out.join("figures/stiffness.png"), 1200, 800);
     assert!(!out.join("figures/bifurcation.png").exists());
 
-    // `gearbif check` shows nothing of it, but a job's [plot] is validated like the rest.
+    // A failure to draw after a run is reported (exit 1), and the tables stay.
+    let blocked = dir.join("blocked");
+    ok(&gearbif(&["run", s(&job), "--out", s(&blocked), "--quiet", "--no-plots"]));
+    std::fs::write(blocked.join("figures"), "not a directory").unwrap();
+    let o = gearbif(&["run", s(&job), "--out", s(&blocked), "--resume", "--quiet"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("the tables are intact"), "{}", stderr(&o));
+    assert!(blocked.join("tasks.parquet").is_file() && blocked.join("attractors.parquet").is_file());
+    let o = gearbif(&["plot", s(&blocked)]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+
+    // `gearbif check` lists the figures, and validates [plot] like the rest of the job.
+    let o = gearbif(&["check", s(&job)]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("figures: basin, stiffness"), "{o:?}");
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, format!("{BASIN_JOB}[plot]\nfigures = [\"bifurcation\"]\n")).unwrap();
     let o = gearbif(&["check", s(&bad)]);
