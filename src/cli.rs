@@ -24,6 +24,8 @@ pub enum Command {
     Check(CheckArgs),
     /// Draw the figures a finished run's job calls for into DIR/figures/*.png.
     Plot(PlotArgs),
+    /// Join the shards of a sharded run in DIR into the tables of a single run.
+    Merge(MergeArgs),
 }
 
 #[derive(Args, Debug, Clone)]
@@ -37,10 +39,30 @@ pub struct RunArgs {
     /// Worker threads [default: every core].
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+    /// Run only shard I of N (0 ≤ I < N): the chunks c with c mod N = I, into DIR beside the
+    /// other shards; join them with `gearbif merge DIR`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<gearbif_sweep::Shard>,
     /// Finish an interrupted run in DIR: chunks already written are kept, the rest computed.
     #[arg(long)]
     pub resume: bool,
     /// No progress bar and no summary line.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Do not draw the figures at the end (draw them later with `gearbif plot DIR`).
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct MergeArgs {
+    /// The output directory the shards ran into (`gearbif run JOB.toml --shard I/N --out DIR`).
+    #[arg(value_name = "DIR")]
+    pub dir: PathBuf,
+    /// Worker threads [default: every core].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// No summary line.
     #[arg(long)]
     pub quiet: bool,
     /// Do not draw the figures at the end (draw them later with `gearbif plot DIR`).

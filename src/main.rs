@@ -35,6 +35,7 @@ fn main() -> ExitCode {
         cli::Command::Run(args) => run::run(&args),
         cli::Command::Check(args) => check::run(&args),
         cli::Command::Plot(args) => plot::run(&args),
+        cli::Command::Merge(args) => run::merge(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

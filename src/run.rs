@@ -1,8 +1,11 @@
 //! `gearbif run`: the job on every core, with a progress bar; the work is `gearbif_sweep::run`.
+//! `gearbif merge`: the shards of a run joined; the work is `gearbif_sweep::merge`.
 
-use crate::cli::RunArgs;
+use crate::cli::{MergeArgs, RunArgs};
 use crate::failure::Failure;
-use gearbif_sweep::{Job, Progress, RunOptions, RunSummary, SweepError, default_out_dir};
+use gearbif_sweep::analysis::Basin;
+use gearbif_sweep::runner::MergeSummary;
+use gearbif_sweep::{Job, MergeOptions, Progress, RunOptions, RunSummary, SweepError, default_out_dir};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
 use std::io::IsTerminal;
 use std::time::Duration;
@@ -52,14 +55,20 @@ fn bar(visible: bool) -> ProgressBar {
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let job = load_job(&args.job)?;
     let out = args.out.clone().unwrap_or_else(|| default_out_dir(&job));
-    let opts = RunOptions { out, job_file: args.job.clone(), threads: args.threads, resume: args.resume };
+    let opts = RunOptions {
+        out,
+        job_file: args.job.clone(),
+        threads: args.threads,
+        resume: args.resume,
+        shard: args.shard,
+    };
     let progress = Bar(bar(!args.quiet && std::io::stderr().is_terminal()));
     let result = gearbif_sweep::run(&job, &opts, &progress);
     progress.0.finish_and_clear();
     let summary = result.map_err(failure)?;
     if !args.quiet {
         eprintln!("{}", summary_line(&job, &summary));
-        for line in basin_lines(&summary) {
+        for line in basin_lines(&summary.basins) {
             eprintln!("{line}");
         }
     }
@@ -69,11 +78,47 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
+    let opts = MergeOptions { dir: args.dir.clone(), threads: args.threads };
+    let summary = gearbif_sweep::merge(&opts).map_err(failure)?;
+    if !args.quiet {
+        eprintln!("{}", merge_line(&summary));
+        for line in basin_lines(&summary.basins) {
+            eprintln!("{line}");
+        }
+    }
+    // As at the end of an unsharded run.
+    if !args.no_plots {
+        plot_after_run(&summary.out, summary.already_complete, args.quiet)?;
+    }
+    Ok(())
+}
+
+fn merge_line(s: &MergeSummary) -> String {
+    let dir = s.out.display();
+    if s.already_complete {
+        return format!("gearbif merge: {}: already complete in {dir}; nothing to do", s.name);
+    }
+    let st = &s.status;
+    format!(
+        "gearbif merge: {}: {} shards, {} tasks ({} ok, {} escaped, {} step-underflow, {} chattering), {} strobe rows, {} attractors; merged in {:.2} s -> {dir}",
+        s.name,
+        s.shards,
+        s.tasks,
+        st.ok,
+        st.escaped,
+        st.step_underflow,
+        st.chattering,
+        s.strobe_rows,
+        s.attractors,
+        s.wall_seconds,
+    )
+}
+
 /// Basin fractions per sweep point, at most a screenful.
-fn basin_lines(s: &RunSummary) -> Vec<String> {
+fn basin_lines(basins: &[Basin]) -> Vec<String> {
     const MAX: usize = 40;
-    let mut lines: Vec<String> = s
-        .basins
+    let mut lines: Vec<String> = basins
         .iter()
         .take(MAX)
         .map(|b| {
@@ -90,16 +135,17 @@ fn basin_lines(s: &RunSummary) -> Vec<String> {
             )
         })
         .collect();
-    if s.basins.len() > MAX {
-        lines.push(format!("  … {} more in manifest.json", s.basins.len() - MAX));
+    if basins.len() > MAX {
+        lines.push(format!("  … {} more in manifest.json", basins.len() - MAX));
     }
     lines
 }
 
 fn summary_line(job: &Job, s: &RunSummary) -> String {
     let dir = s.out.display();
+    let shard = s.shard.map_or(String::new(), |sh| format!(" shard {sh}:"));
     if s.already_complete {
-        return format!("gearbif run: {}: already complete in {dir}; nothing to do", job.name);
+        return format!("gearbif run: {}:{shard} already complete in {dir}; nothing to do", job.name);
     }
     let st = &s.status;
     let resumed = if s.chunks_skipped > 0 {
@@ -108,8 +154,13 @@ fn summary_line(job: &Job, s: &RunSummary) -> String {
         String::new()
     };
     let rate = s.tasks_computed as f64 / s.wall_seconds.max(1e-9);
+    let then = if s.shard.is_some() {
+        format!("; once every shard is done: gearbif merge {dir}")
+    } else {
+        String::new()
+    };
     format!(
-        "gearbif run: {}: {} tasks ({} ok, {} escaped, {} step-underflow, {} chattering), {} strobe rows; computed {} tasks in {:.2} s on {} threads, {rate:.1} trajectories/s{resumed} -> {dir}",
+        "gearbif run: {}:{shard} {} tasks ({} ok, {} escaped, {} step-underflow, {} chattering), {} strobe rows; computed {} tasks in {:.2} s on {} threads, {rate:.1} trajectories/s{resumed} -> {dir}{then}",
         job.name,
         s.tasks,
         st.ok,

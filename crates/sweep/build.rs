@@ -13,10 +13,18 @@ fn main() {
         return;
     }
     if let Some(dir) = git(&["rev-parse", "--absolute-git-dir"]) {
-        println!("cargo:rerun-if-changed={dir}/HEAD");
-        println!("cargo:rerun-if-changed={dir}/packed-refs");
+        // Only files that exist: cargo takes a missing one (no packed-refs in a fresh clone)
+        // as changed on every build, which rebuilt this crate and the binary every time. A ref
+        // that moves into packed-refs removes its loose file, which is noticed.
+        let watch = |path: String| {
+            if std::path::Path::new(&path).exists() {
+                println!("cargo:rerun-if-changed={path}");
+            }
+        };
+        watch(format!("{dir}/HEAD"));
+        watch(format!("{dir}/packed-refs"));
         if let Some(r) = git(&["symbolic-ref", "-q", "HEAD"]) {
-            println!("cargo:rerun-if-changed={dir}/{r}");
+            watch(format!("{dir}/{r}"));
         }
     }
     if let Some(commit) = git(&["rev-parse", "HEAD"]).filter(|c| !c.is_empty()) {

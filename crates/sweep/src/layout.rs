@@ -9,7 +9,11 @@
 //! DIR/chunks/tasks-000000.parquet   task rows of chunk 0 (while the run is incomplete)
 //! DIR/chunks/features-000000.json   their attractor features, for the catalogue
 //! DIR/chunks/windows-000000.parquet their windows
+//! DIR/shards/shard-0003-of-0008.json the manifest of shard 3 of 8 (sharded runs only)
 //! ```
+//!
+//! A sharded run (`--shard I/N`) writes its chunks' files and its own manifest, never
+//! `manifest.json` or the assembled tables: `gearbif merge` writes those.
 //!
 //! Every file is written under a `.partial` name and renamed when complete, so a file under
 //! its final name is whole. A chunk is done when its `chunks/tasks-*.parquet` exists: it is
@@ -17,6 +21,7 @@
 
 use crate::error::SweepError;
 use crate::job::Job;
+use crate::shard::Shard;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -76,6 +81,14 @@ impl Layout {
     }
     pub fn attractors(&self) -> PathBuf {
         self.dir.join("attractors.parquet")
+    }
+    /// `shards/`: the manifests of the shards of a sharded run.
+    pub fn shard_dir(&self) -> PathBuf {
+        self.dir.join("shards")
+    }
+    /// `shards/shard-IIII-of-NNNN.json`.
+    pub fn shard_manifest(&self, shard: Shard) -> PathBuf {
+        self.shard_dir().join(shard.file_name())
     }
 }
 
@@ -171,7 +184,18 @@ pub struct Timings {
     pub threads: usize,
 }
 
-/// `manifest.json`.
+/// What a shard's manifest says of its shard.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ShardInfo {
+    /// `I` of `--shard I/N`.
+    pub index: u64,
+    /// `N`.
+    pub count: u64,
+    /// The chunks it owns (those `c` with `c mod N = I`).
+    pub chunks: u64,
+}
+
+/// `manifest.json`, or a shard's `shards/shard-IIII-of-NNNN.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
     pub format: String,
@@ -188,6 +212,13 @@ pub struct Manifest {
     /// Basin fractions per sweep point, with binomial standard errors, when complete.
     #[serde(default)]
     pub basins: Vec<crate::analysis::Basin>,
+    /// In a shard's manifest: which shard. Its `chunks.done`, `counts` and `timings` are then
+    /// the shard's own; `chunks.total` is still the job's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<ShardInfo>,
+    /// In `manifest.json` written by `gearbif merge`: how many shards it was merged from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shards: Option<u64>,
 }
 
 impl Manifest {
@@ -203,6 +234,8 @@ impl Manifest {
             counts: Counts::default(),
             timings: Timings::default(),
             basins: Vec::new(),
+            shard: None,
+            shards: None,
         }
     }
 
@@ -273,6 +306,8 @@ mod tests {
         assert_eq!(chunk_number("tasks-1234567.parquet", "tasks"), Some(1234567));
         assert_eq!(chunk_number("part-000042.parquet.partial", "part"), None);
         assert_eq!(chunk_number("part-42.parquet", "part"), None);
+        let s = Shard::new(3, 8).unwrap();
+        assert_eq!(l.shard_manifest(s), Path::new("out/shards/shard-0003-of-0008.json"));
     }
 
     #[test]

@@ -8,7 +8,9 @@
 //!   axes (file order, first slowest), the initial conditions and the realizations (fastest),
 //!   each task seeded by [`seed::task_seed`]`(master, task_id)`;
 //! - [`run`]: chunks of tasks on a local rayon pool, one strobe part and one task-rows file per
-//!   chunk, `tasks.parquet` and `manifest.json` at the end, resume after a kill;
+//!   chunk, `tasks.parquet` and `manifest.json` at the end, resume after a kill; with a
+//!   [`Shard`], only that shard's chunks and its own manifest;
+//! - [`merge`]: the shards of a job, checked and assembled into the tables of a single run;
 //! - [`estimate`]: the task count and a calibrated cost, for `gearbif check`.
 //!
 //! ```
@@ -28,7 +30,7 @@
 //! assert_eq!(TaskList::new(&job).len(), 4);
 //!
 //! let out = std::env::temp_dir().join(format!("gearbif-sweep-doc-{}", std::process::id()));
-//! let opts = RunOptions { out: out.clone(), job_file: "doc.toml".into(), threads: Some(1), resume: false };
+//! let opts = RunOptions { out: out.clone(), job_file: "doc.toml".into(), threads: Some(1), resume: false, shard: None };
 //! let summary = run(&job, &opts, &NoProgress).unwrap();
 //! assert_eq!((summary.tasks, summary.strobe_rows), (4, 12));
 //! assert!(out.join("tasks.parquet").is_file() && out.join("strobe/part-000000.parquet").is_file());
@@ -45,6 +47,7 @@ mod locate;
 pub mod plot_section;
 pub mod runner;
 pub mod seed;
+pub mod shard;
 pub mod tasks;
 
 pub use axis::{AxisSpec, InitialSpec};
@@ -53,5 +56,6 @@ pub use estimate::{Calibration, Estimate, estimate};
 pub use job::{Axis, Job, default_out_dir};
 pub use layout::{Layout, Manifest, RunState, StatusCounts};
 pub use plot_section::{Figure, PlotSection, TimeAxis};
-pub use runner::{NoProgress, Progress, RunOptions, RunSummary, run};
+pub use runner::{MergeOptions, MergeSummary, NoProgress, Progress, RunOptions, RunSummary, merge, run};
+pub use shard::Shard;
 pub use tasks::{Task, TaskList};
