@@ -6,7 +6,10 @@
 #
 #   sbatch --dependency=afterok:ARRAY_JOB_ID scripts/slurm/gearbif-merge.sbatch OUTDIR
 #
-# Runs `gearbif merge OUTDIR` ($GEARBIF, default `gearbif` on PATH) and records its exit status in
+# Runs `gearbif merge OUTDIR --threads C` ($GEARBIF, default `gearbif` on PATH; C is --cpus-per-task,
+# default 1), which checks that every shard is there and finished and writes the tables and
+# manifest.json of a single run (exit 2 when a shard is missing, unfinished or of another job:
+# the log says which). It records its exit status in
 # LOGDIR/<job id>.exit (LOGDIR: $GEARBIF_SLURM_LOGS or OUTDIR.slurm beside OUTDIR), for
 # scripts/slurm/wait-job.sh. scripts/slurm/submit.sh submits it for you. See docs/cluster.md.
 set -euo pipefail
@@ -36,5 +39,7 @@ trap 'exit 130' INT
 gearbif=${GEARBIF:-gearbif}
 command -v "$gearbif" >/dev/null 2>&1 || die "gearbif binary '$gearbif' not found on $(hostname); set GEARBIF to its path or put it on PATH"
 
-echo "gearbif-merge: merging the shards in $out on $(hostname) (job ${SLURM_JOB_ID:-?})"
-"$gearbif" merge "$out"
+threads=${SLURM_CPUS_PER_TASK:-1}
+
+echo "gearbif-merge: merging the shards in $out with $threads threads on $(hostname) (job ${SLURM_JOB_ID:-?})"
+"$gearbif" merge "$out" --threads "$threads"

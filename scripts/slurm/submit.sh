@@ -4,7 +4,8 @@
 #   scripts/slurm/submit.sh JOB.toml OUTDIR N [CPUS] [-- SBATCH_OPTION...]
 #
 # - N shards: array tasks 0..N-1, each `gearbif run JOB.toml --shard I/N --threads CPUS --resume`.
-# - CPUS: --cpus-per-task of each array task, handed to gearbif as --threads (default 1).
+# - CPUS: --cpus-per-task of each array task and of the merge, handed to gearbif as --threads
+#   (default 1).
 # - SBATCH_OPTION...: passed to both sbatch calls, e.g. -- --partition=compute --account=proj
 #   --time=04:00:00 (a --time applies to each shard and to the merge).
 # Prints "ARRAY_JOB_ID MERGE_JOB_ID" on stdout; what to run next goes to stderr.
@@ -76,7 +77,7 @@ array_id=$(sbatch --parsable --array="$array" --cpus-per-task="$cpus" \
     "$here/gearbif-array.sbatch" "$job" "$out" "$shards") || die "sbatch of the array failed"
 array_id=${array_id%%;*} # --parsable prints "id;cluster" on a multi-cluster site
 merge_id=$(sbatch --parsable --dependency="afterok:$array_id" --kill-on-invalid-dep=yes \
-    --output="$logs/%j.out" "${extra[@]}" \
+    --cpus-per-task="$cpus" --output="$logs/%j.out" "${extra[@]}" \
     "$here/gearbif-merge.sbatch" "$out") || die "sbatch of the merge failed (the array $array_id is queued: scancel $array_id)"
 merge_id=${merge_id%%;*}
 # Which tasks were submitted, for wait-job.sh to notice one that left no trace.
