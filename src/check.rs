@@ -19,8 +19,12 @@ pub fn run(args: &CheckArgs) -> Result<(), Failure> {
     println!("tasks: {} = {}", e.tasks, factors.join(" × "));
     println!("chunks: {} of up to {} tasks", e.chunks, tasks.chunk_size());
     println!(
-        "periods to integrate: {} per task (transient {} + record {}), {:.4e} trajectory-periods in all",
-        e.periods_per_task, job.run.transient, job.run.record, e.trajectory_periods
+        "periods to integrate: {} per task at most (transient {} + the longer of record {} and label_periods {}), {:.4e} trajectory-periods in all",
+        e.periods_per_task,
+        job.run.transient,
+        job.run.record,
+        job.analysis.label_periods,
+        e.trajectory_periods
     );
     println!("strobe rows: {:.0}", e.strobe_rows);
     let c = &e.calibration;
@@ -45,8 +49,13 @@ pub fn run(args: &CheckArgs) -> Result<(), Failure> {
             e.realizations
         );
     }
+    let a = &job.analysis;
     println!(
-        "note: [analysis] is validated and recorded in the job; labelling comes with a later engine version"
+        "analysis: {} labelled periods after the transient, windows of {}, Lyapunov spectrum {}, early stopping {}",
+        a.label_periods,
+        a.window,
+        if a.lyapunov { "on" } else { "off" },
+        if a.early_stop { "on" } else { "off" }
     );
     Ok(())
 }

@@ -15,7 +15,10 @@ fn check_prints_the_task_count_the_periods_and_a_cost_estimate() {
     let text = stdout(&r);
     assert!(text.contains("tasks: 96 = 4 (model.stiffness.duty) × 6 (initial) × 4 (realizations)"), "{text}");
     assert!(text.contains("chunks: 32 of up to 3 tasks"), "{text}");
-    assert!(text.contains("250 per task (transient 200 + record 50)"), "{text}");
+    assert!(
+        text.contains("250 per task at most (transient 200 + the longer of record 50 and label_periods 50)"),
+        "{text}"
+    );
     assert!(text.contains("strobe rows: 4800"), "{text}");
     let estimate = text.lines().find(|l| l.starts_with("estimate: ")).expect("an estimate line");
     let core_seconds: f64 =

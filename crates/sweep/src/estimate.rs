@@ -33,7 +33,7 @@ pub struct Estimate {
     pub points: u64,
     pub initial: u64,
     pub realizations: u64,
-    /// `transient + record`.
+    /// `transient + max(record, label_periods)`: the most a task integrates.
     pub periods_per_task: u64,
     /// Trajectory-periods in all: `tasks × periods_per_task`.
     pub trajectory_periods: f64,

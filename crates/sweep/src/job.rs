@@ -303,9 +303,11 @@ impl Job {
         self.sweep.axes.iter().map(|a| a.path.clone()).collect()
     }
 
-    /// The periods each task integrates: `transient + record`.
+    /// The most periods a task integrates, `transient + max(record, label_periods)`; early
+    /// stopping may end it sooner.
     pub fn periods_per_task(&self) -> u64 {
-        self.run.transient + self.run.record
+        // The labeller sees `label_periods` after the transient, whatever `record` is.
+        self.run.transient + self.run.record.max(self.analysis.label_periods)
     }
 }
 
