@@ -129,3 +129,25 @@ fn windows_of_a_noisy_run_are_labelled_against_the_ideal_gear() {
     );
     assert_eq!(r.jumps.unwrap().regular_fraction, 1.0);
 }
+
+#[test]
+fn two_chaotic_runs_from_different_starts_occupy_the_same_cells() {
+    // The overlap that docs/analysis.md quotes: well above the matching threshold of 0.5.
+    let p = ModelParams::default();
+    let cells = |x0: f64, v0: f64| {
+        let m = map_trajectory(
+            &p,
+            0,
+            &spec(x0, v0, 300),
+            &Options::default(),
+            &settings(true, 1000),
+            Watch { early_stop: None, references: &[] },
+            |_, _, _| {},
+        );
+        assert_eq!(m.label, Label::Chaotic);
+        m.features.cells
+    };
+    let (a, b) = (cells(-9.0, -1.0), cells(0.0, 0.0));
+    let o = gearbif_analysis::features::overlap(&a, &b);
+    assert!(o > 0.9, "overlap {o}");
+}
