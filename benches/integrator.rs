@@ -17,9 +17,7 @@ mod plain_gear;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use gearbif_model::{ModelParams, RunSpec, Sample, simulate};
 use gearbif_ode::Options;
-use ode_solvers::{Dopri5, OutputType, Vector2};
-use plain_gear::PlainGear;
-use std::f64::consts::TAU;
+use plain_gear::peer_solver;
 use std::hint::black_box;
 use std::ops::ControlFlow;
 use std::time::Duration;
@@ -43,25 +41,7 @@ fn gearbif_strobe(params: &ModelParams, periods: u64) -> Vec<[f64; 2]> {
 /// hair past the last strobe time, as `examples/compare_dopri5.rs` explains, and may take more
 /// than `Dopri5::new`'s 100,000 steps.
 fn peer_strobe(params: &ModelParams, periods: u64) -> Vec<[f64; 2]> {
-    let t_end = periods as f64 * TAU + 1e-6;
-    let mut solver = Dopri5::from_param(
-        PlainGear::new(params),
-        0.0,
-        t_end,
-        TAU,
-        Vector2::new(X0, V0),
-        TOL,
-        TOL,
-        0.9,
-        0.04,
-        0.2,
-        10.0,
-        t_end,
-        0.0,
-        u32::MAX - 1,
-        1000,
-        OutputType::Dense,
-    );
+    let mut solver = peer_solver(params, periods, X0, V0, TOL);
     solver.integrate().expect("plain DOPRI5 failed");
     let ys = solver.results().get().1;
     assert_eq!(ys.len() as u64, periods + 1);

@@ -16,8 +16,7 @@ mod plain_gear;
 
 use gearbif_model::{ModelParams, RunSpec, Sample, simulate};
 use gearbif_ode::{Options, Stats};
-use ode_solvers::{Dopri5, OutputType, Vector2};
-use plain_gear::PlainGear;
+use plain_gear::peer_solver;
 use std::f64::consts::TAU;
 use std::hint::black_box;
 use std::ops::ControlFlow;
@@ -45,31 +44,7 @@ fn run_gearbif(params: &ModelParams, periods: u64, tol: f64) -> (Vec<[f64; 2]>, 
 /// The strobe points `n = 1..=periods` and the work counts of the plain DOPRI5, from its dense
 /// output at `dx = 2π` (Hairer's default controller: safety 0.9, β = 0.04, factors 0.2..10).
 fn run_peer(params: &ModelParams, periods: u64, tol: f64) -> (Vec<[f64; 2]>, ode_solvers::dop_shared::Stats) {
-    // ode_solvers 0.6.2 adds a dense point at `x_end` from whichever step ends when its
-    // running output time comes within 1e-9 of `x_end`, extrapolating if that step ends short
-    // of it. Ending a hair past the last strobe time keeps every dense point inside its step
-    // (the running output time `Σ 2π` drifts from `n·2π` by far less than this margin).
-    let t_end = periods as f64 * TAU + 1e-6;
-    // `Dopri5::new` allows 100,000 steps, too few for 3000 periods: the same controller with
-    // room for more.
-    let mut solver = Dopri5::from_param(
-        PlainGear::new(params),
-        0.0,
-        t_end,
-        TAU,
-        Vector2::new(X0, V0),
-        tol,
-        tol,
-        0.9,
-        0.04,
-        0.2,
-        10.0,
-        t_end,
-        0.0,
-        u32::MAX - 1,
-        1000,
-        OutputType::Dense,
-    );
+    let mut solver = peer_solver(params, periods, X0, V0, tol);
     let stats = solver.integrate().expect("plain DOPRI5 failed");
     let (ts, ys) = solver.results().get();
     // The dense output starts with the initial point at τ = 0.

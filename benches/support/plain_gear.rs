@@ -2,7 +2,8 @@
 //! the `compare_dopri5` example.
 
 use gearbif_model::{ModelParams, backlash};
-use ode_solvers::Vector2;
+use ode_solvers::{Dopri5, OutputType, Vector2};
+use std::f64::consts::TAU;
 
 /// The gear's equation as one smooth-looking vector field: `g` is evaluated from `x` and `k`
 /// from `τ` at every stage.
@@ -52,4 +53,40 @@ impl ode_solvers::System<f64, Vector2<f64>> for PlainGear {
             - self.damping * v
             - self.k(t) * backlash(x, self.eta) * self.inv_omega2;
     }
+}
+
+/// The plain DOPRI5 over `periods` forcing periods from `(x0, v0)`, with Hairer's default
+/// controller (safety 0.9, β = 0.04, factors 0.2..10) and dense output every 2π.
+///
+/// ode_solvers 0.6.2 adds a dense point at `x_end` from whichever step ends when its running
+/// output time comes within 1e-9 of `x_end`, extrapolating if that step ends short of it. Ending
+/// a hair past the last strobe time keeps every dense point inside its step (the running output
+/// time `Σ 2π` drifts from `n·2π` by far less than this margin). `Dopri5::new` allows 100,000
+/// steps, too few for 3000 periods: this is the same controller with room for more.
+pub fn peer_solver(
+    params: &ModelParams,
+    periods: u64,
+    x0: f64,
+    v0: f64,
+    tol: f64,
+) -> Dopri5<f64, Vector2<f64>, PlainGear> {
+    let t_end = periods as f64 * TAU + 1e-6;
+    Dopri5::from_param(
+        PlainGear::new(params),
+        0.0,
+        t_end,
+        TAU,
+        Vector2::new(x0, v0),
+        tol,
+        tol,
+        0.9,
+        0.04,
+        0.2,
+        10.0,
+        t_end,
+        0.0,
+        u32::MAX - 1,
+        1000,
+        OutputType::Dense,
+    )
 }

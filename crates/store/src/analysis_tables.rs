@@ -1,15 +1,12 @@
 //! Rows of `windows.parquet` and `attractors.parquet`.
 
+use crate::task_table::finite;
 use arrow_array::builder::{
     BooleanBuilder, Float64Builder, ListBuilder, StringBuilder, UInt32Builder, UInt64Builder,
 };
 use arrow_array::{ArrayRef, RecordBatch};
 use arrow_schema::{DataType, Field, Schema, SchemaRef};
 use std::sync::Arc;
-
-fn finite(v: Option<f64>) -> Option<f64> {
-    v.filter(|v| v.is_finite())
-}
 
 /// Rows of `windows.parquet`: `task_id` (u64), `window` (u32), `label`, `attractor_id` (u32,
 /// null when no reference attractor is near), `ftle` (per unit τ).

@@ -71,7 +71,7 @@ pub struct TaskRows {
 }
 
 /// `Some(v)` for finite `v`: no NaN reaches a table.
-fn finite(v: Option<f64>) -> Option<f64> {
+pub(crate) fn finite(v: Option<f64>) -> Option<f64> {
     v.filter(|v| v.is_finite())
 }
 
