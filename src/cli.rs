@@ -111,6 +111,10 @@ pub struct TraceArgs {
     /// Forcing periods to integrate first and discard.
     #[arg(long, default_value_t = 0)]
     pub transient: u64,
+    /// Integration method: `dopri5` (adaptive Dormand–Prince) or `exact` (closed form between
+    /// kinks; the tolerances are then unused).
+    #[arg(long, default_value = "dopri5", value_name = "METHOD")]
+    pub method: String,
     /// Relative tolerance.
     #[arg(long, default_value_t = 1e-8, allow_hyphen_values = true)]
     pub rtol: f64,

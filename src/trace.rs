@@ -4,8 +4,11 @@ use crate::cli::TraceArgs;
 use crate::failure::Failure;
 use crate::model_input::load_model;
 use gearbif_model::stiffness::value_at;
-use gearbif_model::{Grid, ModelParams, RunSpec, Sample, StiffnessStream, TrajectoryObserver, simulate};
-use gearbif_ode::{Dense, Options};
+use gearbif_model::{
+    Grid, Integrator, Method, ModelParams, RunSpec, Sample, Step, StiffnessStream, TrajectoryObserver,
+    simulate,
+};
+use gearbif_ode::Options;
 use gearbif_store::{ParquetSink, SeriesRows, StrobeRows};
 use serde_json::json;
 use std::collections::VecDeque;
@@ -37,9 +40,9 @@ impl TrajectoryObserver<2> for Collect {
         ControlFlow::Continue(())
     }
 
-    fn step(&mut self, dense: &Dense<2>) -> ControlFlow<()> {
+    fn step(&mut self, step: &Step<'_, 2>) -> ControlFlow<()> {
         if let Some((grid, rows)) = &mut self.series {
-            grid.sample(dense, |s| {
+            grid.sample(step, |s| {
                 rows.push(s.tau, s.y[0], s.y[1], f64::NAN);
                 ControlFlow::Continue(())
             })?;
@@ -77,8 +80,10 @@ fn validate(args: &TraceArgs) -> Result<(), Failure> {
 pub fn run(args: &TraceArgs) -> Result<(), Failure> {
     validate(args)?;
     let params = load_model(args.model.as_deref(), &args.sets)?;
+    let method = Method::parse(&args.method).map_err(|e| Failure::input(format!("--method: {e}")))?;
     let opts = Options::with_tolerances(args.rtol, args.atol);
     opts.validate().map_err(|e| Failure::input(format!("--rtol/--atol: {e}")))?;
+    let integrator = Integrator { method, options: opts };
     let spec = RunSpec {
         x0: args.x0,
         v0: args.v0,
@@ -99,14 +104,14 @@ pub fn run(args: &TraceArgs) -> Result<(), Failure> {
     };
 
     let started = Instant::now();
-    let end = simulate::<2, _>(&params, args.seed, &spec, &opts, &mut collect);
+    let end = simulate::<2, _>(&params, args.seed, &spec, &integrator, &mut collect);
     let seconds = started.elapsed().as_secs_f64();
 
     if let Some(out) = &args.out {
         write_rows(out, &params, args, &mut collect)?;
     }
 
-    let summary = json!({
+    let mut summary = json!({
         "rhs_evals": end.stats.rhs_evals,
         "steps": end.stats.steps,
         "rejected": end.stats.rejected,
@@ -118,6 +123,11 @@ pub fn run(args: &TraceArgs) -> Result<(), Failure> {
         "time_events": end.stats.time_events,
         "clamped": end.clamped,
     });
+    if method == Method::Exact {
+        // The exact method's steps are its closed-form pieces.
+        summary["pieces"] = json!(end.stats.steps);
+        summary["method"] = json!(method.as_str());
+    }
     println!("{summary}");
     Ok(())
 }
@@ -141,6 +151,7 @@ fn write_rows(
             json!({
                 "x0": args.x0, "v0": args.v0, "periods": args.periods, "transient": args.transient,
                 "rtol": args.rtol, "atol": args.atol, "dense": args.dense, "seed": args.seed,
+                "method": args.method,
                 "section_phase": args.section_phase,
             })
             .to_string(),

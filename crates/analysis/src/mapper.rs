@@ -7,8 +7,8 @@ use crate::features::Features;
 use crate::label::{Label, Thresholds, exponents, label};
 use crate::tangent::orthonormalize;
 use crate::windows::{JumpStats, Window, jump_stats, label_window};
-use gearbif_model::{ModelParams, RunSpec, TrajectoryEnd, simulate_landed};
-use gearbif_ode::{Options, Stats};
+use gearbif_model::{Integrator, ModelParams, RunSpec, TrajectoryEnd, simulate_landed};
+use gearbif_ode::Stats;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 use std::ops::ControlFlow;
@@ -78,11 +78,12 @@ pub fn map_trajectory(
     params: &ModelParams,
     seed: u64,
     spec: &RunSpec,
-    opts: &Options,
+    opts: impl Into<Integrator>,
     settings: &MapperSettings,
     watch: Watch<'_>,
     on_record: impl FnMut(u64, f64, [f64; 2]),
 ) -> Mapped {
+    let opts = &opts.into();
     if settings.lyapunov {
         drive::<6>(params, seed, spec, opts, settings, watch, on_record)
     } else {
@@ -94,7 +95,7 @@ fn drive<const N: usize>(
     params: &ModelParams,
     seed: u64,
     spec: &RunSpec,
-    opts: &Options,
+    opts: &Integrator,
     settings: &MapperSettings,
     mut watch: Watch<'_>,
     mut on_record: impl FnMut(u64, f64, [f64; 2]),

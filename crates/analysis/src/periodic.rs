@@ -3,8 +3,8 @@
 
 use faer::Mat;
 use faer::prelude::Solve;
-use gearbif_model::{Gear, ModelParams};
-use gearbif_ode::{NoObserver, Options, Status, integrate};
+use gearbif_model::{Integrator, ModelParams, flow};
+use gearbif_ode::Status;
 use serde::Serialize;
 use std::f64::consts::TAU;
 
@@ -66,12 +66,11 @@ pub fn flow_map(
     n0: u64,
     p: usize,
     y: [f64; 2],
-    opts: &Options,
+    opts: impl Into<Integrator>,
 ) -> Option<([f64; 2], [[f64; 2]; 2])> {
     let t0 = n0 as f64 * TAU + section_phase;
     let t1 = (n0 + p as u64) as f64 * TAU + section_phase;
-    let mut gear = Gear::<6>::new(params, seed, t0, y[0]);
-    let out = integrate(&mut gear, t0, [y[0], y[1], 1.0, 0.0, 0.0, 1.0], t1, opts, &mut NoObserver);
+    let out = flow::<6>(params, seed, t0, [y[0], y[1], 1.0, 0.0, 0.0, 1.0], t1, opts);
     if out.status != Status::Finished || !out.y.iter().all(|v| v.is_finite()) {
         return None;
     }
@@ -88,8 +87,9 @@ pub fn refine_orbit(
     n0: u64,
     p: usize,
     guess: [f64; 2],
-    opts: &Options,
+    opts: impl Into<Integrator>,
 ) -> Option<Orbit> {
+    let opts = &opts.into();
     let mut y = guess;
     let mut best: Option<([f64; 2], [[f64; 2]; 2], f64)> = None;
     for _ in 0..12 {
@@ -128,7 +128,7 @@ fn orbit_points(
     n0: u64,
     p: usize,
     y: [f64; 2],
-    opts: &Options,
+    opts: &Integrator,
 ) -> Option<Vec<[f64; 2]>> {
     let mut points = vec![y];
     for i in 1..p {

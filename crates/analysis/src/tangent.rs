@@ -7,8 +7,7 @@
 //! Liouville's formula fixes at `−2ζ/ω` per unit τ.
 
 use faer::Mat;
-use gearbif_model::{ModelParams, RunSpec, TrajectoryEnd, simulate_landed};
-use gearbif_ode::Options;
+use gearbif_model::{Integrator, ModelParams, RunSpec, TrajectoryEnd, simulate_landed};
 use std::ops::ControlFlow;
 
 /// One forcing period of a tangent trajectory, at its strobe time.
@@ -45,7 +44,7 @@ pub fn run_tangent(
     params: &ModelParams,
     seed: u64,
     spec: &RunSpec,
-    opts: &Options,
+    opts: impl Into<Integrator>,
     mut on_period: impl FnMut(Period) -> ControlFlow<()>,
 ) -> TrajectoryEnd<6> {
     simulate_landed::<6, _>(params, seed, spec, opts, |n, tau, y| {

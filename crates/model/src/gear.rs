@@ -1,5 +1,6 @@
 //! The gear's vector field, its Jacobian and its modes, as an integrable [`System`].
 
+use crate::exact::{Coefficients, Edge};
 use crate::params::ModelParams;
 use crate::stiffness::{Segment, StiffnessStream};
 use gearbif_ode::System;
@@ -122,6 +123,28 @@ impl<const N: usize> Gear<N> {
     /// The trace of the Jacobian, `−2ζ/ω`, whatever the mode: the sum of the Lyapunov exponents.
     pub fn jacobian_trace(&self) -> f64 {
         -self.damping
+    }
+
+    /// The linear equation of the current mode, `x'' + c x' + a x = f₀ + f₁ cos(τ + Θ)`, and
+    /// the edge functions that bound it (as [`System::event`] numbers them): what the exact
+    /// method solves in closed form.
+    pub fn linear_piece(&self) -> (Coefficients, [Edge; 2], usize) {
+        let k = self.piece.k * self.inv_omega2;
+        let (g0, dg) = self.contact.g(0.0, self.eta);
+        let coef = Coefficients {
+            a: k * dg,
+            c: self.damping,
+            f0: self.b0 * self.inv_omega2 - k * g0,
+            f1: self.b1 * self.inv_omega2,
+            theta: self.theta,
+        };
+        let edge = |index, sign, at| Edge { index, sign, at };
+        let (edges, n) = match self.contact {
+            Contact::Drive => ([edge(0, 1.0, 0.0), edge(0, 1.0, 0.0)], 1),
+            Contact::Gap => ([edge(0, -1.0, 0.0), edge(1, 1.0, -self.eta)], 2),
+            Contact::Back => ([edge(0, -1.0, -self.eta), edge(0, -1.0, -self.eta)], 1),
+        };
+        (coef, edges, n)
     }
 
     /// The Jacobian `∂f/∂(x, v)` of the current mode, row-major.

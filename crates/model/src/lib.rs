@@ -12,6 +12,9 @@
 //! - [`stiffness`]: `k(τ)` as a lazy stream of constant pieces, seeded per realization, with
 //!   pitch and amplitude noise (per cycle or per tooth) and broken teeth;
 //! - [`Gear`]: the vector field, its Jacobian and its modes, for [`gearbif_ode`];
+//! - [`Integrator`]: the method ([`Method::Dopri5`] or [`Method::Exact`], closed-form
+//!   propagation between kinks, in [`exact`]) and its settings; either hands the observers a
+//!   [`Step`] they can evaluate anywhere;
 //! - [`simulate`]: one trajectory with its stroboscopic samples.
 //!
 //! ```
@@ -29,12 +32,15 @@
 //! assert_eq!(strobe.len(), 5);
 //! ```
 
+pub mod exact;
 mod gear;
+mod method;
 pub mod params;
 pub mod stiffness;
 mod trajectory;
 
 pub use gear::{Contact, Gear, backlash};
+pub use method::{GearSystem, Integrator, Method, Step, StepObserver, flow, integrate_gear};
 pub use params::{FaultKind, FaultParams, ModelParams, NoiseMode, ParamError, StiffnessParams};
 pub use stiffness::{Segment, StiffnessStream};
 pub use trajectory::{

@@ -1,9 +1,11 @@
-//! One trajectory of the gear: integrate, sample the stroboscopic section (and optionally an
-//! evenly spaced time series) from the dense output, and stop on escape.
+//! One trajectory of the gear: integrate (with either [`crate::Method`]), sample the
+//! stroboscopic section (and optionally an evenly spaced time series) from each step's dense
+//! output or closed form, and stop on escape.
 
 use crate::gear::Gear;
+use crate::method::{GearSystem, Integrator, Step, StepObserver, integrate_gear};
 use crate::params::ModelParams;
-use gearbif_ode::{Dense, Observer, Options, Outcome, Stats, Status, System, integrate};
+use gearbif_ode::{Outcome, Stats, Status, System};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 use std::ops::ControlFlow;
@@ -69,8 +71,8 @@ pub struct Sample<const N: usize> {
     pub y: [f64; N],
 }
 
-/// The times `offset + i·spacing` for `i` in `first..=last`, sampled from dense output as the
-/// steps go by.
+/// The times `offset + i·spacing` for `i` in `first..=last`, sampled from each step (its dense
+/// output or closed form) as the steps go by.
 #[derive(Debug, Clone)]
 pub struct Grid {
     pub offset: f64,
@@ -94,20 +96,20 @@ impl Grid {
         i as f64 * self.spacing + self.offset
     }
 
-    /// Emits every point of the grid in `[dense.t0, dense.t1]` not emitted before.
+    /// Emits every point of the grid in `[step.t0, step.t1]` not emitted before.
     pub fn sample<const N: usize>(
         &mut self,
-        dense: &Dense<N>,
+        step: &Step<'_, N>,
         mut emit: impl FnMut(Sample<N>) -> ControlFlow<()>,
     ) -> ControlFlow<()> {
         while self.next <= self.last {
             let tau = self.time(self.next);
-            if tau > dense.t1() {
+            if tau > step.t1() {
                 break;
             }
             let index = self.next;
             self.next += 1;
-            emit(Sample { index, tau, y: dense.at(tau) })?;
+            emit(Sample { index, tau, y: step.at(tau) })?;
         }
         ControlFlow::Continue(())
     }
@@ -130,8 +132,8 @@ pub struct TrajectoryEnd<const N: usize> {
 pub trait TrajectoryObserver<const N: usize> {
     /// A point on the stroboscopic section. `Break` stops the trajectory (early stopping).
     fn strobe(&mut self, sample: Sample<N>) -> ControlFlow<()>;
-    /// Every accepted step, after its strobe points.
-    fn step(&mut self, _dense: &Dense<N>) -> ControlFlow<()> {
+    /// Every accepted step (a Dormand–Prince step or an exact piece), after its strobe points.
+    fn step(&mut self, _step: &Step<'_, N>) -> ControlFlow<()> {
         ControlFlow::Continue(())
     }
 }
@@ -149,16 +151,16 @@ struct Watch<'a, const N: usize, O> {
     inner: &'a mut O,
 }
 
-impl<const N: usize, O: TrajectoryObserver<N>> Observer<N> for Watch<'_, N, O> {
-    fn step(&mut self, dense: &Dense<N>) -> ControlFlow<()> {
-        let y = dense.y1();
+impl<const N: usize, O: TrajectoryObserver<N>> StepObserver<N> for Watch<'_, N, O> {
+    fn step(&mut self, step: &Step<'_, N>) -> ControlFlow<()> {
+        let y = step.y1();
         if !(y[0].abs() <= self.escape && y[1].abs() <= self.escape) {
             self.escaped = true;
             return ControlFlow::Break(());
         }
         let inner = &mut *self.inner;
-        self.strobes.sample(dense, |s| inner.strobe(s))?;
-        inner.step(dense)
+        self.strobes.sample(step, |s| inner.strobe(s))?;
+        inner.step(step)
     }
 }
 
@@ -191,19 +193,22 @@ fn trajectory_end<const N: usize>(out: Outcome<N>, escaped: bool, clamped: u64) 
 }
 
 /// Integrates the gear from `(spec.x0, spec.v0)` at `τ = 0` to `spec.end_time()`, with the
-/// stiffness of realization `seed`, handing every strobe point (from the dense output) and
-/// every step to `observer`. With `N = 6` the tangent dynamics ride along from `Φ(0) = I`.
+/// stiffness of realization `seed` and the method of `integrator` (a bare
+/// `&gearbif_ode::Options` means Dormand–Prince), handing every strobe point (from the dense
+/// output or the closed form) and every step to `observer`. With `N = 6` the tangent dynamics
+/// ride along from `Φ(0) = I`.
 pub fn simulate<const N: usize, O: TrajectoryObserver<N>>(
     params: &ModelParams,
     seed: u64,
     spec: &RunSpec,
-    opts: &Options,
+    integrator: impl Into<Integrator>,
     observer: &mut O,
 ) -> TrajectoryEnd<N> {
     let mut gear = Gear::<N>::new(params, seed, 0.0, spec.x0);
     let mut watch =
         Watch { strobes: Grid::strobe(spec), escape: spec.escape, escaped: false, inner: observer };
-    let out = integrate(&mut gear, 0.0, initial_state(spec), spec.end_time(), opts, &mut watch);
+    let integrator = integrator.into();
+    let out = integrate_gear(&mut gear, 0.0, initial_state(spec), spec.end_time(), &integrator, &mut watch);
     trajectory_end(out, watch.escaped, gear.clamped())
 }
 
@@ -259,6 +264,12 @@ impl<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>> Syste
     }
 }
 
+impl<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>> GearSystem<N> for Landing<N, H> {
+    fn gear(&self) -> &Gear<N> {
+        &self.gear
+    }
+}
+
 /// Like [`simulate`], but the integration lands exactly on every strobe time
 /// `τ_n = 2πn + section_phase`, and `hook(n, τ_n, y)` may change the state there. It sees every
 /// `n` from 1 to the last, the transient's too (`spec.strobe_range()` are the recorded ones), and
@@ -269,7 +280,7 @@ pub fn simulate_landed<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> Cont
     params: &ModelParams,
     seed: u64,
     spec: &RunSpec,
-    opts: &Options,
+    integrator: impl Into<Integrator>,
     hook: H,
 ) -> TrajectoryEnd<N> {
     let mut gear = Gear::<N>::new(params, seed, 0.0, spec.x0);
@@ -281,7 +292,9 @@ pub fn simulate_landed<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> Cont
         escaped: false,
         inner: &mut NoStrobe,
     };
-    let mut out = integrate(&mut sys, 0.0, initial_state(spec), spec.end_time(), opts, &mut watch);
+    let integrator = integrator.into();
+    let mut out =
+        integrate_gear(&mut sys, 0.0, initial_state(spec), spec.end_time(), &integrator, &mut watch);
     // The integration ends on the last strobe time without applying it as an event.
     if out.status == Status::Finished
         && out.t == sys.next_strobe()

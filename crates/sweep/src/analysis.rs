@@ -12,8 +12,7 @@ use gearbif_analysis::{
     Attractor, Catalogue, EarlyStop, Features, Label, Mapped, MapperSettings, MatchSettings, Origin,
     Thresholds, Watch, map_trajectory, refine_orbit,
 };
-use gearbif_model::{FaultParams, ModelParams, RunSpec};
-use gearbif_ode::Options;
+use gearbif_model::{FaultParams, Integrator, ModelParams, RunSpec};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -91,7 +90,7 @@ fn quiet() -> Watch<'static> {
 }
 
 /// Computes the prior of a job: a pure function of the job.
-pub fn prior(tasks: &TaskList, opts: &Options) -> Result<Prior, SweepError> {
+pub fn prior(tasks: &TaskList, opts: &Integrator) -> Result<Prior, SweepError> {
     let job = tasks.job();
     let settings = mapper_settings(job);
     let full = MapperSettings { lyapunov: true, ..settings.clone() };
@@ -184,7 +183,7 @@ impl Prior {
         task: &Task,
         model: &ModelParams,
         spec: &RunSpec,
-        opts: &Options,
+        opts: &Integrator,
         settings: &MapperSettings,
         on_record: impl FnMut(u64, f64, [f64; 2]),
     ) -> Mapped {
@@ -245,7 +244,8 @@ pub fn assign(catalogue: &mut Catalogue, t: &TaskFeatures) -> Assigned {
 /// Floquet multipliers (in parallel; the result does not depend on the order).
 pub fn refine(catalogue: &mut Catalogue, tasks: &TaskList) {
     let job = tasks.job();
-    let opts = Options::with_tolerances(SHOOTING_TOL, SHOOTING_TOL);
+    // Dormand–Prince shoots at a tight tolerance; the exact method is exact anyway.
+    let opts = Integrator::new(job.integrator.method, SHOOTING_TOL, SHOOTING_TOL);
     let results: Vec<Option<gearbif_analysis::Orbit>> = catalogue
         .attractors
         .par_iter()

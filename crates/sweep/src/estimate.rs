@@ -4,7 +4,6 @@ use crate::error::SweepError;
 use crate::job::Job;
 use crate::tasks::TaskList;
 use gearbif_model::{RunSpec, Sample, simulate};
-use gearbif_ode::Options;
 use std::f64::consts::TAU;
 use std::ops::ControlFlow;
 use std::time::Instant;
@@ -49,7 +48,7 @@ pub fn estimate(job: &Job) -> Result<Estimate, SweepError> {
     let mut sample = vec![0, tasks.len() / 2, tasks.len() - 1];
     sample.dedup();
     let periods = job.periods_per_task().clamp(1, CALIBRATION_PERIODS);
-    let options = Options::with_tolerances(job.integrator.rtol, job.integrator.atol);
+    let options = job.integrator.integrator();
     let (mut seconds, mut integrated) = (0.0, 0.0);
     for &id in &sample {
         let t = tasks.task(id);

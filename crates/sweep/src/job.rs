@@ -9,7 +9,7 @@ use crate::axis::{AxisSpec, InitialSpec};
 use crate::error::JobError;
 use crate::locate::{Located, display_path, line_col};
 use crate::plot_section::{PlotSection, RawPlot};
-use gearbif_model::ModelParams;
+use gearbif_model::{Integrator, Method, ModelParams};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
@@ -50,15 +50,30 @@ pub struct Job {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct IntegratorSection {
+    /// `"dopri5"` (the default) or `"exact"`. Left out of the normalised job when it is the
+    /// default, so jobs written before the exact method keep their fingerprint.
+    #[serde(skip_serializing_if = "is_default_method")]
+    pub method: Method,
     pub rtol: f64,
     pub atol: f64,
     /// A trajectory has escaped once `|x|` or `|v|` exceeds this.
     pub escape: f64,
 }
 
+fn is_default_method(m: &Method) -> bool {
+    *m == Method::default()
+}
+
 impl Default for IntegratorSection {
     fn default() -> Self {
-        IntegratorSection { rtol: 1e-8, atol: 1e-8, escape: 1e6 }
+        IntegratorSection { method: Method::default(), rtol: 1e-8, atol: 1e-8, escape: 1e6 }
+    }
+}
+
+impl IntegratorSection {
+    /// The method and tolerances the tasks are integrated with.
+    pub fn integrator(&self) -> Integrator {
+        Integrator::new(self.method, self.rtol, self.atol)
     }
 }
 

@@ -22,8 +22,7 @@ use crate::shard::Shard;
 use crate::tasks::{Task, TaskList};
 use arrow_array::{Array, RecordBatch, StringArray, UInt32Array};
 use gearbif_analysis::{Catalogue, Label, Mapped, MapperSettings};
-use gearbif_model::{ModelParams, RunSpec};
-use gearbif_ode::Options;
+use gearbif_model::{Integrator, ModelParams, RunSpec};
 use gearbif_store::{
     AttractorRow, AttractorRows, ParquetSink, ParquetSource, StrobeRows, TaskRow, TaskRows, WindowRows,
     strobe_encodings,
@@ -213,7 +212,7 @@ pub fn run(job: &Job, opts: &RunOptions, progress: &dyn Progress) -> Result<RunS
         .thread_name(|i| format!("gearbif-worker-{i}"))
         .build()
         .map_err(|e| SweepError::Corrupt(format!("cannot start {threads} worker threads: {e}")))?;
-    let options = Options::with_tolerances(job.integrator.rtol, job.integrator.atol);
+    let options = job.integrator.integrator();
     let prior = pool.install(|| analysis::prior(&tasks, &options))?;
     let ctx = Ctx {
         tasks: &tasks,
@@ -545,7 +544,7 @@ struct Ctx<'a> {
     manifest_path: &'a Path,
     job_json: String,
     axis_names: Vec<String>,
-    options: Options,
+    options: Integrator,
     settings: MapperSettings,
     prior: Prior,
     progress: &'a dyn Progress,
@@ -1233,7 +1232,7 @@ pub fn merge(opts: &MergeOptions) -> Result<MergeSummary, SweepError> {
         .thread_name(|i| format!("gearbif-merge-{i}"))
         .build()
         .map_err(|e| SweepError::Corrupt(format!("cannot start {threads} worker threads: {e}")))?;
-    let options = Options::with_tolerances(job.integrator.rtol, job.integrator.atol);
+    let options = job.integrator.integrator();
     let prior = pool.install(|| analysis::prior(&tasks, &options))?;
     let mut manifest = Manifest::new(&job, Path::new(job_file), tasks.chunks());
     manifest.shards = Some(count);

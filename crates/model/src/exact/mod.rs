@@ -1,0 +1,26 @@
+//! The exact method: closed-form propagation of the gear between kinks.
+//!
+//! Between a stiffness switch and the next, and between backlash edges, the gear's equation is
+//! linear with constant coefficients and harmonic forcing, so each piece is solved in closed
+//! form:
+//!
+//! - [`kernel`]: the impulse and step responses `h`, `P` of `u'' + c u' + a u = 0` for every
+//!   kind of piece (underdamped, critical, overdamped, gap), and its transition matrix;
+//! - [`piece`]: one piece's solution as an increment from its start;
+//! - [`crossing`]: the first edge crossing on a piece, by steps that cannot pass a root;
+//! - [`propagate`]: the driver, which walks the pieces, lands on every time event, switches
+//!   the contact at every crossing, carries the tangent dynamics as the product of the pieces'
+//!   transition matrices, and hands each piece to the observer as a [`Span`].
+//!
+//! See `docs/exact.md` for the method and its choices.
+
+pub mod crossing;
+pub mod kernel;
+pub mod piece;
+mod propagate;
+
+pub use crossing::{Edge, Search, first_crossing};
+pub use kernel::Kernel;
+pub use piece::{Coefficients, Piece, PointOnPiece};
+pub use propagate::Span;
+pub(crate) use propagate::propagate;

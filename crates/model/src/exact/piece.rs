@@ -1,0 +1,120 @@
+//! One linear piece in closed form, written as an increment from its start.
+//!
+//! Between kinks the gear obeys `x'' + c x' + a x = f₀ + f₁ cos(τ + Θ)` with constants
+//! `c = 2ζ/ω`, `a = k g'/ω²` and `f₀ = (B₀ − k·g(0))/ω²` of the piece's contact (`g(0) = η`
+//! on the back flank). With the harmonic particular solution
+//! `x_h = α cos φ + β sin φ`, `φ = τ + Θ`, `α = f₁(a − 1)/Δ`, `β = f₁ c/Δ`,
+//! `Δ = (a − 1)² + c²`, the rest `z = y − y_h` solves `z' = A z + (0, f₀)`, so
+//!
+//! ```text
+//! y(τ₀ + t) − y(τ₀) = ∫₀ᵗ E · w + (y_h(τ₀ + t) − y_h(τ₀)),    w = z'(τ₀)
+//! ```
+//!
+//! with `∫₀ᵗ E = [[h + cP, P], [−aP, h]]` from [`Kernel`]. The harmonic increment uses the
+//! half-angle form `cos(φ₀ + t) − cos φ₀ = −2 sin²(t/2) cos φ₀ − sin t sin φ₀`. Every term is
+//! `O(t)` with its own relative accuracy, so a piece that starts on an edge sees `x` near the
+//! edge to full relative precision.
+
+use super::kernel::Kernel;
+
+/// The constants of one piece's equation `x'' + c x' + a x = f₀ + f₁ cos(τ + Θ)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coefficients {
+    pub a: f64,
+    pub c: f64,
+    pub f0: f64,
+    pub f1: f64,
+    pub theta: f64,
+}
+
+/// The closed-form solution of one piece from `(τ₀, x₀, v₀)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Piece {
+    pub tau0: f64,
+    pub x0: f64,
+    pub v0: f64,
+    kernel: Kernel,
+    f0: f64,
+    f1: f64,
+    /// The harmonic particular solution `α cos φ + β sin φ`.
+    alpha: f64,
+    beta: f64,
+    cos0: f64,
+    sin0: f64,
+    /// `w = z'(τ₀)`: the homogeneous part's velocity and acceleration at the start.
+    w: [f64; 2],
+}
+
+/// The solution at one time of a piece, with the parts the crossing search needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointOnPiece {
+    pub x: f64,
+    pub v: f64,
+    /// `x''` from the equation.
+    pub acc: f64,
+    /// `(z_v, z_v')`, the homogeneous part's velocity and acceleration.
+    pub w: [f64; 2],
+}
+
+impl Piece {
+    pub fn new(coef: &Coefficients, tau0: f64, x0: f64, v0: f64) -> Piece {
+        let Coefficients { a, c, f0, f1, theta } = *coef;
+        let den = (a - 1.0) * (a - 1.0) + c * c;
+        // Undamped resonance (c = 0, a = 1) has no harmonic particular solution; the model's
+        // default damping keeps Δ ≥ c² > 0.
+        let (alpha, beta) = if den > 0.0 { (f1 * (a - 1.0) / den, f1 * c / den) } else { (0.0, 0.0) };
+        let (sin0, cos0) = (tau0 + theta).sin_cos();
+        let xh0 = alpha * cos0 + beta * sin0;
+        let vh0 = -alpha * sin0 + beta * cos0;
+        let zv = v0 - vh0;
+        let w = [zv, f0 - a * (x0 - xh0) - c * zv];
+        Piece { tau0, x0, v0, kernel: Kernel::new(a, c), f0, f1, alpha, beta, cos0, sin0, w }
+    }
+
+    pub fn kernel(&self) -> &Kernel {
+        &self.kernel
+    }
+
+    /// The amplitude `√(α² + β²)` of the harmonic part, which bounds `|x_h''|` and `|x_h'''|`.
+    pub fn harmonic_amplitude(&self) -> f64 {
+        self.alpha.hypot(self.beta)
+    }
+
+    /// `(x, v)` at `τ₀ + t`.
+    #[inline]
+    pub fn state(&self, t: f64) -> [f64; 2] {
+        let p = self.point(t);
+        [p.x, p.v]
+    }
+
+    /// The solution at `τ₀ + t` with its acceleration and homogeneous part.
+    #[inline]
+    pub fn point(&self, t: f64) -> PointOnPiece {
+        let k = &self.kernel;
+        let (a, c) = (k.a, k.c);
+        let (h, p) = k.hp(t);
+        let [w0, w1] = self.w;
+        // The harmonic increments, by half angles.
+        let (s2, c2) = (0.5 * t).sin_cos();
+        let sin_t = 2.0 * s2 * c2;
+        let cos_m1 = -2.0 * s2 * s2;
+        let dcos = self.cos0 * cos_m1 - self.sin0 * sin_t;
+        let dsin = self.sin0 * cos_m1 + self.cos0 * sin_t;
+        let dxh = self.alpha * dcos + self.beta * dsin;
+        let dvh = -self.alpha * dsin + self.beta * dcos;
+        let x = self.x0 + ((h + c * p) * w0 + p * w1 + dxh);
+        let v = self.v0 + ((-a * p * w0 + h * w1) + dvh);
+        let cos_phi = self.cos0 + dcos;
+        let acc = self.f0 + self.f1 * cos_phi - a * x - c * v;
+        // z_v = v − v_h and z_v' = x'' + x_h.
+        let xh = self.alpha * (self.cos0 + dcos) + self.beta * (self.sin0 + dsin);
+        let vh = -self.alpha * (self.sin0 + dsin) + self.beta * (self.cos0 + dcos);
+        PointOnPiece { x, v, acc, w: [v - vh, acc + xh] }
+    }
+
+    /// The piece's transition matrix `∂y(τ₀ + t)/∂y(τ₀)`, row-major.
+    #[inline]
+    pub fn transition(&self, t: f64) -> [[f64; 2]; 2] {
+        self.kernel.transition(t)
+    }
+}

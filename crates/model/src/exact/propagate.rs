@@ -1,0 +1,181 @@
+//! The exact method's driver: piece after piece, with the same events, statistics and
+//! observer interface as Dormand–Prince.
+
+use super::crossing::{Search, first_crossing};
+use super::piece::Piece;
+use crate::method::{GearSystem, Step, StepObserver};
+use gearbif_ode::{MAX_CHATTER_EVENTS, MAX_EVENTS, Options, Outcome, Stats, Status};
+
+/// One piece of an exact trajectory on `[t0, t1]`: the closed form of `(x, v)` and, with
+/// `N = 6`, of the fundamental matrix `Φ(t) = E(t − t0) Φ(t0)`.
+#[derive(Debug, Clone)]
+pub struct Span<const N: usize> {
+    piece: Piece,
+    t1: f64,
+    y0: [f64; N],
+    y1: [f64; N],
+}
+
+impl<const N: usize> Span<N> {
+    fn new(piece: Piece, t1: f64, y0: [f64; N]) -> Self {
+        let mut s = Span { piece, t1, y0, y1: y0 };
+        s.y1 = s.state(t1 - piece.tau0);
+        s
+    }
+
+    pub fn t0(&self) -> f64 {
+        self.piece.tau0
+    }
+
+    pub fn t1(&self) -> f64 {
+        self.t1
+    }
+
+    pub fn y0(&self) -> [f64; N] {
+        self.y0
+    }
+
+    pub fn y1(&self) -> [f64; N] {
+        self.y1
+    }
+
+    /// The piece's closed form.
+    pub fn piece(&self) -> &Piece {
+        &self.piece
+    }
+
+    /// The state at `t ∈ [t0, t1]`.
+    #[inline]
+    pub fn at(&self, t: f64) -> [f64; N] {
+        if t == self.t1 { self.y1 } else { self.state(t - self.piece.tau0) }
+    }
+
+    fn state(&self, dt: f64) -> [f64; N] {
+        let [x, v] = self.piece.state(dt);
+        let mut y = self.y0;
+        y[0] = x;
+        y[1] = v;
+        if N == 6 {
+            let e = self.piece.transition(dt);
+            for col in [2, 4] {
+                let (p, q) = (self.y0[col], self.y0[col + 1]);
+                y[col] = e[0][0] * p + e[0][1] * q;
+                y[col + 1] = e[1][0] * p + e[1][1] * q;
+            }
+        }
+        y
+    }
+}
+
+/// The recent state events, for the chattering guard of [`Options`].
+struct Chatter {
+    times: [f64; MAX_CHATTER_EVENTS],
+    count: usize,
+}
+
+impl Chatter {
+    /// Records an event at `t`; true when too many fell within `opts.chatter_span`.
+    fn push(&mut self, t: f64, opts: &Options) -> bool {
+        let n = opts.chatter_events.min(MAX_CHATTER_EVENTS);
+        let slot = self.count % n;
+        let oldest = self.times[slot];
+        self.times[slot] = t;
+        self.count += 1;
+        self.count > n && t - oldest <= opts.chatter_span
+    }
+}
+
+/// Propagates `sys` from `(t0, y0)` to `t_end` in closed form. `stats.steps` counts pieces
+/// and `stats.rhs_evals` closed-form evaluations; events and time events are as for
+/// Dormand–Prince, and so is every status.
+pub(crate) fn propagate<const N: usize, S: GearSystem<N>, O: StepObserver<N>>(
+    sys: &mut S,
+    t0: f64,
+    y0: [f64; N],
+    t_end: f64,
+    opts: &Options,
+    observer: &mut O,
+) -> Outcome<N> {
+    let mut stats = Stats::default();
+    let (mut t, mut y) = (t0, y0);
+    let status = run(sys, &mut t, &mut y, t_end, opts, observer, &mut stats);
+    Outcome { status, t, y, stats }
+}
+
+fn run<const N: usize, S: GearSystem<N>, O: StepObserver<N>>(
+    sys: &mut S,
+    t: &mut f64,
+    y: &mut [f64; N],
+    t_end: f64,
+    opts: &Options,
+    observer: &mut O,
+    stats: &mut Stats,
+) -> Status {
+    // Settle the mode valid at the start, as Dormand–Prince does.
+    let mut settled = false;
+    for _ in 0..MAX_EVENTS {
+        let Some(i) = (0..sys.event_count()).find(|&i| sys.event(i, *t, y) < 0.0) else {
+            settled = true;
+            break;
+        };
+        stats.events += 1;
+        if sys.apply_state_event(i, *t, y).is_break() {
+            return Status::Stopped;
+        }
+    }
+    if !settled {
+        return Status::Chattering;
+    }
+    let mut chatter = Chatter { times: [f64::NEG_INFINITY; MAX_CHATTER_EVENTS], count: 0 };
+    let mut next_te = sys.next_time_event(*t);
+    loop {
+        if *t >= t_end {
+            return Status::Finished;
+        }
+        if stats.steps >= opts.max_steps {
+            return Status::MaxSteps;
+        }
+        let stop = next_te.map_or(t_end, |te| te.min(t_end));
+        if stop > *t {
+            let (coef, edges, n_edges) = sys.gear().linear_piece();
+            let piece = Piece::new(&coef, *t, y[0], y[1]);
+            let (t_new, event) =
+                match first_crossing(&piece, &edges[..n_edges], stop - *t, &mut stats.rhs_evals) {
+                    Search::Clear => (stop, None),
+                    Search::Crossing { index, t: dt } => ((*t + dt).min(stop), Some(index)),
+                    Search::Failed => return Status::StepUnderflow,
+                };
+            let span = Span::new(piece, t_new, *y);
+            stats.rhs_evals += 1;
+            stats.steps += 1;
+            let flow = observer.step(&Step::Exact(&span));
+            *t = t_new;
+            *y = span.y1;
+            if flow.is_break() {
+                return Status::Stopped;
+            }
+            if let Some(i) = event {
+                stats.events += 1;
+                if sys.apply_state_event(i, *t, y).is_break() {
+                    return Status::Stopped;
+                }
+                if chatter.push(*t, opts) {
+                    return Status::Chattering;
+                }
+                continue;
+            }
+        }
+        // Landed on the stop: the end, or a time event.
+        if *t >= t_end {
+            return Status::Finished;
+        }
+        if next_te.is_some_and(|te| te <= *t) {
+            stats.time_events += 1;
+            let flow = sys.apply_time_event(*t, y);
+            next_te = sys.next_time_event(*t);
+            if flow.is_break() || next_te.is_some_and(|te| !(te > *t)) {
+                return Status::Stopped;
+            }
+        }
+    }
+}
