@@ -204,12 +204,15 @@ pub fn simulate<const N: usize, O: TrajectoryObserver<N>>(
     integrator: impl Into<Integrator>,
     observer: &mut O,
 ) -> TrajectoryEnd<N> {
-    let mut gear = Gear::<N>::new(params, seed, 0.0, spec.x0);
+    // The strobe times are landed on, so that each strobe point is a step's own end point, not
+    // a value of the fourth-order dense output (whose error would floor the accuracy).
+    let mut sys =
+        Landing::new(params, seed, spec, |_: u64, _: f64, _: &mut [f64; N]| ControlFlow::Continue(()));
     let mut watch =
         Watch { strobes: Grid::strobe(spec), escape: spec.escape, escaped: false, inner: observer };
     let integrator = integrator.into();
-    let out = integrate_gear(&mut gear, 0.0, initial_state(spec), spec.end_time(), &integrator, &mut watch);
-    trajectory_end(out, watch.escaped, gear.clamped())
+    let out = integrate_gear(&mut sys, 0.0, initial_state(spec), spec.end_time(), &integrator, &mut watch);
+    trajectory_end(out, watch.escaped, sys.gear.clamped())
 }
 
 /// The gear with the strobe times added to its time events, so that the integration lands on
@@ -223,6 +226,12 @@ struct Landing<const N: usize, H> {
 }
 
 impl<const N: usize, H> Landing<N, H> {
+    fn new(params: &ModelParams, seed: u64, spec: &RunSpec, hook: H) -> Self {
+        let mut gear = Gear::<N>::new(params, seed, 0.0, spec.x0);
+        let next_switch = gear.next_time_event(0.0).unwrap_or(f64::INFINITY);
+        Landing { gear, spec: spec.clone(), next_n: 1, next_switch, hook }
+    }
+
     fn next_strobe(&self) -> f64 {
         self.spec.strobe_time(self.next_n)
     }
@@ -283,9 +292,7 @@ pub fn simulate_landed<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> Cont
     integrator: impl Into<Integrator>,
     hook: H,
 ) -> TrajectoryEnd<N> {
-    let mut gear = Gear::<N>::new(params, seed, 0.0, spec.x0);
-    let next_switch = gear.next_time_event(0.0).unwrap_or(f64::INFINITY);
-    let mut sys = Landing { gear, spec: spec.clone(), next_n: 1, next_switch, hook };
+    let mut sys = Landing::new(params, seed, spec, hook);
     let mut watch = Watch::<N, NoStrobe> {
         strobes: Grid::new(0.0, 1.0, 1, 0),
         escape: spec.escape,

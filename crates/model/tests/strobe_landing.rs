@@ -1,15 +1,16 @@
-//! Strobe samples from the dense output agree with steps landed exactly on the strobe times.
+//! `simulate` lands on the strobe times as `simulate_landed` does, so its strobe points are step
+//! end points, not values of the fourth-order dense output.
 
 use gearbif_model::{ModelParams, RunSpec, Sample, simulate, simulate_landed};
 use gearbif_ode::Options;
 use std::ops::ControlFlow;
 
 #[test]
-fn dense_strobe_points_agree_with_landed_steps() {
+fn simulate_lands_on_the_strobe_times() {
     let p = ModelParams::default();
     let opts = Options::with_tolerances(1e-10, 1e-10);
-    // A section phase away from the stiffness switches, so that the dense output does the work
-    // in one run and the other run has to add a step end at every strobe time.
+    // A section phase away from the stiffness switches, so that landing adds a step end at
+    // every strobe time.
     let spec = RunSpec { x0: -9.0, v0: 1.0, transient: 2, record: 40, section_phase: 1.0, escape: 1e6 };
     let mut dense = Vec::new();
     let a = simulate::<2, _>(&p, 0, &spec, &opts, &mut |s: Sample<2>| {
@@ -30,7 +31,6 @@ fn dense_strobe_points_agree_with_landed_steps() {
         assert_eq!((d.0, d.1), (l.0, l.1), "same strobe indices and times");
         worst = worst.max((d.2[0] - l.2[0]).abs()).max((d.2[1] - l.2[1]).abs());
     }
-    assert!(worst < 1e-8, "dense and landed strobe points differ by {worst:e}");
-    // One landing per strobe time from n = 1, except the last, which is the end of the run.
-    assert_eq!(b.stats.time_events, a.stats.time_events + 41);
+    assert_eq!(worst, 0.0, "simulate and simulate_landed take the same steps");
+    assert_eq!(b.stats, a.stats);
 }

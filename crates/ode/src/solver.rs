@@ -247,9 +247,28 @@ impl<'a, const N: usize, S: System<N>> Integrator<'a, N, S> {
 
             match crossing {
                 Some((i, theta)) if theta < 1.0 => {
-                    let t_ev = dense.time(theta);
-                    dense.y1 = dense.at_theta(theta);
-                    dense.t1 = t_ev;
+                    let mut t_ev = dense.time(theta);
+                    let mut h_ev = t_ev - self.t;
+                    if h_ev > 0.0 {
+                        // A real step to the event: the fourth-order dense output's error would
+                        // otherwise floor the accuracy at tight tolerances. One Newton step on
+                        // that real step then moves the event time onto the boundary.
+                        let (mut y_ev, mut f_ev, _) = self.stage(h_ev, t_ev);
+                        let e = self.sys.event(i, t_ev, &y_ev);
+                        if let Some(rate) = self.sys.event_rate(i, t_ev, &y_ev, &f_ev)
+                            && rate != 0.0
+                            && (e / rate).abs() < 0.5 * h_ev
+                            && e != 0.0
+                        {
+                            h_ev -= e / rate;
+                            t_ev = self.t + h_ev;
+                            (y_ev, f_ev, _) = self.stage(h_ev, t_ev);
+                        }
+                        dense = self.dense_output(h_ev, t_ev, &y_ev, &f_ev);
+                    } else {
+                        dense.y1 = dense.at_theta(theta);
+                        dense.t1 = t_ev;
+                    }
                     self.t = t_ev;
                     self.y = dense.y1;
                     if observer.step(&dense).is_break() {

@@ -158,7 +158,7 @@ mod tests {
             let q = d.sqrt();
             let (r1, r2) = (-s + q, -s - q);
             let h = ((r1 * t).exp() - (r2 * t).exp()) / (r1 - r2);
-            let p = 1.0 / a + ((r2 * t).exp() / r2 - (r1 * t).exp() / r1) / (r1 - r2);
+            let p = 1.0 / a + ((r1 * t).exp() / r1 - (r2 * t).exp() / r2) / (r1 - r2);
             (h, p)
         }
     }
@@ -200,7 +200,9 @@ mod tests {
         for t in [1e-9, 0.5, 4.0, 40.0] {
             let (h, p) = Kernel::new(0.0, c).hp(t);
             let h0 = -(-c * t).exp_m1() / c;
-            let p0 = (t - h0) / c;
+            // (t − h)/c loses digits for small ct: use its series there.
+            let ct = c * t;
+            let p0 = if ct < 1e-3 { t * t / 2.0 * (1.0 - ct / 3.0 + ct * ct / 12.0) } else { (t - h0) / c };
             assert!((h - h0).abs() <= 1e-15 * h0, "t={t}");
             assert!((p - p0).abs() <= 1e-14 * p0, "t={t}: {p} vs {p0}");
         }
