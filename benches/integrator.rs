@@ -1,8 +1,8 @@
-//! The core integrator's benchmark (issue #2): gearbif's event-aware Dormand–Prince 5(4)
-//! against a plain DOPRI5 (`ode_solvers::Dopri5`, no events) on the ideal gear
+//! The integrators' benchmark (issues #2 and #9): the exact method, gearbif's event-aware
+//! Dormand–Prince 5(4) and a plain DOPRI5 (`ode_solvers::Dopri5`, no events) on the ideal gear
 //! (`ModelParams::default()`) from `[x0, v0] = [−9, 1]`, `rtol = atol = 1e-8`, collecting the
-//! stroboscopic points of 300 and of 3000 forcing periods. Both solvers are in one criterion
-//! group, so they are measured in the same run.
+//! stroboscopic points of 300 and of 3000 forcing periods. All are in one criterion group, so
+//! they are measured in the same run.
 //!
 //! ```text
 //! cargo bench --bench integrator
@@ -15,8 +15,7 @@
 mod plain_gear;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use gearbif_model::{ModelParams, RunSpec, Sample, simulate};
-use gearbif_ode::Options;
+use gearbif_model::{Integrator, ModelParams, RunSpec, Sample, simulate};
 use plain_gear::peer_solver;
 use std::hint::black_box;
 use std::ops::ControlFlow;
@@ -26,10 +25,10 @@ const X0: f64 = -9.0;
 const V0: f64 = 1.0;
 const TOL: f64 = 1e-8;
 
-fn gearbif_strobe(params: &ModelParams, periods: u64) -> Vec<[f64; 2]> {
+fn gearbif_strobe(params: &ModelParams, periods: u64, integ: &Integrator) -> Vec<[f64; 2]> {
     let spec = RunSpec { x0: X0, v0: V0, transient: 0, record: periods, section_phase: 0.0, escape: 1e6 };
     let mut strobe = Vec::with_capacity(periods as usize);
-    let end = simulate::<2, _>(params, 0, &spec, &Options::with_tolerances(TOL, TOL), &mut |s: Sample<2>| {
+    let end = simulate::<2, _>(params, 0, &spec, integ, &mut |s: Sample<2>| {
         strobe.push(s.y);
         ControlFlow::Continue(())
     });
@@ -53,8 +52,12 @@ fn ideal_gear(c: &mut Criterion) {
     let mut group = c.benchmark_group("ideal_gear_strobe");
     group.sample_size(10).warm_up_time(Duration::from_secs(1)).measurement_time(Duration::from_secs(8));
     for periods in [300u64, 3000] {
+        let dopri = Integrator::dopri5(TOL, TOL);
         group.bench_with_input(BenchmarkId::new("gearbif", periods), &periods, |b, &n| {
-            b.iter(|| gearbif_strobe(black_box(&params), n))
+            b.iter(|| gearbif_strobe(black_box(&params), n, &dopri))
+        });
+        group.bench_with_input(BenchmarkId::new("exact", periods), &periods, |b, &n| {
+            b.iter(|| gearbif_strobe(black_box(&params), n, &Integrator::exact()))
         });
         group.bench_with_input(BenchmarkId::new("ode_solvers_dopri5", periods), &periods, |b, &n| {
             b.iter(|| peer_strobe(black_box(&params), n))
