@@ -48,6 +48,9 @@ fn textbook(k: &Coefficients, tau0: f64, x0: f64, v0: f64, t: f64) -> [f64; 2] {
 
 fn check(name: &str, k: Coefficients, tau0: f64, x0: f64, v0: f64) {
     let piece = Piece::new(&k, tau0, x0, v0);
+    let (s, p0) = (piece.start(), piece.point(0.0));
+    assert!((s.acc - p0.acc).abs() <= 1e-15 * s.acc.abs().max(1.0), "{name}: x''(0)");
+    assert_eq!((s.x, s.v), (p0.x, p0.v), "{name}: the start");
     for t in [1e-6, 0.01, 0.3, 0.9, 1.7, 2.5, 3.7] {
         let got = piece.state(t);
         let want = textbook(&k, tau0, x0, v0, t);

@@ -202,7 +202,7 @@ pub fn first_crossing(piece: &Piece, edges: &[Edge], len: f64, evals: &mut u64) 
     let mut s = Searcher { piece, evals };
     let mut t = 0.0;
     for _ in 0..MAX_ITERATIONS {
-        let p = s.eval(t);
+        let p = if t == 0.0 { piece.start() } else { s.eval(t) };
         if !(p.x.is_finite() && p.v.is_finite()) {
             return Search::Failed;
         }

@@ -112,6 +112,13 @@ impl Piece {
         PointOnPiece { x, v, acc, w: [v - vh, acc + xh] }
     }
 
+    /// The solution at the start, from the initial state alone (no closed-form evaluation).
+    pub fn start(&self) -> PointOnPiece {
+        let k = &self.kernel;
+        let acc = self.f0 + self.f1 * self.cos0 - k.a * self.x0 - k.c * self.v0;
+        PointOnPiece { x: self.x0, v: self.v0, acc, w: self.w }
+    }
+
     /// The piece's transition matrix `∂y(τ₀ + t)/∂y(τ₀)`, row-major.
     #[inline]
     pub fn transition(&self, t: f64) -> [[f64; 2]; 2] {
