@@ -50,6 +50,9 @@ pub enum SweepError {
     /// Output that this engine wrote but cannot read back as it should.
     #[error("{0}")]
     Corrupt(String),
+    /// The system would not start the worker threads.
+    #[error("cannot start {threads} worker threads: {source}")]
+    Threads { threads: usize, source: rayon::ThreadPoolBuildError },
 }
 
 impl SweepError {

@@ -1,0 +1,239 @@
+//! Assembly: the job's final tables from its chunks' files, once every chunk is done.
+//!
+//! `tasks.parquet` is the chunks' task rows in chunk order with the attractor ids of the
+//! catalogue; `attractors.parquet` and `windows.parquet` follow. The end of an unsharded run and
+//! `gearbif merge` both end the job here, through [`complete`], so their tables are the same.
+
+use crate::analysis::{self, Assigned, Basin, Prior, TaskFeatures};
+use crate::error::SweepError;
+use crate::layout::{Layout, Manifest, RunState, StatusCounts, Timings};
+use crate::tasks::TaskList;
+use arrow_array::{Array, RecordBatch, StringArray, UInt32Array};
+use gearbif_analysis::Catalogue;
+use gearbif_store::{AttractorRow, AttractorRows, ParquetSink, ParquetSource, TaskRows, WindowRows};
+use std::path::Path;
+use std::sync::Arc;
+
+/// Rows per batch when `tasks.parquet` is assembled.
+const ASSEMBLY_BATCH: usize = 1 << 16;
+
+/// What assembling the chunks gave.
+pub(crate) struct Assembled {
+    pub strobe_rows: u64,
+    pub status: StatusCounts,
+    pub basins: Vec<Basin>,
+    pub attractors: u64,
+}
+
+/// The end of a job, sharded or not, once every chunk is done: assembles the tables from the
+/// chunks' files ([`assemble`], from the prior's catalogue), writes `manifest` complete to
+/// `manifest.json` with `timings()`, and removes `chunks/` (and `strobe/` when nothing is
+/// recorded). The end of an unsharded run and `merge` both call it, so a merged job's tables
+/// are those of a single run.
+pub(super) fn complete(
+    layout: &Layout,
+    tasks: &TaskList,
+    job_json: &str,
+    prior: &Prior,
+    manifest: &mut Manifest,
+    timings: impl FnOnce() -> Timings,
+) -> Result<Assembled, SweepError> {
+    let assembled = assemble(layout, tasks, job_json, prior.catalogue.clone())?;
+    manifest.state = RunState::Complete;
+    manifest.counts.tasks = tasks.len();
+    manifest.counts.strobe_rows = Some(assembled.strobe_rows);
+    manifest.counts.status = Some(assembled.status.clone());
+    manifest.counts.attractors = Some(assembled.attractors);
+    manifest.basins = assembled.basins.clone();
+    manifest.timings = timings();
+    manifest.set_done(&vec![true; tasks.chunks() as usize]);
+    manifest.write(&layout.manifest())?;
+    super::state::remove_dir_if_present(&layout.chunk_dir())?;
+    if tasks.job().run.record == 0 {
+        super::state::remove_dir_if_present(&layout.strobe_dir())?;
+    }
+    Ok(assembled)
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, SweepError> {
+    let bytes = std::fs::read(path).map_err(SweepError::io(path))?;
+    serde_json::from_slice(&bytes).map_err(|e| SweepError::Corrupt(format!("{}: {e}", path.display())))
+}
+
+/// Opens chunk `c`'s task rows, checks that they were written for this job and hold the
+/// chunk's tasks, and returns them with the chunk's strobe row count.
+fn open_chunk(
+    path: &Path,
+    tasks: &TaskList,
+    c: u64,
+    job_json: &str,
+) -> Result<(ParquetSource, u64), SweepError> {
+    let source = ParquetSource::open(path)?;
+    let corrupt = |what: &str| SweepError::Corrupt(format!("{}: {what}", path.display()));
+    if source.metadata_value("gearbif.job").as_deref() != Some(job_json) {
+        return Err(corrupt("written for a different job"));
+    }
+    let chunk: serde_json::Value = source
+        .metadata_value("gearbif.chunk")
+        .and_then(|s| serde_json::from_str(&s).ok())
+        .ok_or_else(|| corrupt("no gearbif.chunk metadata"))?;
+    if chunk["chunk"].as_u64() != Some(c) {
+        return Err(corrupt(&format!("holds chunk {} where chunk {c} was expected", chunk["chunk"])));
+    }
+    let strobe_rows =
+        chunk["strobe_rows"].as_u64().ok_or_else(|| corrupt("no strobe_rows in gearbif.chunk"))?;
+    let range = tasks.chunk_range(c);
+    if source.num_rows() != range.end - range.start {
+        return Err(corrupt("wrong number of rows"));
+    }
+    Ok((source, strobe_rows))
+}
+
+/// The strobe rows and statuses of `chunks`, each checked by [`open_chunk`]: a shard's counts.
+pub(super) fn count_chunks(
+    layout: &Layout,
+    tasks: &TaskList,
+    chunks: &[u64],
+    job_json: &str,
+) -> Result<(u64, StatusCounts), SweepError> {
+    let (mut strobe_rows, mut status) = (0, StatusCounts::default());
+    for &c in chunks {
+        let path = layout.chunk_tasks(c);
+        let (source, rows) = open_chunk(&path, tasks, c, job_json)?;
+        strobe_rows += rows;
+        for batch in source.batches(ASSEMBLY_BATCH)? {
+            count_status(&batch?, &path, &mut status)?;
+        }
+    }
+    Ok((strobe_rows, status))
+}
+
+/// Adds the `status` column of a chunk's task rows (read from `path`) to `status`.
+fn count_status(batch: &RecordBatch, path: &Path, status: &mut StatusCounts) -> Result<(), SweepError> {
+    let st = batch
+        .column_by_name("status")
+        .and_then(|a| a.as_any().downcast_ref::<StringArray>())
+        .ok_or_else(|| SweepError::Corrupt(format!("{}: no status column", path.display())))?;
+    for i in 0..st.len() {
+        status.add(st.value(i));
+    }
+    Ok(())
+}
+
+/// Assembles the job's tables from its chunks, in task order: the attractor catalogue (the
+/// prior's attractors first, then each task's, matched or new), `tasks.parquet` with the
+/// attractor ids, `attractors.parquet` and `windows.parquet`.
+fn assemble(
+    layout: &Layout,
+    tasks: &TaskList,
+    job_json: &str,
+    mut catalogue: Catalogue,
+) -> Result<Assembled, SweepError> {
+    let job = tasks.job();
+    let axis_names = job.axis_names();
+    let meta = vec![
+        ("gearbif.job".to_string(), job_json.to_string()),
+        ("gearbif.version".to_string(), crate::layout::ENGINE_VERSION.to_string()),
+    ];
+
+    let mut assigned: Vec<Assigned> = Vec::with_capacity(tasks.len() as usize);
+    for c in 0..tasks.chunks() {
+        let path = layout.chunk_features(c);
+        let features: Vec<TaskFeatures> = read_json(&path)?;
+        for f in &features {
+            if f.task_id != assigned.len() as u64 {
+                return Err(SweepError::Corrupt(format!(
+                    "{}: task {} out of order",
+                    path.display(),
+                    f.task_id
+                )));
+            }
+            assigned.push(analysis::assign(&mut catalogue, f));
+        }
+    }
+    analysis::refine(&mut catalogue, tasks);
+    let basins = analysis::basins(&catalogue, tasks);
+
+    let schema = TaskRows::schema(&axis_names);
+    let id_col = schema.index_of("attractor_id").expect("tasks schema has attractor_id");
+    let label_col = schema.index_of("label").expect("tasks schema has label");
+    let mut sink = ParquetSink::create(&layout.tasks(), schema.clone(), &meta)?;
+    let mut strobe_rows = 0;
+    let mut status = StatusCounts::default();
+    let mut next_task = 0u64;
+    for c in 0..tasks.chunks() {
+        let path = layout.chunk_tasks(c);
+        let (source, rows) = open_chunk(&path, tasks, c, job_json)?;
+        let corrupt = |what: &str| SweepError::Corrupt(format!("{}: {what}", path.display()));
+        strobe_rows += rows;
+        for batch in source.batches(ASSEMBLY_BATCH)? {
+            let batch = batch?;
+            let ids = batch
+                .column_by_name("task_id")
+                .and_then(|a| a.as_any().downcast_ref::<arrow_array::UInt64Array>())
+                .ok_or_else(|| corrupt("no task_id column"))?;
+            for id in ids.values() {
+                if *id != next_task {
+                    return Err(corrupt(&format!("task {id} where task {next_task} was expected")));
+                }
+                next_task += 1;
+            }
+            count_status(&batch, &path, &mut status)?;
+            let these = &assigned[ids.value(0) as usize..=ids.value(ids.len() - 1) as usize];
+            let mut columns = batch.columns().to_vec();
+            columns[id_col] = Arc::new(UInt32Array::from_iter(these.iter().map(|a| a.attractor_id)));
+            columns[label_col] =
+                Arc::new(StringArray::from_iter_values(these.iter().map(|a| a.label.as_str())));
+            let batch = RecordBatch::try_new(schema.clone(), columns)
+                .map_err(|e| corrupt(&format!("columns differ from the tasks schema: {e}")))?;
+            sink.write(&batch)?;
+        }
+    }
+    sink.finish()?;
+
+    let mut rows = AttractorRows::new(&axis_names);
+    for a in &catalogue.attractors {
+        let (x, v): (Vec<f64>, Vec<f64>) = if a.orbit.is_empty() {
+            a.cells
+                .iter()
+                .map(|&c| gearbif_analysis::features::cell_centre(c, catalogue.settings.cell))
+                .map(|p| (p[0], p[1]))
+                .unzip()
+        } else {
+            a.orbit.iter().map(|p| (p[0], p[1])).unzip()
+        };
+        let basin = basins.iter().find(|b| b.attractor_id == a.id);
+        rows.push(&AttractorRow {
+            attractor_id: a.id,
+            kind: if a.reference { "reference" } else { "attractor" },
+            label: a.label.as_str(),
+            period: a.period,
+            axes: &tasks.point_values(a.point),
+            members: a.members,
+            basin_fraction: basin.map(|b| b.fraction),
+            basin_stderr: basin.map(|b| b.stderr),
+            x: &x,
+            v: &v,
+            lyapunov_max: a.lyapunov_max,
+            multipliers: a.multipliers,
+            refined: a.period.map(|_| a.multipliers.is_some()),
+        });
+    }
+    let mut sink = ParquetSink::create(&layout.attractors(), AttractorRows::schema(&axis_names), &meta)?;
+    sink.write(&rows.take_batch())?;
+    sink.finish()?;
+
+    let mut sink = ParquetSink::create(&layout.windows(), WindowRows::schema(), &meta)?;
+    for c in 0..tasks.chunks() {
+        let path = layout.chunk_windows(c);
+        if !path.is_file() {
+            continue;
+        }
+        for batch in ParquetSource::open(&path)?.batches(ASSEMBLY_BATCH)? {
+            sink.write(&batch?)?;
+        }
+    }
+    sink.finish()?;
+
+    Ok(Assembled { strobe_rows, status, basins, attractors: catalogue.attractors.len() as u64 })
+}

@@ -1,0 +1,272 @@
+//! The executor: runs the chunks of a [`Plan`] on a rayon pool and writes each chunk's files.
+//!
+//! Chunks run in parallel and so do the chains inside a chunk (rayon's work stealing balances
+//! both). A chunk's results are collected in task order, then written: first its strobe part,
+//! then its windows and features, then its task rows; the task rows' appearance under their
+//! final name marks the chunk done. Nothing here depends on the thread count or on the order in
+//! which chunks finish, and nothing here knows why a chunk exists: that is the plan's.
+
+use super::Progress;
+use super::plan::{ChunkPlan, Plan};
+use crate::analysis::{Prior, TaskFeatures};
+use crate::error::SweepError;
+use crate::layout::{Layout, Manifest, Timings, unix_now};
+use crate::tasks::{Task, TaskList};
+use gearbif_analysis::{Label, Mapped, MapperSettings};
+use gearbif_model::{ModelParams, RunSpec};
+use gearbif_ode::Options;
+use gearbif_store::{ParquetSink, StrobeRows, TaskRow, TaskRows, WindowRows, strobe_encodings};
+use rayon::prelude::*;
+use serde_json::json;
+use std::path::Path;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+/// How often, at most, the manifest is rewritten while a run goes on.
+const MANIFEST_INTERVAL: Duration = Duration::from_secs(5);
+
+/// A pool of `threads` workers (every core when `None`) named `gearbif-{role}-i`, and its size.
+pub(crate) fn worker_pool(
+    threads: Option<usize>,
+    role: &str,
+) -> Result<(rayon::ThreadPool, usize), SweepError> {
+    let threads = match threads {
+        Some(0) => return Err(SweepError::Refused("--threads: must be at least 1".into())),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let role = role.to_string();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(move |i| format!("gearbif-{role}-{i}"))
+        .build()
+        .map_err(|source| SweepError::Threads { threads, source })?;
+    Ok((pool, threads))
+}
+
+/// What the workers share.
+pub(super) struct Executor<'a> {
+    pub tasks: &'a TaskList,
+    pub layout: &'a Layout,
+    /// `manifest.json`, or the shard's manifest.
+    pub manifest_path: &'a Path,
+    pub job_json: String,
+    pub axis_names: Vec<String>,
+    pub options: Options,
+    pub settings: MapperSettings,
+    pub prior: Prior,
+    pub progress: &'a dyn Progress,
+    pub task_nanos: AtomicU64,
+    pub computed: AtomicU64,
+    pub state: Mutex<Live>,
+    pub started: Instant,
+    /// The timings of earlier invocations.
+    pub previous: Timings,
+}
+
+/// The manifest while the run goes on.
+pub(super) struct Live {
+    pub manifest: Manifest,
+    pub done: Vec<bool>,
+    pub last_write: Instant,
+}
+
+/// One task's results.
+struct TaskOutput {
+    task: Task,
+    mapped: Mapped,
+    strobe: StrobeRows,
+}
+
+impl Executor<'_> {
+    /// Runs chunks `todo` of `plan`, each on its own, in parallel on `pool`.
+    pub fn execute(&self, pool: &rayon::ThreadPool, plan: &Plan<'_>, todo: &[u64]) -> Result<(), SweepError> {
+        pool.install(|| todo.par_iter().with_max_len(1).try_for_each(|&c| self.run_chunk(&plan.chunk(c))))
+    }
+
+    /// The timings of every invocation so far, this one included.
+    pub fn timings(&self) -> Timings {
+        let (previous, started, nanos, computed) =
+            (&self.previous, self.started, &self.task_nanos, &self.computed);
+        Timings {
+            updated_unix: unix_now(),
+            wall_seconds: previous.wall_seconds + started.elapsed().as_secs_f64(),
+            task_seconds: previous.task_seconds + nanos.load(Ordering::Relaxed) as f64 * 1e-9,
+            tasks_computed: previous.tasks_computed + computed.load(Ordering::Relaxed),
+            ..previous.clone()
+        }
+    }
+
+    fn metadata(&self, chunk: serde_json::Value) -> Vec<(String, String)> {
+        vec![
+            ("gearbif.job".to_string(), self.job_json.clone()),
+            ("gearbif.version".to_string(), crate::layout::ENGINE_VERSION.to_string()),
+            ("gearbif.chunk".to_string(), chunk.to_string()),
+        ]
+    }
+
+    fn run_task(&self, id: u64, model: &ModelParams) -> TaskOutput {
+        let task = self.tasks.task(id);
+        let job = self.tasks.job();
+        let spec = RunSpec {
+            x0: task.x0,
+            v0: task.v0,
+            transient: job.run.transient,
+            record: job.run.record,
+            section_phase: job.run.section_phase,
+            escape: job.integrator.escape,
+        };
+        let mut rows = StrobeRows::default();
+        let t0 = Instant::now();
+        let mapped = self.prior.map(&task, model, &spec, &self.options, &self.settings, |n, tau, p| {
+            // A non-finite point is skipped, never written.
+            if tau.is_finite() && p.iter().all(|v| v.is_finite()) {
+                rows.push(id, n as u32, tau, p[0], p[1]);
+            }
+        });
+        self.task_nanos.fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        self.computed.fetch_add(1, Ordering::Relaxed);
+        self.progress.advance(1);
+        TaskOutput { task, mapped, strobe: rows }
+    }
+
+    fn run_chunk(&self, chunk: &ChunkPlan) -> Result<(), SweepError> {
+        let (c, range) = (chunk.index, chunk.tasks.clone());
+        let first_point = self.tasks.task(range.start).point;
+        let last_point = self.tasks.task(range.end - 1).point;
+        // Consecutive tasks share their model point: build each model once per chunk.
+        let models: Vec<(ModelParams, Vec<f64>)> = (first_point..=last_point)
+            .into_par_iter()
+            .map(|p| {
+                let values = self.tasks.point_values(p);
+                let m = self.tasks.model(p).map_err(|e| {
+                    let point: Vec<String> =
+                        self.axis_names.iter().zip(&values).map(|(a, v)| format!("{a} = {v}")).collect();
+                    SweepError::Refused(format!(
+                        "the sweep point {} gives an invalid model: {e}",
+                        point.join(", ")
+                    ))
+                })?;
+                Ok((m, values))
+            })
+            .collect::<Result<_, SweepError>>()?;
+        // Chains in parallel, each chain's tasks in order; the rows go out in task order.
+        let mut outputs: Vec<TaskOutput> = chunk
+            .chains
+            .par_iter()
+            .flat_map_iter(|chain| {
+                chain.tasks.iter().map(|&id| {
+                    let point = self.tasks.task(id).point;
+                    self.run_task(id, &models[(point - first_point) as usize].0)
+                })
+            })
+            .collect();
+        outputs.sort_by_key(|o| o.task.id);
+
+        let strobe_rows: u64 = outputs.iter().map(|o| o.strobe.len() as u64).sum();
+        let chunk_meta = json!({
+            "chunk": c, "first_task": range.start, "tasks": range.end - range.start, "strobe_rows": strobe_rows,
+        });
+        if self.tasks.job().run.record > 0 {
+            let mut sink = ParquetSink::create_with(
+                &self.layout.strobe_part(c),
+                StrobeRows::schema(),
+                &self.metadata(chunk_meta.clone()),
+                strobe_encodings,
+            )?;
+            for o in &mut outputs {
+                if !o.strobe.is_empty() {
+                    sink.write(&o.strobe.take_batch())?;
+                }
+            }
+            sink.finish()?;
+        }
+        // Windows and features first: the task rows' final name marks the chunk done.
+        if outputs.iter().any(|o| !o.mapped.windows.is_empty()) {
+            let mut windows = WindowRows::default();
+            for o in &outputs {
+                for w in &o.mapped.windows {
+                    windows.push(o.task.id, w.index, w.label.as_str(), w.attractor_id, w.ftle);
+                }
+            }
+            let mut sink = ParquetSink::create(
+                &self.layout.chunk_windows(c),
+                WindowRows::schema(),
+                &self.metadata(chunk_meta.clone()),
+            )?;
+            sink.write(&windows.take_batch())?;
+            sink.finish()?;
+        }
+        let features: Vec<TaskFeatures> = outputs
+            .iter()
+            .map(|o| TaskFeatures {
+                task_id: o.task.id,
+                point: o.task.point,
+                seed: o.task.seed,
+                stopped: o.mapped.stopped.map(|s| s.0),
+                orbit_n0: o.mapped.orbit_n0,
+                features: o.mapped.features.clone(),
+            })
+            .collect();
+        write_json(&self.layout.chunk_features(c), &features)?;
+        let mut rows = TaskRows::new(&self.axis_names);
+        for o in &outputs {
+            let (t, m) = (&o.task, &o.mapped);
+            let regular_fraction = m.jumps.map(|j| j.regular_fraction).or(match m.label {
+                Label::Periodic => Some(1.0),
+                Label::Chaotic => Some(0.0),
+                _ => None,
+            });
+            rows.push(&TaskRow {
+                task_id: t.id,
+                seed: t.seed,
+                x0: t.x0,
+                v0: t.v0,
+                realization: t.realization,
+                axes: &models[(t.point - first_point) as usize].1,
+                status: m.status.as_str(),
+                label: m.label.as_str(),
+                period: m.period,
+                attractor_id: None,
+                lyapunov_max: m.lyapunov.map(|l| l[0]),
+                lyapunov_min: m.lyapunov.map(|l| l[1]),
+                regular_fraction,
+                jumps: m.jumps.map_or(0, |j| j.jumps),
+                rhs_evals: m.stats.rhs_evals,
+                events: m.stats.events,
+                periods: m.periods,
+                stop_reason: m.stopped.map(|s| s.1.as_str()),
+                mean_dwell_regular: m.jumps.and_then(|j| j.mean_dwell_regular),
+                mean_dwell_chaotic: m.jumps.and_then(|j| j.mean_dwell_chaotic),
+                clamped: m.clamped,
+            });
+        }
+        let mut sink = ParquetSink::create(
+            &self.layout.chunk_tasks(c),
+            TaskRows::schema(&self.axis_names),
+            &self.metadata(chunk_meta),
+        )?;
+        sink.write(&rows.take_batch())?;
+        sink.finish()?;
+
+        let mut live = self.state.lock().expect("no worker panicked holding the state");
+        live.done[c as usize] = true;
+        if live.last_write.elapsed() >= MANIFEST_INTERVAL {
+            live.last_write = Instant::now();
+            let timings = self.timings();
+            let Live { manifest, done, .. } = &mut *live;
+            manifest.timings = timings;
+            manifest.set_done(done);
+            manifest.write(self.manifest_path)?;
+        }
+        Ok(())
+    }
+}
+/// Writes an atomic JSON file.
+fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), SweepError> {
+    let tmp = gearbif_store::temporary_path(path);
+    let text = serde_json::to_vec(value).expect("plain data serializes");
+    std::fs::write(&tmp, text).map_err(SweepError::io(&tmp))?;
+    std::fs::rename(&tmp, path).map_err(SweepError::io(path))
+}

@@ -1,0 +1,253 @@
+//! The output directory's state: what a directory may hold before a run writes into it, what is
+//! done already (resume), and the clean-up of what a killed run left half-written.
+//!
+//! A chunk is done when its task rows exist under their final name; everything else a run
+//! writes first goes to a `.partial` name, so a kill leaves only those to remove. The shards of a
+//! job may run at once into one directory: a shard checks only that the others are of the same
+//! job and split, and removes only its own partial files.
+
+use super::RunOptions;
+use crate::error::SweepError;
+use crate::job::Job;
+use crate::layout::{Layout, Manifest, RunState, chunk_number};
+use crate::shard::Shard;
+use std::path::Path;
+
+/// The refusal to touch a directory that holds a run of another job.
+fn different_job(dir: &Path, theirs: &Manifest, job: &Job, opts: &RunOptions) -> SweepError {
+    let their_name = theirs.job.get("name").and_then(|n| n.as_str()).unwrap_or("?");
+    let what = if opts.resume { "cannot resume" } else { "refusing to write" };
+    SweepError::Refused(format!(
+        "{what}: {} holds a run of a different job ('{their_name}' from {}, fingerprint {}), not of {} ('{}', fingerprint {}); the normalised jobs differ. Choose another --out, or remove the directory to start over",
+        dir.display(),
+        theirs.job_file,
+        theirs.fingerprint,
+        opts.job_file.display(),
+        job.name,
+        job.fingerprint(),
+    ))
+}
+
+/// Checks what `out` holds and returns its manifest, if any. A missing or empty directory is
+/// created; a directory with a manifest is accepted only with `resume` and the same job; any
+/// other non-empty directory is refused.
+pub(super) fn prepare_dir(
+    job: &Job,
+    opts: &RunOptions,
+    layout: &Layout,
+) -> Result<Option<Manifest>, SweepError> {
+    let dir = &layout.dir;
+    if dir.exists() && !dir.is_dir() {
+        return Err(SweepError::Refused(format!("--out {}: exists and is not a directory", dir.display())));
+    }
+    std::fs::create_dir_all(dir).map_err(SweepError::io(dir))?;
+    let manifest = Manifest::read(&layout.manifest())?;
+    let Some(m) = manifest else {
+        if layout.shard_dir().is_dir() {
+            let count = std::fs::read_dir(layout.shard_dir())
+                .map_err(SweepError::io(layout.shard_dir()))?
+                .find_map(|e| Shard::from_file_name(&e.ok()?.file_name().to_string_lossy()))
+                .map_or("N".to_string(), |s| s.count.to_string());
+            return Err(SweepError::Refused(format!(
+                "{}: holds the shards of a sharded run (shards/) and no manifest.json; run its shards with --shard I/{count}, then `gearbif merge {}`, or choose another --out",
+                dir.display(),
+                dir.display()
+            )));
+        }
+        let mut entries = std::fs::read_dir(dir).map_err(SweepError::io(dir))?;
+        let other = entries.any(|e| e.is_ok_and(|e| !e.file_name().to_string_lossy().ends_with(".partial")));
+        if other {
+            return Err(SweepError::Refused(format!(
+                "{}: the directory is not empty and holds no gearbif manifest.json; refusing to write into it (choose another --out)",
+                dir.display()
+            )));
+        }
+        return Ok(None);
+    };
+    if m.fingerprint != job.fingerprint() {
+        return Err(different_job(dir, &m, job, opts));
+    }
+    if !opts.resume {
+        let state = match m.state {
+            RunState::Complete => "the complete output".to_string(),
+            RunState::Running => format!(
+                "an unfinished run ({} of {} chunks done at its last update)",
+                m.chunks.done, m.chunks.total
+            ),
+        };
+        return Err(SweepError::Refused(format!(
+            "{} already holds {state} of this job; pass --resume to finish or keep it, or choose another --out",
+            dir.display()
+        )));
+    }
+    Ok(Some(m))
+}
+
+/// Where a shard starts.
+pub(super) enum ShardStart {
+    /// The job is merged already: nothing to do.
+    Merged(Manifest),
+    /// The shard's own manifest, if it has one.
+    Own(Option<Manifest>),
+}
+
+/// Entries a sharded run's directory may hold besides `shards/`: other shards' files, and the
+/// tables of a merge that was cut off before it wrote `manifest.json`.
+const SHARDED_ENTRIES: [&str; 6] =
+    ["shards", "strobe", "chunks", "tasks.parquet", "attractors.parquet", "windows.parquet"];
+
+/// [`prepare_dir`] for shard `shard`: the directory may hold the other shards of the same job
+/// and split (they may be running), but no unsharded run, no other job, no other split.
+pub(super) fn prepare_shard_dir(
+    job: &Job,
+    opts: &RunOptions,
+    layout: &Layout,
+    shard: Shard,
+) -> Result<ShardStart, SweepError> {
+    let dir = &layout.dir;
+    if dir.exists() && !dir.is_dir() {
+        return Err(SweepError::Refused(format!("--out {}: exists and is not a directory", dir.display())));
+    }
+    std::fs::create_dir_all(dir).map_err(SweepError::io(dir))?;
+    let fingerprint = job.fingerprint();
+    if let Some(m) = Manifest::read(&layout.manifest())? {
+        if m.fingerprint != fingerprint {
+            return Err(different_job(dir, &m, job, opts));
+        }
+        let of = match m.shards {
+            Some(n) => format!("merged from {n} shards"),
+            None => "of an unsharded run".to_string(),
+        };
+        return match m.state {
+            RunState::Complete if opts.resume => Ok(ShardStart::Merged(m)),
+            RunState::Complete => Err(SweepError::Refused(format!(
+                "{} already holds the complete output of this job ({of}); pass --resume to keep it, or choose another --out",
+                dir.display()
+            ))),
+            RunState::Running => Err(SweepError::Refused(format!(
+                "{} holds an unfinished unsharded run of this job ({} of {} chunks done at its last update); finish it without --shard (`gearbif run {} --out {} --resume`), or choose another --out",
+                dir.display(),
+                m.chunks.done,
+                m.chunks.total,
+                opts.job_file.display(),
+                dir.display()
+            ))),
+        };
+    }
+    // Shards create shards/ before anything else, so a directory with gearbif files but no
+    // shards/ is not a sharded run's.
+    let mut foreign = None;
+    let mut any = false;
+    for entry in std::fs::read_dir(dir).map_err(SweepError::io(dir))? {
+        let name = entry.map_err(SweepError::io(dir))?.file_name().to_string_lossy().into_owned();
+        if name.ends_with(".partial") {
+            continue;
+        }
+        any = true;
+        if !SHARDED_ENTRIES.contains(&name.as_str()) {
+            foreign.get_or_insert(name);
+        }
+    }
+    if foreign.is_some() || (any && !layout.shard_dir().is_dir()) {
+        return Err(SweepError::Refused(format!(
+            "{}: the directory is not empty and holds neither a gearbif manifest.json nor shards/{}; refusing to write into it (choose another --out)",
+            dir.display(),
+            foreign.map_or(String::new(), |f| format!(" (it holds {f})"))
+        )));
+    }
+    let shard_dir = layout.shard_dir();
+    std::fs::create_dir_all(&shard_dir).map_err(SweepError::io(&shard_dir))?;
+    for entry in std::fs::read_dir(&shard_dir).map_err(SweepError::io(&shard_dir))? {
+        let entry = entry.map_err(SweepError::io(&shard_dir))?;
+        let Some(other) = Shard::from_file_name(&entry.file_name().to_string_lossy()) else { continue };
+        if other.count != shard.count {
+            return Err(SweepError::Refused(format!(
+                "--shard {shard}: {} holds shards of a split into {} ({}); the shards of one directory split the job the same way: use --shard I/{}, or choose another --out",
+                dir.display(),
+                other.count,
+                entry.path().display(),
+                other.count
+            )));
+        }
+        if other != shard
+            && let Some(m) = Manifest::read(&entry.path())?
+            && m.fingerprint != fingerprint
+        {
+            return Err(different_job(dir, &m, job, opts));
+        }
+    }
+    let own = Manifest::read(&layout.shard_manifest(shard))?;
+    if let Some(m) = &own {
+        if m.fingerprint != fingerprint {
+            return Err(different_job(dir, m, job, opts));
+        }
+        if !opts.resume {
+            let state = match m.state {
+                RunState::Complete => "complete".to_string(),
+                RunState::Running => format!(
+                    "unfinished, {} of its {} chunks done at its last update",
+                    m.chunks.done,
+                    m.shard.map_or(0, |s| s.chunks)
+                ),
+            };
+            return Err(SweepError::Refused(format!(
+                "{} already holds shard {shard} of this job ({state}); pass --resume to finish or keep it, or choose another --out",
+                dir.display()
+            )));
+        }
+    }
+    Ok(ShardStart::Own(own))
+}
+
+/// Removes the `.partial` files of a shard's own chunks and manifest, and no other.
+pub(super) fn remove_own_partials(layout: &Layout, owned: &[u64], manifest: &Path) -> Result<(), SweepError> {
+    let mut paths = vec![gearbif_store::temporary_path(manifest)];
+    for &c in owned {
+        for p in
+            [layout.strobe_part(c), layout.chunk_tasks(c), layout.chunk_features(c), layout.chunk_windows(c)]
+        {
+            paths.push(gearbif_store::temporary_path(&p));
+        }
+    }
+    for p in paths {
+        match std::fs::remove_file(&p) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(SweepError::io(&p)(e)),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+pub(super) fn remove_partials(dir: &Path) -> Result<(), SweepError> {
+    for entry in std::fs::read_dir(dir).map_err(SweepError::io(dir))? {
+        let entry = entry.map_err(SweepError::io(dir))?;
+        if entry.file_name().to_string_lossy().ends_with(".partial") {
+            std::fs::remove_file(entry.path()).map_err(SweepError::io(entry.path()))?;
+        }
+    }
+    Ok(())
+}
+
+pub(super) fn remove_dir_if_present(dir: &Path) -> Result<(), SweepError> {
+    match std::fs::remove_dir_all(dir) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(SweepError::io(dir)(e)),
+        _ => Ok(()),
+    }
+}
+
+/// Which chunks are done: those whose `chunks/tasks-*.parquet` exists (and, for a shard, that
+/// it owns).
+pub(super) fn scan_done(layout: &Layout, chunks: u64, shard: Option<Shard>) -> Result<Vec<bool>, SweepError> {
+    let mut done = vec![false; chunks as usize];
+    let dir = layout.chunk_dir();
+    for entry in std::fs::read_dir(&dir).map_err(SweepError::io(&dir))? {
+        let entry = entry.map_err(SweepError::io(&dir))?;
+        if let Some(c) = chunk_number(&entry.file_name().to_string_lossy(), "tasks")
+            && c < chunks
+            && shard.is_none_or(|s| s.owns(c))
+        {
+            done[c as usize] = true;
+        }
+    }
+    Ok(done)
+}
