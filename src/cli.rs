@@ -46,6 +46,10 @@ pub struct RunArgs {
     /// Finish an interrupted run in DIR: chunks already written are kept, the rest computed.
     #[arg(long)]
     pub resume: bool,
+    /// With --resume: finish a run that another build of gearbif (version or git commit)
+    /// started, mixing the two builds' chunks; both are recorded in the manifest.
+    #[arg(long)]
+    pub allow_engine_change: bool,
     /// No progress bar and no summary line.
     #[arg(long)]
     pub quiet: bool,
@@ -62,6 +66,10 @@ pub struct MergeArgs {
     /// Worker threads [default: every core].
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
+    /// Merge shards computed by different builds of gearbif (or by another build than this
+    /// one); every build is recorded in the manifest.
+    #[arg(long)]
+    pub allow_engine_change: bool,
     /// No summary line.
     #[arg(long)]
     pub quiet: bool,

@@ -1,4 +1,4 @@
-//! The two kinds of failure and their exit codes.
+//! The kinds of failure and their exit codes.
 
 use std::fmt;
 
@@ -9,6 +9,8 @@ pub enum Failure {
     Input(String),
     /// Any other failure (I/O, an internal error).
     Other(anyhow::Error),
+    /// Stopped by a signal: 130 for SIGINT, 143 for SIGTERM (128 + the signal's number).
+    Interrupted { code: u8, message: String },
 }
 
 impl Failure {
@@ -20,6 +22,7 @@ impl Failure {
         match self {
             Failure::Input(_) => 2,
             Failure::Other(_) => 1,
+            Failure::Interrupted { code, .. } => *code,
         }
     }
 }
@@ -27,7 +30,7 @@ impl Failure {
 impl fmt::Display for Failure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Failure::Input(m) => f.write_str(m),
+            Failure::Input(m) | Failure::Interrupted { message: m, .. } => f.write_str(m),
             Failure::Other(e) => write!(f, "{e:#}"),
         }
     }

@@ -7,7 +7,11 @@ use gearbif_sweep::analysis::Basin;
 use gearbif_sweep::runner::MergeSummary;
 use gearbif_sweep::{Job, MergeOptions, Progress, RunOptions, RunSummary, SweepError, default_out_dir};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressState, ProgressStyle};
+use signal_hook::consts::{SIGINT, SIGTERM};
+use signal_hook::flag;
 use std::io::IsTerminal;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
 /// A sweep error as a command failure: the user's to fix (exit 2) or not (exit 1).
@@ -52,20 +56,67 @@ fn bar(visible: bool) -> ProgressBar {
     ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr()).with_style(style)
 }
 
+/// SIGINT and SIGTERM, as a stop flag for the runner and the exit code they ask for (128 + the
+/// signal's number). A second signal while the first is handled ends the process at once.
+struct Signals {
+    stop: Arc<AtomicBool>,
+    code: Arc<AtomicUsize>,
+}
+
+impl Signals {
+    fn install() -> Result<Signals, Failure> {
+        let stop = Arc::new(AtomicBool::new(false));
+        let code = Arc::new(AtomicUsize::new(0));
+        for signal in [SIGINT, SIGTERM] {
+            let exit = 128 + signal as usize;
+            // Registered first, so it sees the flag as it was before this signal set it.
+            flag::register_conditional_shutdown(signal, exit as i32, Arc::clone(&stop))?;
+            flag::register_usize(signal, Arc::clone(&code), exit)?;
+            flag::register(signal, Arc::clone(&stop))?;
+        }
+        Ok(Signals { stop, code })
+    }
+
+    /// The failure of a run stopped by a signal: which, what is kept, and how to resume.
+    fn failure(&self, args: &RunArgs, out: &std::path::Path, done: u64, total: u64) -> Failure {
+        let code = match self.code.load(Ordering::Relaxed) {
+            0 => 128 + SIGTERM as usize,
+            c => c,
+        };
+        let name = if code == 128 + SIGINT as usize { "SIGINT" } else { "SIGTERM" };
+        let shard = args.shard.map_or(String::new(), |s| format!(" --shard {s}"));
+        Failure::Interrupted {
+            code: code as u8,
+            message: format!(
+                "interrupted by {name}: {done} of {total} chunks are done and kept in {}; finish the run with `gearbif run {}{shard} --out {} --resume`",
+                out.display(),
+                args.job.display(),
+                out.display()
+            ),
+        }
+    }
+}
+
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let job = load_job(&args.job)?;
     let out = args.out.clone().unwrap_or_else(|| default_out_dir(&job));
+    let signals = Signals::install()?;
     let opts = RunOptions {
-        out,
+        out: out.clone(),
         job_file: args.job.clone(),
         threads: args.threads,
         resume: args.resume,
         shard: args.shard,
+        allow_engine_change: args.allow_engine_change,
+        stop: Some(Arc::clone(&signals.stop)),
     };
     let progress = Bar(bar(!args.quiet && std::io::stderr().is_terminal()));
     let result = gearbif_sweep::run(&job, &opts, &progress);
     progress.0.finish_and_clear();
-    let summary = result.map_err(failure)?;
+    let summary = match result {
+        Err(SweepError::Interrupted { done, total }) => return Err(signals.failure(args, &out, done, total)),
+        r => r.map_err(failure)?,
+    };
     if !args.quiet {
         eprintln!("{}", summary_line(&job, &summary));
         for line in basin_lines(&summary.basins) {
@@ -79,7 +130,11 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
 }
 
 pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
-    let opts = MergeOptions { dir: args.dir.clone(), threads: args.threads };
+    let opts = MergeOptions {
+        dir: args.dir.clone(),
+        threads: args.threads,
+        allow_engine_change: args.allow_engine_change,
+    };
     let summary = gearbif_sweep::merge(&opts).map_err(failure)?;
     if !args.quiet {
         eprintln!("{}", merge_line(&summary));

@@ -52,6 +52,8 @@ fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
             let p = e.unwrap().path();
             if p.is_dir() {
                 walk(root, &p, out);
+            } else if p.extension().is_some_and(|x| x == "lock") {
+                // The locks (gearbif.lock, shards/*.lock) say who runs, not what was computed.
             } else {
                 out.insert(p.strip_prefix(root).unwrap().display().to_string(), std::fs::read(&p).unwrap());
             }

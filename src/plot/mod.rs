@@ -51,6 +51,9 @@ pub fn draw(dir: &Path) -> Result<Vec<PathBuf>, Failure> {
 /// whose other sections must be the run's.
 pub fn draw_with(dir: &Path, plot_from: Option<(&Path, &Job)>) -> Result<Vec<PathBuf>, Failure> {
     let mut run = RunData::open(dir)?;
+    // Held while the figures are drawn: no run or merge may change the tables meanwhile.
+    let _lock = gearbif_sweep::DirLock::exclusive(&gearbif_sweep::Layout::new(dir), "plot")
+        .map_err(crate::run::failure)?;
     if let Some((file, job)) = plot_from {
         let same = Job { plot: run.job.plot.clone(), ..job.clone() };
         if same != run.job {

@@ -29,6 +29,6 @@ mod task_table;
 pub use analysis_tables::{AttractorRow, AttractorRows, WindowRows};
 pub use encodings::strobe_encodings;
 pub use read::{BatchIter, ParquetSource};
-pub use sink::{ParquetSink, StoreError, temporary_path};
+pub use sink::{ParquetSink, StoreError, partial_target, temporary_path};
 pub use tables::{SeriesRows, StrobeRows};
 pub use task_table::{TaskRow, TaskRows};

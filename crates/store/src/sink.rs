@@ -8,6 +8,7 @@ use parquet::file::metadata::KeyValue;
 use parquet::file::properties::{EnabledStatistics, WriterProperties, WriterPropertiesBuilder};
 use std::fs::File;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A failure to write a table, with the file it concerns.
 #[derive(Debug, thiserror::Error)]
@@ -22,11 +23,27 @@ pub enum StoreError {
 /// writer's buffer stays a few tens of megabytes.
 pub const ROW_GROUP_ROWS: usize = 1 << 20;
 
-/// The temporary name a file is written under before it is renamed to `path`.
+/// The temporary name a file is written under before it is renamed to `path`:
+/// `NAME.PID-N.partial`, unique to this process (its id) and to this call (a counter), so that
+/// two processes, or two writers in one, never write or rename each other's half-written file.
 pub fn temporary_path(path: &Path) -> PathBuf {
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     let mut name = path.file_name().unwrap_or_default().to_os_string();
-    name.push(".partial");
+    name.push(format!(".{}-{n}.partial", std::process::id()));
     path.with_file_name(name)
+}
+
+/// The final name of a temporary file name made by [`temporary_path`] (`NAME` of
+/// `NAME.PID-N.partial`, or of the older `NAME.partial`), or `None` if it is not one.
+pub fn partial_target(name: &str) -> Option<&str> {
+    let stem = name.strip_suffix(".partial")?;
+    let unique = stem.rsplit_once('.').filter(|(_, tag)| {
+        tag.split_once('-').is_some_and(|(pid, n)| {
+            [pid, n].iter().all(|s| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()))
+        })
+    });
+    Some(unique.map_or(stem, |(target, _)| target))
 }
 
 /// A Parquet file being written. It appears under its final name only when finished; dropped
@@ -38,7 +55,7 @@ pub struct ParquetSink {
 }
 
 impl ParquetSink {
-    /// Starts `path` (written as `path.partial` until finished) with `schema` and key-value
+    /// Starts `path` (written under a [`temporary_path`] until finished) with `schema` and key-value
     /// `metadata`.
     pub fn create(path: &Path, schema: SchemaRef, metadata: &[(String, String)]) -> Result<Self, StoreError> {
         Self::create_with(path, schema, metadata, |b| b)
@@ -108,5 +125,25 @@ impl Drop for ParquetSink {
         if self.writer.is_some() {
             let _ = std::fs::remove_file(&self.tmp);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two temporary names of one file differ, carry this process's id, and lead back to the
+    /// file's name; names that are not temporary are told apart.
+    #[test]
+    fn temporary_names_are_unique_and_lead_back() {
+        let path = Path::new("/d/chunks/tasks-000003.parquet");
+        let (a, b) = (temporary_path(path), temporary_path(path));
+        assert_ne!(a, b);
+        let a = a.file_name().unwrap().to_str().unwrap().to_string();
+        assert!(a.contains(&format!(".{}-", std::process::id())), "{a}");
+        assert_eq!(partial_target(&a), Some("tasks-000003.parquet"));
+        assert_eq!(partial_target("manifest.json.partial"), Some("manifest.json"));
+        assert_eq!(partial_target("a.b.12-x.partial"), Some("a.b.12-x"));
+        assert_eq!(partial_target("tasks-000003.parquet"), None);
     }
 }

@@ -50,6 +50,10 @@ pub enum SweepError {
     /// Output that this engine wrote but cannot read back as it should.
     #[error("{0}")]
     Corrupt(String),
+    /// The run was told to stop (a signal) before it was done; `done` of its `total` chunks
+    /// are done and kept, and `--resume` finishes it.
+    #[error("interrupted: {done} of {total} chunks are done and kept")]
+    Interrupted { done: u64, total: u64 },
     /// The system would not start the worker threads.
     #[error("cannot start {threads} worker threads: {source}")]
     Threads { threads: usize, source: rayon::ThreadPoolBuildError },

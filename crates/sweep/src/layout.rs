@@ -10,12 +10,14 @@
 //! DIR/chunks/features-000000.json   their attractor features, for the catalogue
 //! DIR/chunks/windows-000000.parquet their windows
 //! DIR/shards/shard-0003-of-0008.json the manifest of shard 3 of 8 (sharded runs only)
+//! DIR/shards/shard-0003-of-0008.lock its lock, held while it runs
+//! DIR/gearbif.lock                  the directory's lock (see `runner::lock`)
 //! ```
 //!
 //! A sharded run (`--shard I/N`) writes its chunks' files and its own manifest, never
 //! `manifest.json` or the assembled tables: `gearbif merge` writes those.
 //!
-//! Every file is written under a `.partial` name and renamed when complete, so a file under
+//! Every file is written under a `.PID-N.partial` name and renamed when complete, so a file under
 //! its final name is whole. A chunk is done when its `chunks/tasks-*.parquet` exists: it is
 //! renamed after the chunk's strobe part.
 
@@ -37,6 +39,9 @@ pub const GIT_COMMIT: &str = match option_env!("GEARBIF_GIT_COMMIT") {
     Some(c) => c,
     None => "unknown",
 };
+
+/// The name of the directory's lock file.
+pub const LOCK_FILE: &str = "gearbif.lock";
 
 /// Paths inside an output directory.
 #[derive(Debug, Clone)]
@@ -90,6 +95,14 @@ impl Layout {
     pub fn shard_manifest(&self, shard: Shard) -> PathBuf {
         self.shard_dir().join(shard.file_name())
     }
+    /// `gearbif.lock`: held exclusively by a run, a merge or a plot, shared by running shards.
+    pub fn lock(&self) -> PathBuf {
+        self.dir.join(LOCK_FILE)
+    }
+    /// `shards/shard-IIII-of-NNNN.lock`: held by the shard while it runs.
+    pub fn shard_lock(&self, shard: Shard) -> PathBuf {
+        self.shard_manifest(shard).with_extension("lock")
+    }
 }
 
 /// Parses a chunk number from a file name `prefix-NNNNNN.parquet`.
@@ -117,6 +130,35 @@ impl Engine {
     pub fn this() -> Self {
         Engine { name: "gearbif".into(), version: ENGINE_VERSION.into(), git_commit: GIT_COMMIT.into() }
     }
+
+    /// Whether two builds compute the same rows: the same version and commit.
+    pub fn same_build(&self, other: &Engine) -> bool {
+        (&self.version, &self.git_commit) == (&other.version, &other.git_commit)
+    }
+
+    /// `gearbif 0.1.0 (commit abc123)`.
+    pub fn describe(&self) -> String {
+        format!("{} {} (commit {})", self.name, self.version, self.git_commit)
+    }
+}
+
+/// Writes `bytes` to `path` atomically: to a [`gearbif_store::temporary_path`], synced, then
+/// renamed. On failure the temporary file is removed, so nothing half-written is left.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
+    let tmp = gearbif_store::temporary_path(path);
+    let written = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()
+    })();
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(SweepError::io(&tmp)(e));
+    }
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        SweepError::io(path)(e)
+    })
 }
 
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -219,6 +261,10 @@ pub struct Manifest {
     /// In `manifest.json` written by `gearbif merge`: how many shards it was merged from.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shards: Option<u64>,
+    /// The other builds that computed some of this run's chunks, oldest first, when it was
+    /// resumed (or merged) with `--allow-engine-change`; `engine` is the last build.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub previous_engines: Vec<Engine>,
 }
 
 impl Manifest {
@@ -236,6 +282,7 @@ impl Manifest {
             basins: Vec::new(),
             shard: None,
             shards: None,
+            previous_engines: Vec::new(),
         }
     }
 
@@ -254,16 +301,23 @@ impl Manifest {
         })
     }
 
-    /// Writes the manifest atomically: to `manifest.json.partial`, synced, then renamed.
+    /// Writes the manifest atomically: to a temporary name, synced, then renamed.
     pub fn write(&self, path: &Path) -> Result<(), SweepError> {
-        let tmp = gearbif_store::temporary_path(path);
         let mut text = serde_json::to_string_pretty(self).expect("a manifest serializes");
         text.push('\n');
-        let mut f = std::fs::File::create(&tmp).map_err(SweepError::io(&tmp))?;
-        f.write_all(text.as_bytes()).map_err(SweepError::io(&tmp))?;
-        f.sync_all().map_err(SweepError::io(&tmp))?;
-        drop(f);
-        std::fs::rename(&tmp, path).map_err(SweepError::io(path))
+        write_atomic(path, text.as_bytes())
+    }
+
+    /// Makes `engine` this build, recording the build that ran so far among
+    /// `previous_engines` if it differs (a resume with `--allow-engine-change`).
+    pub fn adopt_this_engine(&mut self) {
+        let this = Engine::this();
+        if !self.engine.same_build(&this) {
+            let old = std::mem::replace(&mut self.engine, this);
+            if !self.previous_engines.iter().any(|e| e.same_build(&old)) {
+                self.previous_engines.push(old);
+            }
+        }
     }
 
     /// Records which chunks are done.

@@ -30,7 +30,15 @@
 //! assert_eq!(TaskList::new(&job).len(), 4);
 //!
 //! let out = std::env::temp_dir().join(format!("gearbif-sweep-doc-{}", std::process::id()));
-//! let opts = RunOptions { out: out.clone(), job_file: "doc.toml".into(), threads: Some(1), resume: false, shard: None };
+//! let opts = RunOptions {
+//!     out: out.clone(),
+//!     job_file: "doc.toml".into(),
+//!     threads: Some(1),
+//!     resume: false,
+//!     shard: None,
+//!     allow_engine_change: false,
+//!     stop: None,
+//! };
 //! let summary = run(&job, &opts, &NoProgress).unwrap();
 //! assert_eq!((summary.tasks, summary.strobe_rows), (4, 12));
 //! assert!(out.join("tasks.parquet").is_file() && out.join("strobe/part-000000.parquet").is_file());
@@ -56,6 +64,7 @@ pub use estimate::{Calibration, Estimate, estimate};
 pub use job::{Axis, Job, default_out_dir};
 pub use layout::{Layout, Manifest, RunState, StatusCounts};
 pub use plot_section::{Figure, PlotSection, TimeAxis};
+pub use runner::lock::DirLock;
 pub use runner::{MergeOptions, MergeSummary, NoProgress, Progress, RunOptions, RunSummary, merge, run};
 pub use shard::Shard;
 pub use tasks::{Task, TaskList};

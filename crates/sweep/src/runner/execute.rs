@@ -19,8 +19,8 @@ use gearbif_store::{ParquetSink, StrobeRows, TaskRow, TaskRows, WindowRows, stro
 use rayon::prelude::*;
 use serde_json::json;
 use std::path::Path;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// How often, at most, the manifest is rewritten while a run goes on.
@@ -63,6 +63,17 @@ pub(super) struct Executor<'a> {
     pub started: Instant,
     /// The timings of earlier invocations.
     pub previous: Timings,
+    /// Set when the run is to stop (see `RunOptions::stop`).
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+/// How an execution ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Outcome {
+    /// Every chunk asked for is done.
+    Finished,
+    /// Stopped before that; the chunks done are marked in the state.
+    Stopped,
 }
 
 /// The manifest while the run goes on.
@@ -80,9 +91,29 @@ struct TaskOutput {
 }
 
 impl Executor<'_> {
-    /// Runs chunks `todo` of `plan`, each on its own, in parallel on `pool`.
-    pub fn execute(&self, pool: &rayon::ThreadPool, plan: &Plan<'_>, todo: &[u64]) -> Result<(), SweepError> {
-        pool.install(|| todo.par_iter().with_max_len(1).try_for_each(|&c| self.run_chunk(&plan.chunk(c))))
+    /// Runs chunks `todo` of `plan`, each on its own, in parallel on `pool`, until they are
+    /// done or the stop flag is set.
+    pub fn execute(
+        &self,
+        pool: &rayon::ThreadPool,
+        plan: &Plan<'_>,
+        todo: &[u64],
+    ) -> Result<Outcome, SweepError> {
+        let result = pool
+            .install(|| todo.par_iter().with_max_len(1).try_for_each(|&c| self.run_chunk(&plan.chunk(c))));
+        match result {
+            Ok(()) => Ok(Outcome::Finished),
+            Err(SweepError::Interrupted { .. }) => Ok(Outcome::Stopped),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// `Err(Interrupted)` once the run is to stop.
+    fn check_stop(&self) -> Result<(), SweepError> {
+        match &self.stop {
+            Some(flag) if flag.load(Ordering::Relaxed) => Err(SweepError::Interrupted { done: 0, total: 0 }),
+            _ => Ok(()),
+        }
     }
 
     /// The timings of every invocation so far, this one included.
@@ -132,6 +163,7 @@ impl Executor<'_> {
     }
 
     fn run_chunk(&self, chunk: &ChunkPlan) -> Result<(), SweepError> {
+        self.check_stop()?;
         let (c, range) = (chunk.index, chunk.tasks.clone());
         let first_point = self.tasks.task(range.start).point;
         let last_point = self.tasks.task(range.end - 1).point;
@@ -151,17 +183,19 @@ impl Executor<'_> {
                 Ok((m, values))
             })
             .collect::<Result<_, SweepError>>()?;
-        // Chains in parallel, each chain's tasks in order; the rows go out in task order.
+        // Chains in parallel, each chain's tasks in order; the rows go out in task order. A stop
+        // drops the chunk before its files are begun; once its tasks are done, it is written.
         let mut outputs: Vec<TaskOutput> = chunk
             .chains
             .par_iter()
             .flat_map_iter(|chain| {
                 chain.tasks.iter().map(|&id| {
+                    self.check_stop()?;
                     let point = self.tasks.task(id).point;
-                    self.run_task(id, &models[(point - first_point) as usize].0)
+                    Ok(self.run_task(id, &models[(point - first_point) as usize].0))
                 })
             })
-            .collect();
+            .collect::<Result<_, SweepError>>()?;
         outputs.sort_by_key(|o| o.task.id);
 
         let strobe_rows: u64 = outputs.iter().map(|o| o.strobe.len() as u64).sum();
@@ -265,8 +299,5 @@ impl Executor<'_> {
 }
 /// Writes an atomic JSON file.
 fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), SweepError> {
-    let tmp = gearbif_store::temporary_path(path);
-    let text = serde_json::to_vec(value).expect("plain data serializes");
-    std::fs::write(&tmp, text).map_err(SweepError::io(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(SweepError::io(path))
+    crate::layout::write_atomic(path, &serde_json::to_vec(value).expect("plain data serializes"))
 }

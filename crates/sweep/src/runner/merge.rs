@@ -3,10 +3,11 @@
 
 use super::assemble::complete;
 use super::execute::worker_pool;
+use super::lock::DirLock;
 use crate::analysis::{self, Basin};
 use crate::error::SweepError;
 use crate::job::Job;
-use crate::layout::{Layout, Manifest, RunState, StatusCounts, Timings, unix_now};
+use crate::layout::{Engine, Layout, Manifest, RunState, StatusCounts, Timings, unix_now};
 use crate::shard::Shard;
 use crate::tasks::TaskList;
 use gearbif_ode::Options;
@@ -20,6 +21,9 @@ pub struct MergeOptions {
     pub dir: PathBuf,
     /// Worker threads for the catalogue; `None` uses every core.
     pub threads: Option<usize>,
+    /// Merge shards computed by different builds (engine version or git commit), or by a build
+    /// other than this one, instead of refusing to; every build is then recorded in the manifest.
+    pub allow_engine_change: bool,
 }
 
 /// What a merge did.
@@ -67,7 +71,7 @@ fn read_shards(layout: &Layout) -> Result<Vec<Found>, SweepError> {
         let entry = entry.map_err(SweepError::io(&dir))?;
         let name = entry.file_name().to_string_lossy().into_owned();
         let path = entry.path();
-        if name.ends_with(".partial") {
+        if name.ends_with(".partial") || name.ends_with(".lock") {
             continue;
         }
         let Some(shard) = Shard::from_file_name(&name) else {
@@ -115,6 +119,7 @@ pub fn merge(opts: &MergeOptions) -> Result<MergeSummary, SweepError> {
         return Err(SweepError::Refused(format!("{}: no such directory", dir.display())));
     }
     let show = dir.display();
+    let _lock = DirLock::exclusive(&layout, "merge")?;
     let found = read_shards(&layout)?;
     if let Some(m) = Manifest::read(&layout.manifest())? {
         let name = m.job.get("name").and_then(|n| n.as_str()).unwrap_or("?").to_string();
@@ -177,26 +182,24 @@ pub fn merge(opts: &MergeOptions) -> Result<MergeSummary, SweepError> {
             list.join("; ")
         )));
     }
-    let build = |e: &crate::layout::Engine| format!("{} {} (commit {})", e.name, e.version, e.git_commit);
-    let same_build = |a: &crate::layout::Engine, b: &crate::layout::Engine| {
-        (&a.version, &a.git_commit) == (&b.version, &b.git_commit)
-    };
-    if let Some(other) = found.iter().find(|f| !same_build(&f.manifest.engine, &first.manifest.engine)) {
-        return Err(SweepError::Refused(format!(
-            "the shards were computed by different builds: shard {} by {}, shard {} by {}; rerun the odd ones with the build that ran the others, so that the tables are those of a single run",
-            first.shard,
-            build(&first.manifest.engine),
-            other.shard,
-            build(&other.manifest.engine)
-        )));
-    }
-    let this = crate::layout::Engine::this();
-    if !same_build(&first.manifest.engine, &this) {
-        return Err(SweepError::Refused(format!(
-            "the shards were computed by {}, but this is {}: merge with the build that ran the shards, so that the tables are those of a single run",
-            build(&first.manifest.engine),
-            build(&this)
-        )));
+    let this = Engine::this();
+    if !opts.allow_engine_change {
+        if let Some(other) = found.iter().find(|f| !f.manifest.engine.same_build(&first.manifest.engine)) {
+            return Err(SweepError::Refused(format!(
+                "the shards were computed by different builds: shard {} by {}, shard {} by {}; rerun the odd ones with the build that ran the others, so that the tables are those of a single run (or pass --allow-engine-change to merge them knowingly)",
+                first.shard,
+                first.manifest.engine.describe(),
+                other.shard,
+                other.manifest.engine.describe()
+            )));
+        }
+        if !first.manifest.engine.same_build(&this) {
+            return Err(SweepError::Refused(format!(
+                "the shards were computed by {}, but this is {}: merge with the build that ran the shards, so that the tables are those of a single run (or pass --allow-engine-change to merge them knowingly)",
+                first.manifest.engine.describe(),
+                this.describe()
+            )));
+        }
     }
 
     // Every shard, finished.
@@ -298,6 +301,13 @@ pub fn merge(opts: &MergeOptions) -> Result<MergeSummary, SweepError> {
     let prior = pool.install(|| analysis::prior(&tasks, &options))?;
     let mut manifest = Manifest::new(&job, Path::new(job_file), tasks.chunks());
     manifest.shards = Some(count);
+    for f in &found {
+        for e in f.manifest.previous_engines.iter().chain([&f.manifest.engine]) {
+            if !e.same_build(&this) && !manifest.previous_engines.iter().any(|p| p.same_build(e)) {
+                manifest.previous_engines.push(e.clone());
+            }
+        }
+    }
     let timings = || {
         let all: Vec<&Timings> = found.iter().map(|f| &f.manifest.timings).collect();
         Timings {

@@ -14,6 +14,7 @@
 
 pub mod assemble;
 pub mod execute;
+pub mod lock;
 pub mod merge;
 pub mod plan;
 pub mod state;
@@ -27,16 +28,16 @@ use crate::layout::{Layout, Manifest, RunState, ShardInfo, StatusCounts, unix_no
 use crate::shard::Shard;
 use crate::tasks::TaskList;
 use assemble::{complete, count_chunks};
-use execute::{Executor, Live, worker_pool};
+use execute::{Executor, Live, Outcome, worker_pool};
 use gearbif_ode::Options;
 use plan::Plan;
 use state::{
-    ShardStart, prepare_dir, prepare_shard_dir, remove_dir_if_present, remove_own_partials, remove_partials,
-    scan_done,
+    ShardStart, check_engine, prepare_dir, prepare_shard_dir, remove_dir_if_present, remove_own_partials,
+    remove_partials, scan_done,
 };
 use std::path::PathBuf;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// What `run` is asked to do.
@@ -52,6 +53,13 @@ pub struct RunOptions {
     pub resume: bool,
     /// Run only this shard's chunks (see [`Shard`]); the tables are left to [`merge()`].
     pub shard: Option<Shard>,
+    /// Resume a run that another build (engine version or git commit) started, instead of
+    /// refusing to; both builds are then recorded in the manifest.
+    pub allow_engine_change: bool,
+    /// Set (by a signal handler, say) to stop: no new task starts, the chunks in flight are
+    /// finished if their tasks are, or dropped, and the run ends with
+    /// [`SweepError::Interrupted`], every finished chunk kept for `--resume`.
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 /// Hears how a run advances. Called from worker threads.
@@ -128,11 +136,12 @@ pub fn run(job: &Job, opts: &RunOptions, progress: &dyn Progress) -> Result<RunS
         shard,
     };
 
-    let existing = match shard {
+    // The lock is held until the run returns.
+    let (_lock, existing) = match shard {
         None => prepare_dir(job, opts, &layout)?,
         Some(s) => match prepare_shard_dir(job, opts, &layout, s)? {
             ShardStart::Merged(m) => return Ok(RunSummary { chunks: tasks.chunks(), ..finished(&m) }),
-            ShardStart::Own(m) => m,
+            ShardStart::Own(lock, m) => (lock, m),
         },
     };
 
@@ -161,11 +170,16 @@ pub fn run(job: &Job, opts: &RunOptions, progress: &dyn Progress) -> Result<RunS
         }
     }
 
+    // There is work to do: with this build only, unless told otherwise.
+    if let Some(m) = &existing {
+        check_engine(&layout, m, opts)?;
+    }
     let mut manifest = existing.unwrap_or_else(|| {
         let mut m = Manifest::new(job, &opts.job_file, tasks.chunks());
         m.timings.started_unix = unix_now();
         m
     });
+    manifest.adopt_this_engine();
     manifest.state = RunState::Running;
     manifest.shard = shard.map(|s| ShardInfo { index: s.index, count: s.count, chunks: owned.len() as u64 });
     manifest.counts.tasks = owned_tasks;
@@ -213,12 +227,20 @@ pub fn run(job: &Job, opts: &RunOptions, progress: &dyn Progress) -> Result<RunS
         state: Mutex::new(Live { manifest, done, last_write: Instant::now() }),
         started,
         previous,
+        stop: opts.stop.clone(),
     };
-    ctx.execute(&pool, &plan, &todo)?;
+    let outcome = ctx.execute(&pool, &plan, &todo)?;
 
     let mut guard = ctx.state.lock().expect("no worker panicked holding the state");
     let live = &mut *guard;
     let timings = || ctx.timings();
+    if outcome == Outcome::Stopped {
+        live.manifest.timings = timings();
+        live.manifest.set_done(&live.done);
+        live.manifest.write(&manifest_path)?;
+        let done = owned.iter().filter(|&&c| live.done[c as usize]).count() as u64;
+        return Err(SweepError::Interrupted { done, total: owned.len() as u64 });
+    }
     let (strobe_rows, status, basins, attractors) = match shard {
         None => {
             let a = complete(&layout, &tasks, &ctx.job_json, &ctx.prior, &mut live.manifest, timings)?;

@@ -2,16 +2,49 @@
 //! done already (resume), and the clean-up of what a killed run left half-written.
 //!
 //! A chunk is done when its task rows exist under their final name; everything else a run
-//! writes first goes to a `.partial` name, so a kill leaves only those to remove. The shards of a
-//! job may run at once into one directory: a shard checks only that the others are of the same
-//! job and split, and removes only its own partial files.
+//! writes first goes to a temporary `.partial` name, so a kill leaves only those to remove. The
+//! directory is locked ([`DirLock`]) before anything is written, so the partial files found are
+//! never those of a live process. The shards of a job may run at once into one directory: a
+//! shard checks only that the others are of the same job and split, and removes only its own
+//! partial files.
 
 use super::RunOptions;
+use super::lock::DirLock;
 use crate::error::SweepError;
 use crate::job::Job;
-use crate::layout::{Layout, Manifest, RunState, chunk_number};
+use crate::layout::{Engine, LOCK_FILE, Layout, Manifest, RunState, chunk_number};
 use crate::shard::Shard;
+use std::collections::HashSet;
 use std::path::Path;
+
+/// Whether a directory entry is one that any run may leave behind: a temporary file or the lock.
+fn is_scratch(name: &str) -> bool {
+    name.ends_with(".partial") || name == LOCK_FILE
+}
+
+/// Creates `layout.dir` unless it is there; refuses a path that is not a directory.
+fn create_dir(layout: &Layout) -> Result<(), SweepError> {
+    let dir = &layout.dir;
+    if dir.exists() && !dir.is_dir() {
+        return Err(SweepError::Refused(format!("--out {}: exists and is not a directory", dir.display())));
+    }
+    std::fs::create_dir_all(dir).map_err(SweepError::io(dir))
+}
+
+/// Refuses to add this build's chunks to those of another build, unless told to
+/// (`--allow-engine-change`).
+pub(super) fn check_engine(layout: &Layout, m: &Manifest, opts: &RunOptions) -> Result<(), SweepError> {
+    let this = Engine::this();
+    if opts.allow_engine_change || m.engine.same_build(&this) {
+        return Ok(());
+    }
+    Err(SweepError::Refused(format!(
+        "cannot resume: {} holds a run started by {}, and this is {}; its finished chunks would be mixed with this build's in one table. Resume with the build that started it, or pass --allow-engine-change to mix them knowingly (both builds are then recorded in the manifest)",
+        layout.dir.display(),
+        m.engine.describe(),
+        this.describe()
+    )))
+}
 
 /// The refusal to touch a directory that holds a run of another job.
 fn different_job(dir: &Path, theirs: &Manifest, job: &Job, opts: &RunOptions) -> SweepError {
@@ -28,21 +61,17 @@ fn different_job(dir: &Path, theirs: &Manifest, job: &Job, opts: &RunOptions) ->
     ))
 }
 
-/// Checks what `out` holds and returns its manifest, if any. A missing or empty directory is
-/// created; a directory with a manifest is accepted only with `resume` and the same job; any
-/// other non-empty directory is refused.
+/// Checks what `out` holds, locks it, and returns the lock and its manifest, if any. A missing
+/// or empty directory is created; a directory with a manifest is accepted only with `resume`
+/// and the same job; any other non-empty directory is refused (before the lock file is made).
 pub(super) fn prepare_dir(
     job: &Job,
     opts: &RunOptions,
     layout: &Layout,
-) -> Result<Option<Manifest>, SweepError> {
+) -> Result<(DirLock, Option<Manifest>), SweepError> {
     let dir = &layout.dir;
-    if dir.exists() && !dir.is_dir() {
-        return Err(SweepError::Refused(format!("--out {}: exists and is not a directory", dir.display())));
-    }
-    std::fs::create_dir_all(dir).map_err(SweepError::io(dir))?;
-    let manifest = Manifest::read(&layout.manifest())?;
-    let Some(m) = manifest else {
+    create_dir(layout)?;
+    if !layout.manifest().exists() {
         if layout.shard_dir().is_dir() {
             let count = std::fs::read_dir(layout.shard_dir())
                 .map_err(SweepError::io(layout.shard_dir()))?
@@ -55,15 +84,16 @@ pub(super) fn prepare_dir(
             )));
         }
         let mut entries = std::fs::read_dir(dir).map_err(SweepError::io(dir))?;
-        let other = entries.any(|e| e.is_ok_and(|e| !e.file_name().to_string_lossy().ends_with(".partial")));
+        let other = entries.any(|e| e.is_ok_and(|e| !is_scratch(&e.file_name().to_string_lossy())));
         if other {
             return Err(SweepError::Refused(format!(
                 "{}: the directory is not empty and holds no gearbif manifest.json; refusing to write into it (choose another --out)",
                 dir.display()
             )));
         }
-        return Ok(None);
-    };
+    }
+    let lock = DirLock::exclusive(layout, "run")?;
+    let Some(m) = Manifest::read(&layout.manifest())? else { return Ok((lock, None)) };
     if m.fingerprint != job.fingerprint() {
         return Err(different_job(dir, &m, job, opts));
     }
@@ -80,15 +110,15 @@ pub(super) fn prepare_dir(
             dir.display()
         )));
     }
-    Ok(Some(m))
+    Ok((lock, Some(m)))
 }
 
 /// Where a shard starts.
 pub(super) enum ShardStart {
     /// The job is merged already: nothing to do.
     Merged(Manifest),
-    /// The shard's own manifest, if it has one.
-    Own(Option<Manifest>),
+    /// The shard's lock, and its own manifest if it has one.
+    Own(DirLock, Option<Manifest>),
 }
 
 /// Entries a sharded run's directory may hold besides `shards/`: other shards' files, and the
@@ -105,10 +135,7 @@ pub(super) fn prepare_shard_dir(
     shard: Shard,
 ) -> Result<ShardStart, SweepError> {
     let dir = &layout.dir;
-    if dir.exists() && !dir.is_dir() {
-        return Err(SweepError::Refused(format!("--out {}: exists and is not a directory", dir.display())));
-    }
-    std::fs::create_dir_all(dir).map_err(SweepError::io(dir))?;
+    create_dir(layout)?;
     let fingerprint = job.fingerprint();
     if let Some(m) = Manifest::read(&layout.manifest())? {
         if m.fingerprint != fingerprint {
@@ -140,7 +167,7 @@ pub(super) fn prepare_shard_dir(
     let mut any = false;
     for entry in std::fs::read_dir(dir).map_err(SweepError::io(dir))? {
         let name = entry.map_err(SweepError::io(dir))?.file_name().to_string_lossy().into_owned();
-        if name.ends_with(".partial") {
+        if is_scratch(&name) {
             continue;
         }
         any = true;
@@ -155,6 +182,7 @@ pub(super) fn prepare_shard_dir(
             foreign.map_or(String::new(), |f| format!(" (it holds {f})"))
         )));
     }
+    let lock = DirLock::shared(layout)?;
     let shard_dir = layout.shard_dir();
     std::fs::create_dir_all(&shard_dir).map_err(SweepError::io(&shard_dir))?;
     for entry in std::fs::read_dir(&shard_dir).map_err(SweepError::io(&shard_dir))? {
@@ -176,6 +204,7 @@ pub(super) fn prepare_shard_dir(
             return Err(different_job(dir, &m, job, opts));
         }
     }
+    let lock = lock.and_shard(layout, shard)?;
     let own = Manifest::read(&layout.shard_manifest(shard))?;
     if let Some(m) = &own {
         if m.fingerprint != fingerprint {
@@ -196,33 +225,48 @@ pub(super) fn prepare_shard_dir(
             )));
         }
     }
-    Ok(ShardStart::Own(own))
+    Ok(ShardStart::Own(lock, own))
 }
 
-/// Removes the `.partial` files of a shard's own chunks and manifest, and no other.
+/// Removes the temporary files of a shard's own chunks and manifest (whatever process made
+/// them: the shard's lock says none of them is alive), and no other.
 pub(super) fn remove_own_partials(layout: &Layout, owned: &[u64], manifest: &Path) -> Result<(), SweepError> {
-    let mut paths = vec![gearbif_store::temporary_path(manifest)];
+    let name = |p: &Path| p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let mut own: HashSet<String> = HashSet::from([name(manifest)]);
     for &c in owned {
         for p in
             [layout.strobe_part(c), layout.chunk_tasks(c), layout.chunk_features(c), layout.chunk_windows(c)]
         {
-            paths.push(gearbif_store::temporary_path(&p));
+            own.insert(name(&p));
         }
     }
-    for p in paths {
-        match std::fs::remove_file(&p) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(SweepError::io(&p)(e)),
-            _ => {}
-        }
+    for dir in [layout.strobe_dir(), layout.chunk_dir(), layout.shard_dir()] {
+        remove_partials_if(&dir, |target| own.contains(target))?;
     }
     Ok(())
 }
 
+/// Removes every temporary file in `dir`: for a process that holds the whole directory.
 pub(super) fn remove_partials(dir: &Path) -> Result<(), SweepError> {
-    for entry in std::fs::read_dir(dir).map_err(SweepError::io(dir))? {
+    remove_partials_if(dir, |_| true)
+}
+
+/// Removes the temporary files in `dir` (if it exists) whose final name is `ours`.
+fn remove_partials_if(dir: &Path, ours: impl Fn(&str) -> bool) -> Result<(), SweepError> {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(SweepError::io(dir)(e)),
+    };
+    for entry in entries {
         let entry = entry.map_err(SweepError::io(dir))?;
-        if entry.file_name().to_string_lossy().ends_with(".partial") {
-            std::fs::remove_file(entry.path()).map_err(SweepError::io(entry.path()))?;
+        if gearbif_store::partial_target(&entry.file_name().to_string_lossy()).is_some_and(&ours) {
+            match std::fs::remove_file(entry.path()) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(SweepError::io(entry.path())(e));
+                }
+                _ => {}
+            }
         }
     }
     Ok(())
