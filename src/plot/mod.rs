@@ -50,10 +50,14 @@ pub fn draw(dir: &Path) -> Result<Vec<PathBuf>, Failure> {
 /// [`draw`], with the `[plot]` section of another job file (given by its path, for messages),
 /// whose other sections must be the run's.
 pub fn draw_with(dir: &Path, plot_from: Option<(&Path, &Job)>) -> Result<Vec<PathBuf>, Failure> {
+    // Held while the figures are drawn: no run or merge may change the tables meanwhile. (A
+    // directory that is no run is left untouched, for `RunData::open` to refuse.)
+    let layout = gearbif_sweep::Layout::new(dir);
+    let _lock = match layout.manifest().is_file() {
+        true => Some(gearbif_sweep::DirLock::exclusive(&layout, "plot").map_err(crate::run::failure)?),
+        false => None,
+    };
     let mut run = RunData::open(dir)?;
-    // Held while the figures are drawn: no run or merge may change the tables meanwhile.
-    let _lock = gearbif_sweep::DirLock::exclusive(&gearbif_sweep::Layout::new(dir), "plot")
-        .map_err(crate::run::failure)?;
     if let Some((file, job)) = plot_from {
         let same = Job { plot: run.job.plot.clone(), ..job.clone() };
         if same != run.job {

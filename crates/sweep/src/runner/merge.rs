@@ -119,7 +119,11 @@ pub fn merge(opts: &MergeOptions) -> Result<MergeSummary, SweepError> {
         return Err(SweepError::Refused(format!("{}: no such directory", dir.display())));
     }
     let show = dir.display();
-    let _lock = DirLock::exclusive(&layout, "merge")?;
+    // A directory with neither is no run: left untouched, and refused below.
+    let _lock = match layout.manifest().is_file() || layout.shard_dir().is_dir() {
+        true => Some(DirLock::exclusive(&layout, "merge")?),
+        false => None,
+    };
     let found = read_shards(&layout)?;
     if let Some(m) = Manifest::read(&layout.manifest())? {
         let name = m.job.get("name").and_then(|n| n.as_str()).unwrap_or("?").to_string();
