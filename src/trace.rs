@@ -48,6 +48,9 @@ impl TrajectoryObserver<2> for Collect {
     }
 }
 
+/// The most rows `--dense` may ask for (about 3 GiB of time series).
+const MAX_SERIES_ROWS: u64 = 100_000_000;
+
 fn validate(args: &TraceArgs) -> Result<(), Failure> {
     let bad = |flag: &str, what: &str, v: f64| Failure::input(format!("{flag}: {what}, got {v}"));
     for (flag, v) in [("--x0", args.x0), ("--v0", args.v0)] {
@@ -59,6 +62,17 @@ fn validate(args: &TraceArgs) -> Result<(), Failure> {
         && !(dt > 0.0 && dt.is_finite())
     {
         return Err(bad("--dense", "must be a positive step in τ", dt));
+    }
+    // The series is held in memory before it is written: a step too fine for the span asks for
+    // more rows than any machine holds, and would run on until memory ran out.
+    if let Some(dt) = args.dense {
+        let rows = args.periods as f64 * TAU / dt;
+        if rows > MAX_SERIES_ROWS as f64 {
+            return Err(Failure::input(format!(
+                "--dense: a step of {dt} over {} periods gives {rows:.3e} rows, more than the {MAX_SERIES_ROWS} a time series may hold; take a larger step or fewer periods",
+                args.periods
+            )));
+        }
     }
     if !(0.0..TAU).contains(&args.section_phase) {
         return Err(bad("--section-phase", "must be in [0, 2π)", args.section_phase));
