@@ -52,6 +52,8 @@ pub struct ParquetSink {
     path: PathBuf,
     tmp: PathBuf,
     writer: Option<ArrowWriter<File>>,
+    /// Finished: the file is under its final name.
+    renamed: bool,
 }
 
 impl ParquetSink {
@@ -80,9 +82,11 @@ impl ParquetSink {
                 .set_key_value_metadata(Some(kv)),
         )
         .build();
-        let writer = ArrowWriter::try_new(file, schema, Some(props))
-            .map_err(|source| StoreError::Parquet { path: tmp.clone(), source })?;
-        Ok(ParquetSink { path: path.to_path_buf(), tmp, writer: Some(writer) })
+        let writer = ArrowWriter::try_new(file, schema, Some(props)).map_err(|source| {
+            let _ = std::fs::remove_file(&tmp);
+            StoreError::Parquet { path: tmp.clone(), source }
+        })?;
+        Ok(ParquetSink { path: path.to_path_buf(), tmp, writer: Some(writer), renamed: false })
     }
 
     fn parquet_err(&self, source: parquet::errors::ParquetError) -> StoreError {
@@ -116,13 +120,15 @@ impl ParquetSink {
         drop(file);
         std::fs::rename(&self.tmp, &self.path)
             .map_err(|source| StoreError::Io { path: self.path.clone(), source })?;
+        self.renamed = true;
         Ok(bytes)
     }
 }
 
 impl Drop for ParquetSink {
+    /// Unfinished, or failed while finishing (a full disk, say): the temporary file goes.
     fn drop(&mut self) {
-        if self.writer.is_some() {
+        if !self.renamed {
             let _ = std::fs::remove_file(&self.tmp);
         }
     }
