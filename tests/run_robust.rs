@@ -203,3 +203,28 @@ fn sigterm_keeps_the_finished_chunks_and_exits_143() {
 fn sigint_keeps_the_finished_chunks_and_exits_130() {
     stopped_by("-INT", 130, "SIGINT");
 }
+
+#[test]
+fn shards_run_at_once_into_one_directory_but_the_same_shard_twice_does_not() {
+    let dir = scratch("robust-shards");
+    let reference = reference(&dir);
+    let out = dir.join("out");
+    let job = job("resume.toml");
+    let s = out.to_str().unwrap();
+    let mut first = start(&job, &out, &["--shard", "0/2", "--threads", "1"]);
+    wait_for(&mut first, "the shard's manifest", || out.join("shards/shard-0000-of-0002.json").is_file());
+    let pid = format!("pid {}, started ", first.id());
+    refused(
+        &gearbif(&["run", &job, "--out", s, "--shard", "0/2", "--resume", "--quiet"]),
+        &["is in use by gearbif (", &pid, "gearbif run --shard 0/2"],
+    );
+    refused(&gearbif(&["run", &job, "--out", s, "--resume", "--quiet"]), &[&s]);
+    refused(&gearbif(&["merge", s, "--quiet"]), &["is in use by gearbif", &pid]);
+    // The other shard runs beside it.
+    ok(&gearbif(&["run", &job, "--out", s, "--shard", "1/2", "--quiet"]));
+    let output = first.wait_with_output().unwrap();
+    assert!(output.status.success(), "shard 0/2 failed: {}", stderr(&output));
+    ok(&gearbif(&["merge", s, "--quiet", "--no-plots"]));
+    assert_eq!(tables_bytes(&out), tables_bytes(&reference), "the merged tables differ from a single run's");
+    let _ = std::fs::remove_dir_all(&dir);
+}
