@@ -190,13 +190,15 @@ enum Mutation {
 }
 
 fn mutation() -> impl Strategy<Value = Mutation> {
+    let index = any::<prop::sample::Index>;
     prop_oneof![
-        any::<prop::sample::Index>().prop_map(Mutation::Delete),
-        (any::<prop::sample::Index>(), any_value()).prop_map(|(i, v)| Mutation::Replace(i, v)),
-        (any::<prop::sample::Index>(), prop::sample::select(vec![1 << 20, 1 << 31, 1 << 40, i64::MAX]))
+        1 => index().prop_map(Mutation::Delete),
+        1 => (index(), any_value()).prop_map(|(i, v)| Mutation::Replace(i, v)),
+        1 => (index(), prop::sample::select(vec![1 << 20, 1 << 31, 1 << 40, i64::MAX]))
             .prop_map(|(i, n)| Mutation::Huge(i, n)),
-        (any::<prop::sample::Index>(), prop::sample::select(odd_strings()))
-            .prop_map(|(i, s)| Mutation::RenameKey(i, s)),
+        1 => (index(), prop::sample::select(odd_strings())).prop_map(|(i, s)| Mutation::RenameKey(i, s)),
+        2 => (index(), prop::sample::select(vec![-1.0, 0.0, 0.5, 2.0, 10.0, 1e3, 1e6, 1e-6, f64::NAN, f64::INFINITY]))
+            .prop_map(|(i, f)| Mutation::Scale(i, f)),
     ]
 }
 
@@ -392,7 +394,7 @@ proptest! {
         transient in trace_count(), rtol in prop::option::weighted(0.3, trace_number(1e-12..1e-3)),
         atol in prop::option::weighted(0.3, trace_number(1e-12..1e-3)),
         dense in prop::option::weighted(0.3, trace_number(0.01..3.0)),
-        phase in prop::option::weighted(0.3, trace_number(0.0..6.28)),
+        phase in prop::option::weighted(0.3, trace_number(0.0..std::f64::consts::TAU)),
         sets in prop::collection::vec(trace_set(), 0..3),
         out in prop::option::weighted(0.3, prop::sample::select(vec!["t.parquet", "", ".", "sub/none/t.parquet", "名前.parquet"])),
     ) {

@@ -88,7 +88,7 @@ fn a_second_run_on_a_busy_directory_gets_exit_2_and_the_first_run_is_not_disturb
         &["is in use by gearbif (", &pid, "gearbif run"],
     );
     // A shard is refused too (for what the directory holds: an unsharded run).
-    refused(&gearbif(&["run", &job, "--out", s, "--shard", "0/2", "--resume", "--quiet"]), &[&s]);
+    refused(&gearbif(&["run", &job, "--out", s, "--shard", "0/2", "--resume", "--quiet"]), &[s]);
     refused(&gearbif(&["merge", s, "--quiet"]), &["is in use by gearbif", &pid]);
     refused(&gearbif(&["plot", s, "--quiet"]), &["is in use by gearbif", &pid]);
     let output = first.wait_with_output().unwrap();
@@ -218,7 +218,7 @@ fn shards_run_at_once_into_one_directory_but_the_same_shard_twice_does_not() {
         &gearbif(&["run", &job, "--out", s, "--shard", "0/2", "--resume", "--quiet"]),
         &["is in use by gearbif (", &pid, "gearbif run --shard 0/2"],
     );
-    refused(&gearbif(&["run", &job, "--out", s, "--resume", "--quiet"]), &[&s]);
+    refused(&gearbif(&["run", &job, "--out", s, "--resume", "--quiet"]), &[s]);
     refused(&gearbif(&["merge", s, "--quiet"]), &["is in use by gearbif", &pid]);
     // The other shard runs beside it.
     ok(&gearbif(&["run", &job, "--out", s, "--shard", "1/2", "--quiet"]));
