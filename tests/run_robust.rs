@@ -99,19 +99,26 @@ fn a_second_run_on_a_busy_directory_gets_exit_2_and_the_first_run_is_not_disturb
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-#[test]
-fn a_lock_left_by_a_killed_run_does_not_block_its_resume() {
-    let dir = scratch("robust-stale");
+/// A scratch directory with the reference run, and a run of `resume.toml` into `out` killed
+/// with SIGKILL (no clean-up at all) after two chunks: `(dir, reference, out, job, pid)`.
+fn killed_run(name: &str) -> (PathBuf, PathBuf, PathBuf, String, u32) {
+    let dir = scratch(name);
     let reference = reference(&dir);
     let out = dir.join("out");
     let job = job("resume.toml");
     let mut child = start(&job, &out, &[]);
     wait_for(&mut child, "two chunks", || chunk_count(&out) >= 2);
-    child.kill().unwrap(); // SIGKILL: no clean-up at all
+    child.kill().unwrap();
     child.wait().unwrap();
+    (dir, reference, out, job, child.id())
+}
+
+#[test]
+fn a_lock_left_by_a_killed_run_does_not_block_its_resume() {
+    let (dir, reference, out, job, pid) = killed_run("robust-stale");
     // The dead run's name is still in the lock file, but the kernel has released the lock.
     let holder = std::fs::read_to_string(out.join("gearbif.lock")).unwrap();
-    assert!(holder.contains(&format!("\"pid\":{}", child.id())), "{holder}");
+    assert!(holder.contains(&format!("\"pid\":{pid}")), "{holder}");
     // Half-written files of the dead process (and of an older build's naming).
     let stale = [out.join("strobe/part-000031.parquet.4194000-7.partial"), out.join("manifest.json.partial")];
     for p in &stale {
@@ -128,14 +135,7 @@ fn a_lock_left_by_a_killed_run_does_not_block_its_resume() {
 
 #[test]
 fn a_resume_by_another_build_is_refused_unless_allowed_and_then_recorded() {
-    let dir = scratch("robust-engine");
-    let reference = reference(&dir);
-    let out = dir.join("out");
-    let job = job("resume.toml");
-    let mut child = start(&job, &out, &[]);
-    wait_for(&mut child, "two chunks", || chunk_count(&out) >= 2);
-    child.kill().unwrap();
-    child.wait().unwrap();
+    let (dir, reference, out, job, _) = killed_run("robust-engine");
     // As if an older build had started the run.
     let mut m = manifest(&out);
     let this = m["engine"].clone();
