@@ -25,7 +25,13 @@ use std::ops::ControlFlow;
 use std::time::{Duration, Instant};
 
 /// The strobe points `n = 1..=periods` and the work counts of gearbif with `integ`.
-fn run_gearbif(params: &ModelParams, x0: f64, v0: f64, periods: u64, integ: &Integrator) -> (Vec<[f64; 2]>, Stats) {
+fn run_gearbif(
+    params: &ModelParams,
+    x0: f64,
+    v0: f64,
+    periods: u64,
+    integ: &Integrator,
+) -> (Vec<[f64; 2]>, Stats) {
     let spec = RunSpec { x0, v0, transient: 0, record: periods, section_phase: 0.0, escape: 1e6 };
     let mut strobe = Vec::with_capacity(periods as usize);
     let end = simulate::<2, _>(params, 0, &spec, integ, &mut |s: Sample<2>| {

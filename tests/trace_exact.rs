@@ -18,7 +18,14 @@ const VARIANTS: [&[&str]; 7] = [
     &[],
     &["--set", "stiffness.sigma_k=0.2"],
     &["--set", "stiffness.sigma_delta_rel=0.3"],
-    &["--set", "stiffness.sigma_k=0.1", "--set", "stiffness.sigma_delta=0.5", "--set", "stiffness.noise=tooth"],
+    &[
+        "--set",
+        "stiffness.sigma_k=0.1",
+        "--set",
+        "stiffness.sigma_delta=0.5",
+        "--set",
+        "stiffness.noise=tooth",
+    ],
     &["--set", "stiffness.fault.teeth=[0]", "--set", "stiffness.fault.severity=1.0"],
     &["--set", "stiffness.fault.teeth=[0,1]", "--set", "stiffness.fault.kind=missing-tooth"],
     &["--set", "stiffness.k_max=0.005", "--set", "stiffness.k_min=0.003"],
@@ -36,7 +43,8 @@ fn every_variant_traces_with_the_exact_method_as_with_dopri5() {
         };
         let exact = run(&["--method", "exact"]);
         let dopri = run(&["--method", "dopri5", "--rtol", "1e-12", "--atol", "1e-12"]);
-        for key in ["rhs_evals", "steps", "rejected", "events", "seconds", "time_events", "clamped", "pieces"] {
+        for key in ["rhs_evals", "steps", "rejected", "events", "seconds", "time_events", "clamped", "pieces"]
+        {
             assert!(exact[key].is_number(), "{variant:?}: {key} missing in {exact}");
         }
         assert!(dopri.get("pieces").is_none(), "Dormand–Prince's JSON is unchanged");
@@ -75,8 +83,23 @@ fn dense_series_come_from_the_closed_form() {
     let series = |m: &str, tol: &str| {
         let out = dir.join(format!("{m}.parquet"));
         let s = summary(&gearbif(&[
-            "trace", "--x0", "-9", "--v0", "1", "--periods", "5", "--dense", "0.05", "--method", m, "--rtol", tol,
-            "--atol", tol, "--out", out.to_str().unwrap(),
+            "trace",
+            "--x0",
+            "-9",
+            "--v0",
+            "1",
+            "--periods",
+            "5",
+            "--dense",
+            "0.05",
+            "--method",
+            m,
+            "--rtol",
+            tol,
+            "--atol",
+            tol,
+            "--out",
+            out.to_str().unwrap(),
         ]));
         assert_eq!(s["status"], "ok");
         xs(&out)

@@ -2,8 +2,8 @@
 //! transition matrices, so Liouville's formula holds to round-off, Newton shooting converges,
 //! and the spectrum and multipliers agree with Dormand–Prince's.
 
-use gearbif_analysis::tangent::run_tangent;
 use gearbif_analysis::periodic::flow_map;
+use gearbif_analysis::tangent::run_tangent;
 use gearbif_analysis::{exponents, refine_orbit};
 use gearbif_model::{Integrator, ModelParams, RunSpec, StiffnessParams};
 use std::f64::consts::TAU;
@@ -26,7 +26,9 @@ fn exponents_sum_to_minus_two_zeta_over_omega_to_1e_12() {
         stiffness: StiffnessParams { sigma_k: 0.3, sigma_delta_rel: Some(0.2), ..StiffnessParams::default() },
         ..ModelParams::default()
     };
-    for (p, x0, v0) in [(ModelParams::default(), -9.0, 1.0), (ModelParams::default(), -9.0, -1.0), (noisy, -9.0, -1.0)] {
+    for (p, x0, v0) in
+        [(ModelParams::default(), -9.0, 1.0), (ModelParams::default(), -9.0, -1.0), (noisy, -9.0, -1.0)]
+    {
         let trace = -2.0 * p.zeta / p.omega;
         let ([l1, l2], logs) = spectrum(&p, x0, v0, &Integrator::exact());
         assert!((l1 + l2 - trace).abs() < 1e-12, "[{x0}, {v0}]: λ1 + λ2 − trace = {:e}", l1 + l2 - trace);
@@ -58,11 +60,20 @@ fn the_monodromy_matrix_has_liouvilles_determinant_to_1e_12() {
     let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
     let want = (-c * 3.0 * TAU).exp();
     assert!((det / want - 1.0).abs() < 1e-12, "det M = {det:e}, exp(−cT) = {want:e}");
-    let product = orbit.multipliers[0].0.hypot(orbit.multipliers[0].1) * orbit.multipliers[1].0.hypot(orbit.multipliers[1].1);
+    let product = orbit.multipliers[0].0.hypot(orbit.multipliers[0].1)
+        * orbit.multipliers[1].0.hypot(orbit.multipliers[1].1);
     assert!((product / want - 1.0).abs() < 1e-9, "|μ1 μ2| = {product:e}");
     // The same orbit by Dormand–Prince shooting.
-    let dp = refine_orbit(&p, 0, 0.0, 300, 3, [3.266, 2.332], &gearbif_ode::Options::with_tolerances(1e-12, 1e-12))
-        .unwrap();
+    let dp = refine_orbit(
+        &p,
+        0,
+        0.0,
+        300,
+        3,
+        [3.266, 2.332],
+        &gearbif_ode::Options::with_tolerances(1e-12, 1e-12),
+    )
+    .unwrap();
     assert!((dp.points[0][0] - orbit.points[0][0]).abs() < 1e-9);
     assert!((dp.multipliers[0].0 - orbit.multipliers[0].0).abs() < 1e-7);
 }

@@ -137,7 +137,9 @@ fn a_piece_starting_on_an_edge_keeps_relative_accuracy() {
 #[test]
 fn transition_matrices_are_the_derivatives_of_the_flow() {
     // E(t) = ∂(x, v)(t)/∂(x0, v0), checked by central differences on the closed form.
-    for k in [gear(1.0 / 2.25, 0.4), gear(0.0, 0.4), Coefficients { a: 0.1, c: 1.0, f0: 0.4, f1: 1.2, theta: 0.0 }] {
+    for k in
+        [gear(1.0 / 2.25, 0.4), gear(0.0, 0.4), Coefficients { a: 0.1, c: 1.0, f0: 0.4, f1: 1.2, theta: 0.0 }]
+    {
         let (x0, v0, t) = (0.5, -0.3, 2.2);
         let e = Piece::new(&k, 1.0, x0, v0).transition(t);
         let d = 1e-5;

@@ -2,7 +2,8 @@
 //! Dormand–Prince's error against the exact method as its tolerance falls.
 
 use gearbif_model::{
-    FaultKind, FaultParams, Integrator, ModelParams, NoiseMode, RunSpec, Sample, StiffnessParams, flow, simulate,
+    FaultKind, FaultParams, Integrator, ModelParams, NoiseMode, RunSpec, Sample, StiffnessParams, flow,
+    simulate,
 };
 use rand_chacha::ChaCha8Rng;
 use rand_core::{Rng, SeedableRng};

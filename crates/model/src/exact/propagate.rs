@@ -173,7 +173,7 @@ fn run<const N: usize, S: GearSystem<N>, O: StepObserver<N>>(
             stats.time_events += 1;
             let flow = sys.apply_time_event(*t, y);
             next_te = sys.next_time_event(*t);
-            if flow.is_break() || next_te.is_some_and(|te| !(te > *t)) {
+            if flow.is_break() || next_te.is_some_and(|te| te <= *t || te.is_nan()) {
                 return Status::Stopped;
             }
         }
