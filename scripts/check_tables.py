@@ -45,6 +45,20 @@ EXTRA_COLUMNS = {
     "mean_dwell_chaotic": pa.float64(),
     "clamped": pa.uint64(),
 }
+# The response block (SPEC §10), documented in docs/jobs.md.
+RESPONSE_COLUMNS = {
+    "regime": pa.string(),
+    "contact_fraction": pa.float64(),
+    "gap_fraction": pa.float64(),
+    "back_fraction": pa.float64(),
+    "impacts_drive": pa.float64(),
+    "impacts_back": pa.float64(),
+    "x_rms": pa.float64(),
+    "x_mean": pa.float64(),
+    "x_min": pa.float64(),
+    "x_max": pa.float64(),
+}
+REGIMES = {"no-impact", "single-sided", "double-sided"}
 WINDOW_COLUMNS = {
     "task_id": pa.uint64(),
     "window": pa.uint32(),
@@ -84,6 +98,29 @@ def check_schema(path: str, schema: pa.Schema, expected: dict) -> None:
     check(got == expected, f"{path}: columns {got} != {expected}")
 
 
+def check_response(path: str, tasks: pa.Table, job: dict, axes: list) -> None:
+    """The response block: known regimes that agree with x_min and η, fractions that sum to 1,
+    x_min ≤ x_mean ≤ x_max and |x_mean| ≤ x_rms, and no NaN."""
+    for name in RESPONSE_COLUMNS:
+        if name != "regime":
+            check(not pc.any(pc.is_nan(tasks.column(name))).as_py(), f"{path}: NaN in {name} (write null)")
+    check(set(tasks.column("regime").drop_null().to_pylist()) <= REGIMES, f"{path}: unknown regime")
+    rows = tasks.select(["task_id", *RESPONSE_COLUMNS, *(["model.eta"] if "model.eta" in axes else [])]).to_pylist()
+    for r in rows:
+        if r["regime"] is None:
+            check(all(r[n] is None for n in RESPONSE_COLUMNS), f"{path}: task {r['task_id']}: a partial response")
+            continue
+        eta = r.get("model.eta", job["model"]["eta"])
+        total = r["contact_fraction"] + r["gap_fraction"] + r["back_fraction"]
+        check(abs(total - 1.0) < 1e-9, f"{path}: task {r['task_id']}: fractions sum to {total}")
+        want = "no-impact" if r["x_min"] > 0 else "double-sided" if r["x_min"] < -eta else "single-sided"
+        check(r["regime"] == want, f"{path}: task {r['task_id']}: regime {r['regime']} with x_min {r['x_min']}")
+        eps = 1e-9 * (1.0 + abs(r["x_min"]) + abs(r["x_max"]))
+        check(r["x_min"] - eps <= r["x_mean"] <= r["x_max"] + eps, f"{path}: task {r['task_id']}: x_mean outside [x_min, x_max]")
+        check(abs(r["x_mean"]) <= r["x_rms"] + eps, f"{path}: task {r['task_id']}: |x_mean| > x_rms")
+        check(r["impacts_drive"] >= 0 and r["impacts_back"] >= 0, f"{path}: task {r['task_id']}: negative impacts")
+
+
 def main(out: str) -> None:
     manifest = json.load(open(os.path.join(out, "manifest.json")))
     check(manifest["state"] == "complete", f"{out}: the run is not complete ({manifest['state']})")
@@ -98,6 +135,7 @@ def main(out: str) -> None:
     expected.update(RESULT_COLUMNS)
     expected.update(LABEL_COLUMNS)
     expected.update(EXTRA_COLUMNS)
+    expected.update(RESPONSE_COLUMNS)
     check_schema(tasks_path, tasks.schema, expected)
     contract = list(TASK_COLUMNS) + axes + ["status", "label", "period", "attractor_id", "lyapunov_max", "lyapunov_min", "regular_fraction", "jumps", "rhs_evals", "events"]
     check(list(tasks.column_names[: len(contract)]) == contract, f"{tasks_path}: column order {tasks.column_names}")
@@ -116,6 +154,8 @@ def main(out: str) -> None:
     for name in ["x0", "v0", *axes]:
         col = tasks.column(name)
         check(col.null_count == 0 and not pc.any(pc.is_nan(col)).as_py(), f"{tasks_path}: {name} has NaN or null")
+
+    check_response(tasks_path, tasks, job, axes)
 
     # strobe parts with pyarrow
     parts = sorted(glob.glob(os.path.join(out, "strobe", "*.parquet")))

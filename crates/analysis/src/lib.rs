@@ -12,7 +12,9 @@
 //!   (orbits up to a cyclic shift, other attractors by the overlap of their occupied cells),
 //!   with deterministic ids, and early stopping once a trajectory is certain of one;
 //! - [`windows`]: windows of noisy trajectories labelled against the ideal gear's attractors,
-//!   and their jumps.
+//!   and their jumps;
+//! - [`response`]: the impact regime, contact fractions, impacts, RMS and range of `x` over the
+//!   continuous trajectory (SPEC §10).
 //!
 //! ```
 //! use gearbif_analysis::{label, tangent::run_tangent, Label, Thresholds};
@@ -38,6 +40,7 @@ pub mod features;
 pub mod label;
 pub mod mapper;
 pub mod periodic;
+pub mod response;
 pub mod tangent;
 pub mod windows;
 
@@ -46,4 +49,5 @@ pub use features::Features;
 pub use label::{Label, Thresholds, exponents, label};
 pub use mapper::{Mapped, MapperSettings, Watch, map_trajectory};
 pub use periodic::{Orbit, detect_period, refine_orbit};
+pub use response::{Response, ResponseMeter, ResponseWatch};
 pub use windows::{JumpStats, Window, jump_stats, label_window};

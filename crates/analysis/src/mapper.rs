@@ -5,11 +5,13 @@
 use crate::catalogue::{Attractor, EarlyStop, MatchSettings, StopReason};
 use crate::features::Features;
 use crate::label::{Label, Thresholds, exponents, label};
+use crate::response::{Response, ResponseWatch};
 use crate::tangent::orthonormalize;
 use crate::windows::{JumpStats, Window, jump_stats, label_window};
-use gearbif_model::{ModelParams, RunSpec, TrajectoryEnd, simulate_landed};
+use gearbif_model::{ModelParams, RunSpec, TrajectoryEnd, simulate_landed_with_steps};
 use gearbif_ode::{Options, Stats};
 use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
 use std::f64::consts::TAU;
 use std::ops::ControlFlow;
 
@@ -61,6 +63,9 @@ pub struct Mapped {
     pub jumps: Option<JumpStats>,
     /// How often amplitude noise was clamped at zero.
     pub clamped: u64,
+    /// The response features over the labelled periods that ran (for a run stopped early in its
+    /// transient, over the periods that made it certain); `None` if no time was integrated.
+    pub response: Option<Response>,
 }
 
 /// What to watch for while mapping: catalogued attractors to stop on, and the reference
@@ -110,30 +115,55 @@ fn drive<const N: usize>(
     let mut first_label_n = None;
     let mut stopped = None;
     let mut periods = 0;
-    let end: TrajectoryEnd<N> = simulate_landed::<N, _>(params, seed, &full, opts, |n, tau, y| {
-        periods = n;
-        let stretch = (N == 6).then(|| {
-            let y6: &mut [f64; 6] = (&mut y[..]).try_into().expect("N is 6");
-            orthonormalize(y6)
-        });
-        let p = [y[0], y[1]];
-        if n > transient && n <= last_record {
-            on_record(n, tau, p);
-        }
-        if n > transient && n <= last_label {
-            first_label_n.get_or_insert(n);
-            points.push(p);
-            if let Some(s) = stretch {
-                logs.push(s);
+    let keep = if watch.early_stop.is_some() {
+        settings.matching.stop_periodic.max(settings.matching.stop_chaotic) as usize
+    } else {
+        0
+    };
+    let response =
+        RefCell::new(ResponseWatch::new(params.eta, spec.section_phase, transient + 1, last_label, keep));
+    let on_step = |dense: &gearbif_ode::Dense<N>| response.borrow_mut().step(dense);
+    let end: TrajectoryEnd<N> = simulate_landed_with_steps::<N, _, _>(
+        params,
+        seed,
+        &full,
+        opts,
+        |n, tau, y| {
+            periods = n;
+            response.borrow_mut().strobe(n);
+            let stretch = (N == 6).then(|| {
+                let y6: &mut [f64; 6] = (&mut y[..]).try_into().expect("N is 6");
+                orthonormalize(y6)
+            });
+            let p = [y[0], y[1]];
+            if n > transient && n <= last_record {
+                on_record(n, tau, p);
             }
-        }
-        if let Some(es) = &mut watch.early_stop
-            && let Some(hit) = es.push(p)
-        {
-            stopped.get_or_insert(hit);
-        }
-        if stopped.is_some() && n >= stop_from { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
-    });
+            if n > transient && n <= last_label {
+                first_label_n.get_or_insert(n);
+                points.push(p);
+                if let Some(s) = stretch {
+                    logs.push(s);
+                }
+            }
+            if let Some(es) = &mut watch.early_stop
+                && let Some(hit) = es.push(p)
+            {
+                stopped.get_or_insert(hit);
+            }
+            if stopped.is_some() && n >= stop_from {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        },
+        on_step,
+    );
+    let tail = match stopped {
+        Some((_, StopReason::OnOrbit)) => settings.matching.stop_periodic as usize,
+        _ => settings.matching.stop_chaotic as usize,
+    };
+    let response = response.into_inner().finish(tail);
 
     let logs_opt = (N == 6 && !logs.is_empty()).then_some(&logs[..]);
     let (label, period, lyapunov) = match stopped {
@@ -188,5 +218,6 @@ fn drive<const N: usize>(
         windows,
         jumps,
         clamped: end.clamped,
+        response,
     }
 }

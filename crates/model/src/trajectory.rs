@@ -272,14 +272,32 @@ pub fn simulate_landed<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> Cont
     opts: &Options,
     hook: H,
 ) -> TrajectoryEnd<N> {
+    simulate_landed_with_steps(params, seed, spec, opts, hook, |_: &Dense<N>| {})
+}
+
+/// [`simulate_landed`], also handing every accepted step (a smooth piece, with its dense
+/// output) to `on_step`, before the strobe hook at its end runs.
+pub fn simulate_landed_with_steps<const N: usize, H, S>(
+    params: &ModelParams,
+    seed: u64,
+    spec: &RunSpec,
+    opts: &Options,
+    hook: H,
+    on_step: S,
+) -> TrajectoryEnd<N>
+where
+    H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>,
+    S: FnMut(&Dense<N>),
+{
     let mut gear = Gear::<N>::new(params, seed, 0.0, spec.x0);
     let next_switch = gear.next_time_event(0.0).unwrap_or(f64::INFINITY);
     let mut sys = Landing { gear, spec: spec.clone(), next_n: 1, next_switch, hook };
-    let mut watch = Watch::<N, NoStrobe> {
+    let mut steps = StepsOnly(on_step);
+    let mut watch = Watch::<N, _> {
         strobes: Grid::new(0.0, 1.0, 1, 0),
         escape: spec.escape,
         escaped: false,
-        inner: &mut NoStrobe,
+        inner: &mut steps,
     };
     let mut out = integrate(&mut sys, 0.0, initial_state(spec), spec.end_time(), opts, &mut watch);
     // The integration ends on the last strobe time without applying it as an event.
@@ -292,10 +310,15 @@ pub fn simulate_landed<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> Cont
     trajectory_end(out, watch.escaped, sys.gear.clamped())
 }
 
-struct NoStrobe;
+/// An observer of steps alone (the landed integration has no strobe grid).
+struct StepsOnly<S>(S);
 
-impl<const N: usize> TrajectoryObserver<N> for NoStrobe {
+impl<const N: usize, S: FnMut(&Dense<N>)> TrajectoryObserver<N> for StepsOnly<S> {
     fn strobe(&mut self, _sample: Sample<N>) -> ControlFlow<()> {
+        ControlFlow::Continue(())
+    }
+    fn step(&mut self, dense: &Dense<N>) -> ControlFlow<()> {
+        (self.0)(dense);
         ControlFlow::Continue(())
     }
 }

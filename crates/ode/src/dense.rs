@@ -68,6 +68,19 @@ impl<const N: usize> Dense<N> {
         if t == self.t1 { self.y1 } else { self.at_theta(self.theta(t)) }
     }
 
+    /// The step's length `h` (`t1 − t0` unless the step was cut short at a state event).
+    pub fn h(&self) -> f64 {
+        self.h
+    }
+
+    /// The interpolant of component `i` as a polynomial in `θ`, `Σ_k p[k] θ^k`, for exact
+    /// integrals and extrema over the step. Expanding `c1 + θ(c2 + r(c3 + θ(c4 + r c5)))`
+    /// with `r = 1 − θ` gives `p = [c1, c2 + c3, c4 + c5 − c3, −(c4 + 2c5), c5]`.
+    pub fn polynomial(&self, i: usize) -> [f64; 5] {
+        let c = |k: usize| self.c[k][i];
+        [c(0), c(1) + c(2), c(3) + c(4) - c(2), -(c(3) + 2.0 * c(4)), c(4)]
+    }
+
     /// The state at the end of the step, `t1`.
     pub fn y1(&self) -> &[f64; N] {
         &self.y1

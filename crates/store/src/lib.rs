@@ -22,6 +22,7 @@
 mod analysis_tables;
 mod encodings;
 mod read;
+mod response_columns;
 mod sink;
 mod tables;
 mod task_table;
@@ -29,6 +30,7 @@ mod task_table;
 pub use analysis_tables::{AttractorRow, AttractorRows, WindowRows};
 pub use encodings::strobe_encodings;
 pub use read::{BatchIter, ParquetSource};
+pub use response_columns::ResponseCells;
 pub use sink::{ParquetSink, StoreError, temporary_path};
 pub use tables::{SeriesRows, StrobeRows};
 pub use task_table::{TaskRow, TaskRows};

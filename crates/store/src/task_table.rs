@@ -1,5 +1,6 @@
 //! Rows of `tasks.parquet`: one per trajectory, with one column per sweep axis.
 
+use crate::response_columns::{ResponseCells, ResponseColumns};
 use arrow_array::builder::{Float64Builder, StringBuilder, UInt32Builder, UInt64Builder};
 use arrow_array::{ArrayRef, RecordBatch};
 use arrow_schema::{DataType, Field, Schema, SchemaRef};
@@ -36,13 +37,16 @@ pub struct TaskRow<'a> {
     pub mean_dwell_chaotic: Option<f64>,
     /// How often amplitude noise was clamped at zero.
     pub clamped: u64,
+    /// The response features (SPEC §10), `None` where nothing was measured.
+    pub response: Option<ResponseCells<'a>>,
 }
 
 /// Column buffers of `tasks.parquet` (SPEC §5): `task_id`, `seed`, `x0`, `v0`, `realization`,
 /// one f64 column per sweep axis named by its path, then `status`, `label`, `period`,
 /// `attractor_id`, `lyapunov_max`, `lyapunov_min`, `regular_fraction`, `jumps`, `rhs_evals`,
 /// `events`, and after those `periods`, `stop_reason`, `mean_dwell_regular`,
-/// `mean_dwell_chaotic`, `clamped`. Values that were not computed are null, never NaN.
+/// `mean_dwell_chaotic`, `clamped`, then the response block (see [`ResponseCells`]). Values
+/// that were not computed are null, never NaN.
 #[derive(Debug)]
 pub struct TaskRows {
     schema: SchemaRef,
@@ -67,6 +71,7 @@ pub struct TaskRows {
     mean_dwell_regular: Float64Builder,
     mean_dwell_chaotic: Float64Builder,
     clamped: UInt64Builder,
+    response: ResponseColumns,
     len: usize,
 }
 
@@ -102,6 +107,7 @@ impl TaskRows {
             mean_dwell_regular: Float64Builder::new(),
             mean_dwell_chaotic: Float64Builder::new(),
             clamped: UInt64Builder::new(),
+            response: ResponseColumns::default(),
             len: 0,
         }
     }
@@ -133,6 +139,7 @@ impl TaskRows {
             Field::new("mean_dwell_chaotic", DataType::Float64, true),
             Field::new("clamped", DataType::UInt64, false),
         ]);
+        fields.extend(ResponseColumns::fields());
         Arc::new(Schema::new(fields))
     }
 
@@ -162,6 +169,7 @@ impl TaskRows {
         self.mean_dwell_regular.append_option(finite(row.mean_dwell_regular));
         self.mean_dwell_chaotic.append_option(finite(row.mean_dwell_chaotic));
         self.clamped.append_value(row.clamped);
+        self.response.push(row.response.as_ref());
         self.len += 1;
     }
 
@@ -202,6 +210,7 @@ impl TaskRows {
             Arc::new(self.mean_dwell_chaotic.finish()),
             Arc::new(self.clamped.finish()),
         ]);
+        cols.extend(self.response.finish());
         self.len = 0;
         RecordBatch::try_new(self.schema.clone(), cols).expect("columns match the schema")
     }
@@ -236,6 +245,18 @@ mod tests {
             mean_dwell_regular: None,
             mean_dwell_chaotic: Some(600.0),
             clamped: 0,
+            response: Some(ResponseCells {
+                regime: "single-sided",
+                contact_fraction: 0.75,
+                gap_fraction: 0.25,
+                back_fraction: 0.0,
+                impacts_drive: 1.0,
+                impacts_back: 0.0,
+                x_rms: f64::INFINITY,
+                x_mean: 0.5,
+                x_min: -1.0,
+                x_max: 2.0,
+            }),
         });
         let batch = rows.take_batch();
         let names: Vec<_> = batch.schema().fields().iter().map(|f| f.name().clone()).collect();
@@ -262,6 +283,8 @@ mod tests {
         );
         assert_eq!(batch.num_rows(), 1);
         assert!(batch.column_by_name("lyapunov_max").unwrap().is_null(0), "a NaN is written as null");
+        assert!(batch.column_by_name("x_rms").unwrap().is_null(0), "so is an infinity");
+        assert_eq!(batch.column_by_name("x_mean").unwrap().null_count(), 0);
         assert!(rows.is_empty());
     }
 }

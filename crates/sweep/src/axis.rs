@@ -7,8 +7,9 @@ use serde::{Deserialize, Serialize};
 /// The values of one sweep axis.
 ///
 /// - `list = [v0, v1, …]`: these values, in this order;
-/// - `linspace = [a, b, n]`: `n` evenly spaced values from `a` to `b`, both included
-///   (`a + (b − a)·i/(n − 1)`, the last exactly `b`; `n = 1` gives `a`);
+/// - `linspace = [a, b, n]`: `n` evenly spaced values from `a` to `b`, both included, as NumPy's
+///   `linspace` computes them: `i·step + a` with `step = (b − a)/(n − 1)`, the last exactly `b`
+///   (`n = 1` gives `a`), so `[0.0, 0.4, 21]` gives the doubles of `0.0, 0.02, …, 0.4`;
 /// - `logspace = [a, b, n]`: `10^x` for the `n` values `x` of `linspace = [a, b, n]`, so
 ///   `[-3, -1, 3]` is `0.001, 0.01, 0.1` (the exponents are decades, as in NumPy).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -19,9 +20,20 @@ pub enum AxisSpec {
     Logspace(f64, f64, u64),
 }
 
-/// The `i`-th of `n` evenly spaced values from `a` to `b`, both included.
+/// The `i`-th of `n` evenly spaced values from `a` to `b`, both included, bit for bit as
+/// `numpy.linspace(a, b, n)[i]`: NumPy multiplies `i` by `step = (b − a)/(n − 1)` and adds `a`
+/// (one rounding each, no fused multiply-add), sets the last value to `b`, and where `step`
+/// underflows to zero computes `(i/(n − 1))·(b − a) + a` instead.
 pub fn linspace(a: f64, b: f64, n: u64, i: u64) -> f64 {
-    if i + 1 >= n { if n <= 1 { a } else { b } } else { a + (b - a) * (i as f64 / (n - 1) as f64) }
+    if n <= 1 {
+        return a;
+    }
+    if i + 1 >= n {
+        return b;
+    }
+    let (div, delta, i) = ((n - 1) as f64, b - a, i as f64);
+    let step = delta / div;
+    if step == 0.0 { (i / div) * delta + a } else { i * step + a }
 }
 
 impl AxisSpec {

@@ -45,6 +45,7 @@ pub mod job;
 pub mod layout;
 mod locate;
 pub mod plot_section;
+mod response_row;
 pub mod runner;
 pub mod seed;
 pub mod shard;

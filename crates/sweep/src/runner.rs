@@ -719,6 +719,7 @@ impl Ctx<'_> {
                 mean_dwell_regular: m.jumps.and_then(|j| j.mean_dwell_regular),
                 mean_dwell_chaotic: m.jumps.and_then(|j| j.mean_dwell_chaotic),
                 clamped: m.clamped,
+                response: m.response.as_ref().map(crate::response_row::response_cells),
             });
         }
         let mut sink = ParquetSink::create(

@@ -1,0 +1,85 @@
+//! The response columns of `tasks.parquet` (SPEC §10), one block after the run's own columns:
+//! `regime`, `contact_fraction`, `gap_fraction`, `back_fraction`, `impacts_drive`,
+//! `impacts_back`, `x_rms`, `x_mean`, `x_min`, `x_max`. All are null where a trajectory gave no
+//! labelled time to measure.
+
+use crate::task_table::finite;
+use arrow_array::ArrayRef;
+use arrow_array::builder::{Float64Builder, StringBuilder};
+use arrow_schema::{DataType, Field};
+use std::sync::Arc;
+
+/// One trajectory's response features, as the columns hold them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResponseCells<'a> {
+    /// `no-impact`, `single-sided` or `double-sided`.
+    pub regime: &'a str,
+    pub contact_fraction: f64,
+    pub gap_fraction: f64,
+    pub back_fraction: f64,
+    /// Per forcing period.
+    pub impacts_drive: f64,
+    pub impacts_back: f64,
+    pub x_rms: f64,
+    pub x_mean: f64,
+    pub x_min: f64,
+    pub x_max: f64,
+}
+
+/// The f64 columns after `regime`, in order.
+const NUMBERS: [&str; 9] = [
+    "contact_fraction",
+    "gap_fraction",
+    "back_fraction",
+    "impacts_drive",
+    "impacts_back",
+    "x_rms",
+    "x_mean",
+    "x_min",
+    "x_max",
+];
+
+/// Column buffers of the response block.
+#[derive(Debug, Default)]
+pub(crate) struct ResponseColumns {
+    regime: StringBuilder,
+    numbers: [Float64Builder; 9],
+}
+
+impl ResponseCells<'_> {
+    fn numbers(&self) -> [f64; 9] {
+        [
+            self.contact_fraction,
+            self.gap_fraction,
+            self.back_fraction,
+            self.impacts_drive,
+            self.impacts_back,
+            self.x_rms,
+            self.x_mean,
+            self.x_min,
+            self.x_max,
+        ]
+    }
+}
+
+impl ResponseColumns {
+    pub(crate) fn fields() -> Vec<Field> {
+        let mut fields = vec![Field::new("regime", DataType::Utf8, true)];
+        fields.extend(NUMBERS.iter().map(|n| Field::new(*n, DataType::Float64, true)));
+        fields
+    }
+
+    pub(crate) fn push(&mut self, cells: Option<&ResponseCells<'_>>) {
+        self.regime.append_option(cells.map(|c| c.regime));
+        let values = cells.map(ResponseCells::numbers);
+        for (i, col) in self.numbers.iter_mut().enumerate() {
+            col.append_option(finite(values.map(|v| v[i])));
+        }
+    }
+
+    pub(crate) fn finish(&mut self) -> Vec<ArrayRef> {
+        let mut cols: Vec<ArrayRef> = vec![Arc::new(self.regime.finish())];
+        cols.extend(self.numbers.iter_mut().map(|c| Arc::new(c.finish()) as ArrayRef));
+        cols
+    }
+}
