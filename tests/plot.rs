@@ -47,7 +47,7 @@ lyapunov = true
 label_periods = 40
 window = 10
 [plot]
-figures = ["bifurcation", "poincare", "timeseries", "stiffness", "regular-fraction"]
+figures = ["bifurcation", "poincare", "timeseries", "stiffness", "regular-fraction", "response"]
 width = 640
 height = 480
 timeseries = 3
@@ -125,8 +125,8 @@ fn plot_draws_the_figures_the_job_calls_for() {
     assert!(!out.join("figures").exists(), "--no-plots draws nothing: {err}");
 
     let err = ok(&gearbif(&["plot", s(&out)]));
-    assert!(err.contains("5 figures"), "{err}");
-    let names = ["bifurcation", "poincare", "timeseries", "stiffness", "regular-fraction"];
+    assert!(err.contains("6 figures"), "{err}");
+    let names = ["bifurcation", "poincare", "timeseries", "stiffness", "regular-fraction", "response"];
     let mut files: Vec<String> = std::fs::read_dir(out.join("figures"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -149,6 +149,12 @@ fn plot_draws_the_figures_the_job_calls_for() {
     std::fs::write(&wider, SWEEP_JOB.replace("width = 640", "width = 720")).unwrap();
     ok(&gearbif(&["plot", s(&out), "--job", s(&wider), "--quiet"]));
     assert_figure(&out.join("figures/stiffness.png"), 720, 480);
+    // The bifurcation diagram coloured by impact regime instead of label.
+    let by_regime = dir.join("regime.toml");
+    std::fs::write(&by_regime, format!("{SWEEP_JOB}colour_by = \"regime\"\n")).unwrap();
+    ok(&gearbif(&["plot", s(&out), "--job", s(&by_regime), "--quiet"]));
+    assert_figure(&out.join("figures/bifurcation.png"), 640, 480);
+    assert_ne!(before, std::fs::read(out.join("figures/bifurcation.png")).unwrap(), "other colours");
     let other = dir.join("other.toml");
     std::fs::write(&other, SWEEP_JOB.replace("seed = 20040511", "seed = 7")).unwrap();
     let o = gearbif(&["plot", s(&out), "--job", s(&other)]);

@@ -21,6 +21,11 @@ pub struct TaskResult {
     pub period: Option<u32>,
     pub attractor_id: Option<u32>,
     pub regular_fraction: Option<f64>,
+    /// The response block (null for runs that measured nothing, or tables from before it).
+    pub regime: Option<String>,
+    pub x_rms: Option<f64>,
+    pub x_min: Option<f64>,
+    pub x_max: Option<f64>,
 }
 
 /// One attractor of the catalogue.
@@ -291,7 +296,17 @@ fn optional<'a, T: 'static>(batch: &'a RecordBatch, name: &str) -> Option<&'a T>
 
 fn read_tasks(path: &Path, count: u64) -> Result<Vec<TaskResult>, Failure> {
     let mut out = vec![TaskResult { label: "unresolved".into(), ..Default::default() }; count as usize];
-    let cols = ["task_id", "label", "period", "attractor_id", "regular_fraction"];
+    let cols = [
+        "task_id",
+        "label",
+        "period",
+        "attractor_id",
+        "regular_fraction",
+        "regime",
+        "x_rms",
+        "x_min",
+        "x_max",
+    ];
     for batch in batches(path, Some(&cols))? {
         let batch = batch.with_context(|| format!("{}", path.display()))?;
         let ids = column::<UInt64Array>(&batch, "task_id", path)?;
@@ -299,6 +314,8 @@ fn read_tasks(path: &Path, count: u64) -> Result<Vec<TaskResult>, Failure> {
         let period = optional::<UInt32Array>(&batch, "period");
         let attractor = optional::<UInt32Array>(&batch, "attractor_id");
         let regular = optional::<Float64Array>(&batch, "regular_fraction");
+        let regime = optional::<StringArray>(&batch, "regime");
+        let [x_rms, x_min, x_max] = ["x_rms", "x_min", "x_max"].map(|c| optional::<Float64Array>(&batch, c));
         for i in 0..batch.num_rows() {
             let id = ids.value(i);
             let Some(r) = out.get_mut(id as usize) else {
@@ -313,7 +330,10 @@ fn read_tasks(path: &Path, count: u64) -> Result<Vec<TaskResult>, Failure> {
             }
             r.period = get_u32(period);
             r.attractor_id = get_u32(attractor);
-            r.regular_fraction = regular.filter(|a| a.is_valid(i)).map(|a| a.value(i));
+            let get_f64 = |a: Option<&Float64Array>| a.filter(|a| a.is_valid(i)).map(|a| a.value(i));
+            r.regular_fraction = get_f64(regular);
+            r.regime = regime.filter(|a| a.is_valid(i)).map(|a| a.value(i).to_string());
+            (r.x_rms, r.x_min, r.x_max) = (get_f64(x_rms), get_f64(x_min), get_f64(x_max));
         }
     }
     Ok(out)

@@ -6,14 +6,14 @@ use super::style::*;
 use anyhow::{Context, anyhow};
 use gearbif_model::StiffnessStream;
 use gearbif_sweep::tasks::digits;
-use gearbif_sweep::{InitialSpec, TimeAxis};
+use gearbif_sweep::{ColourBy, InitialSpec, TimeAxis};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::ops::Range;
 use std::path::Path;
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+pub(super) type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
 /// Points of one colour.
 type Points = Vec<(f64, f64)>;
@@ -21,18 +21,18 @@ type Points = Vec<(f64, f64)>;
 /// Width of the legend strip, in pixels.
 const LEGEND_WIDTH: u32 = 270;
 
-fn de<E: std::fmt::Display>(e: E) -> anyhow::Error {
+pub(super) fn de<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e}")
 }
 
 /// A heading (or none) and coloured entries.
-struct LegendGroup {
-    heading: Option<String>,
-    entries: Vec<(RGBColor, String)>,
+pub(super) struct LegendGroup {
+    pub heading: Option<String>,
+    pub entries: Vec<(RGBColor, String)>,
 }
 
 /// Draws a figure into `path`: a white page, the title, then `body` on the area below it.
-fn figure(
+pub(super) fn figure(
     run: &RunData,
     path: &Path,
     title: &str,
@@ -74,7 +74,7 @@ fn fit(area: &Area, line: &str, size: u32, width: u32) -> (String, TextStyle<'st
 }
 
 /// Splits off the legend strip on the right and draws the legend into it.
-fn with_legend<'a>(area: &Area<'a>, groups: &[LegendGroup]) -> anyhow::Result<Area<'a>> {
+pub(super) fn with_legend<'a>(area: &Area<'a>, groups: &[LegendGroup]) -> anyhow::Result<Area<'a>> {
     if groups.iter().all(|g| g.entries.is_empty()) {
         return Ok(area.clone());
     }
@@ -112,13 +112,13 @@ fn with_legend<'a>(area: &Area<'a>, groups: &[LegendGroup]) -> anyhow::Result<Ar
 }
 
 /// The panel areas for `n` panels.
-fn panels<'a>(area: &Area<'a>, n: usize) -> Vec<Area<'a>> {
+pub(super) fn panels<'a>(area: &Area<'a>, n: usize) -> Vec<Area<'a>> {
     let (rows, cols) = grid(n);
     area.split_evenly((rows, cols)).into_iter().take(n).collect()
 }
 
 /// Axes, labels and mesh of one panel.
-fn chart<'a, 'b>(
+pub(super) fn chart<'a, 'b>(
     area: &'b Area<'a>,
     caption: &str,
     x: Range<f64>,
@@ -211,13 +211,13 @@ fn few_places(pts: &[(f64, f64)], x: &Range<f64>, y: &Range<f64>) -> bool {
     !pts.is_empty()
 }
 
-fn no_points(area: &Area) -> anyhow::Result<()> {
+pub(super) fn no_points(area: &Area) -> anyhow::Result<()> {
     let (w, h) = area.dim_in_pixel();
     area.draw(&Text::new("no points", (w as i32 / 2 - 30, h as i32 / 2), text(DESC_SIZE))).map_err(de)
 }
 
 /// `"[x₀, v₀] = [-9, 1]"`.
-fn initial_caption(x0: f64, v0: f64) -> String {
+pub(super) fn initial_caption(x0: f64, v0: f64) -> String {
     format!("[x₀, v₀] = [{}, {}]", num(x0), num(v0))
 }
 
@@ -238,7 +238,7 @@ fn point_caption(run: &RunData, p: u64) -> String {
 }
 
 /// What a title says of panels left out and points thinned.
-fn notes(shown: usize, total: u64, what: &str, stride: u64) -> String {
+pub(super) fn notes(shown: usize, total: u64, what: &str, stride: u64) -> String {
     let mut s = String::new();
     if (shown as u64) < total {
         s += &format!(" ({shown} of {total} {what})");
@@ -329,12 +329,19 @@ pub fn bifurcation(run: &RunData, path: &Path) -> anyhow::Result<()> {
     let stride = stride(wanted * job.run.record, plot.max_points);
     let points = run.strobe(|id| panel_of[id as usize].is_some(), stride)?;
     let windows = run.windows(|id| panel_of[id as usize].is_some())?;
-    let mut series: Vec<Vec<Vec<(f64, f64)>>> = vec![vec![Vec::new(); LABELS.len()]; chosen.len()];
+    // Points are coloured by window (or task) label, or by the task's impact regime.
+    let by_regime = plot.colour_by == ColourBy::Regime;
+    let (classes, colour): (&[&str; 4], fn(&str) -> RGBColor) =
+        if by_regime { (&REGIMES, regime_colour) } else { (&LABELS, label_colour) };
+    let mut series: Vec<Vec<Vec<(f64, f64)>>> = vec![vec![Vec::new(); classes.len()]; chosen.len()];
     let mut seen = BTreeSet::new();
     for p in &points {
         let s = panel_of[p.task as usize].expect("only wanted tasks are read");
-        let label = run.point_label(&windows, p.task, p.n);
-        let li = LABELS.iter().position(|l| *l == label).unwrap_or(LABELS.len() - 1);
+        let label = match by_regime {
+            true => run.results[p.task as usize].regime.as_deref().unwrap_or("unmeasured"),
+            false => run.point_label(&windows, p.task, p.n),
+        };
+        let li = classes.iter().position(|l| *l == label).unwrap_or(classes.len() - 1);
         seen.insert(li);
         series[s][li].push((xval[p.task as usize], p.x));
     }
@@ -347,15 +354,20 @@ pub fn bifurcation(run: &RunData, path: &Path) -> anyhow::Result<()> {
         job.name,
         notes(chosen.len(), total, "panels", stride)
     );
+    let heading = match (by_regime, windows.is_empty()) {
+        (true, _) => "impact regime",
+        (false, true) => "task label",
+        (false, false) => "window label",
+    };
     let legend = [LegendGroup {
-        heading: Some(if windows.is_empty() { "task label" } else { "window label" }.into()),
-        entries: seen.iter().map(|&i| (label_colour(LABELS[i]), LABELS[i].to_string())).collect(),
+        heading: Some(heading.into()),
+        entries: seen.iter().map(|&i| (colour(classes[i]), classes[i].to_string())).collect(),
     }];
     figure(run, path, &title, |area| {
         let plots = with_legend(area, &legend)?;
         for ((a, caption), s) in panels(&plots, chosen.len()).iter().zip(&captions).zip(series) {
             let coloured: Vec<(RGBColor, Vec<(f64, f64)>)> =
-                s.into_iter().enumerate().map(|(i, pts)| (label_colour(LABELS[i]), pts)).collect();
+                s.into_iter().enumerate().map(|(i, pts)| (colour(classes[i]), pts)).collect();
             scatter(a, caption, padded(xlo, xhi, 0.03), padded(ylo, yhi, 0.05), (&sym, "x"), &coloured)?;
         }
         Ok(())

@@ -2,10 +2,11 @@
 //! what its sweep suggests), drawn with plotters into `DIR/figures/<figure>.png`.
 //!
 //! The tables are read back with the parquet crate's arrow reader ([`data`]); each figure is
-//! one function of [`figures`]; the font is embedded ([`style`]), so no system font is needed.
+//! one function of [`figures`] (the frequency response has its own, [`response`]); the font is embedded ([`style`]), so no system font is needed.
 
 mod data;
 mod figures;
+mod response;
 mod style;
 
 use crate::cli::PlotArgs;
@@ -79,6 +80,7 @@ pub fn draw_with(dir: &Path, plot_from: Option<(&Path, &Job)>) -> Result<Vec<Pat
             Figure::Timeseries => figures::timeseries(&run, &path),
             Figure::Stiffness => figures::stiffness(&run, &path),
             Figure::RegularFraction => figures::regular_fraction(&run, &path),
+            Figure::Response => response::response(&run, &path),
         };
         match result {
             Ok(()) => written.push(path),

@@ -68,6 +68,19 @@ pub fn label_colour(label: &str) -> RGBColor {
     }
 }
 
+/// The impact regimes in the order of their legend, with `unmeasured` for a task without them.
+pub const REGIMES: [&str; 4] = ["no-impact", "single-sided", "double-sided", "unmeasured"];
+
+/// The colour of an impact regime: calm to violent, grey where nothing was measured.
+pub fn regime_colour(regime: &str) -> RGBColor {
+    match regime {
+        "no-impact" => RGBColor(44, 160, 44),
+        "single-sided" => RGBColor(31, 119, 180),
+        "double-sided" => RGBColor(255, 127, 14),
+        _ => GREY,
+    }
+}
+
 /// The labels in legend order.
 pub const LABELS: [&str; 4] = ["periodic", "quasiperiodic", "chaotic", "unresolved"];
 

@@ -101,7 +101,7 @@ impl ResponseMeter {
             self.piece = Some(here);
         }
         let (a, b) = (t0.max(self.from), t1.min(self.to));
-        if !(b > a) {
+        if b <= a {
             return;
         }
         let (ta, tb) = (dense.theta(a), dense.theta(b));
@@ -137,7 +137,7 @@ impl ResponseMeter {
     /// The features of what was seen, or `None` if no time of the stretch was.
     pub fn finish(&self) -> Option<Response> {
         let total: f64 = self.time.iter().sum();
-        if !(total > 0.0) {
+        if total <= 0.0 || total.is_nan() {
             return None;
         }
         let periods = total / TAU;

@@ -56,7 +56,7 @@ pub use error::{JobError, SweepError};
 pub use estimate::{Calibration, Estimate, estimate};
 pub use job::{Axis, Job, default_out_dir};
 pub use layout::{Layout, Manifest, RunState, StatusCounts};
-pub use plot_section::{Figure, PlotSection, TimeAxis};
+pub use plot_section::{ColourBy, Figure, PlotSection, TimeAxis};
 pub use runner::{MergeOptions, MergeSummary, NoProgress, Progress, RunOptions, RunSummary, merge, run};
 pub use shard::Shard;
 pub use tasks::{Task, TaskList};

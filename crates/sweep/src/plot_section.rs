@@ -25,16 +25,20 @@ pub enum Figure {
     Stiffness,
     /// Mean `regular_fraction` over realizations ± its standard error, per initial condition.
     RegularFraction,
+    /// The frequency response: `x_rms` and the range `[x_min, x_max]` of every task against
+    /// the `x_axis` parameter, coloured by impact regime, one panel per initial condition.
+    Response,
 }
 
 impl Figure {
-    pub const ALL: [Figure; 6] = [
+    pub const ALL: [Figure; 7] = [
         Figure::Bifurcation,
         Figure::Poincare,
         Figure::Basin,
         Figure::Timeseries,
         Figure::Stiffness,
         Figure::RegularFraction,
+        Figure::Response,
     ];
 
     /// Its name in job files, also the stem of its file `figures/<name>.png`.
@@ -46,6 +50,7 @@ impl Figure {
             Figure::Timeseries => "timeseries",
             Figure::Stiffness => "stiffness",
             Figure::RegularFraction => "regular-fraction",
+            Figure::Response => "response",
         }
     }
 }
@@ -59,6 +64,17 @@ pub enum TimeAxis {
     Tau,
     /// The strobe index `n`.
     N,
+}
+
+/// What colours the points of a bifurcation diagram.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ColourBy {
+    /// The window's label (noisy or faulty gears) or the task's.
+    #[default]
+    Label,
+    /// The task's impact regime (`no-impact`, `single-sided`, `double-sided`).
+    Regime,
 }
 
 /// The last mesh cycle a stiffness figure may reach (its pieces are generated from τ = 0).
@@ -76,6 +92,7 @@ pub(crate) struct RawPlot {
     timeseries: Option<u64>,
     timeseries_tasks: Option<Vec<u64>>,
     time: TimeAxis,
+    colour_by: ColourBy,
     stiffness_cycles: Option<u64>,
     stiffness_from_cycle: Option<u64>,
     width: Option<u32>,
@@ -96,6 +113,9 @@ pub struct PlotSection {
     pub timeseries_tasks: Vec<u64>,
     /// The time axis of time series.
     pub time: TimeAxis,
+    /// What colours a bifurcation diagram's points.
+    #[serde(default)]
+    pub colour_by: ColourBy,
     /// Mesh cycles of `k(τ)` drawn per sweep point.
     pub stiffness_cycles: u64,
     /// The first mesh cycle drawn: `τ` from `stiffness_from_cycle · P`.
@@ -117,6 +137,7 @@ impl Default for PlotSection {
             x_axis: None,
             timeseries_tasks: Vec::new(),
             time: TimeAxis::Tau,
+            colour_by: ColourBy::Label,
             stiffness_cycles: 6,
             stiffness_from_cycle: 0,
             width: 1200,
@@ -131,6 +152,7 @@ impl Default for PlotSection {
 ///
 /// - a model axis (of at least two values) and `record > 0`: a bifurcation diagram;
 /// - a model axis and at least two realizations, or `record = 0`: regular-fraction curves;
+/// - exactly one model axis of at least two values: the frequency response;
 /// - a grid or random initial conditions: a basin map;
 /// - no model axis and `record > 0`: a Poincaré map;
 /// - `record > 0` with a list of initial conditions and no model axis, or at most 8 sweep
@@ -150,6 +172,9 @@ pub fn infer_figures(job: &Job) -> Vec<Figure> {
     }
     if axes && (job.sweep.realizations >= 2 || !record) {
         out.push(Figure::RegularFraction);
+    }
+    if job.sweep.axes.iter().filter(|a| a.spec.len() >= 2).count() == 1 {
+        out.push(Figure::Response);
     }
     if !list {
         out.push(Figure::Basin);
@@ -182,6 +207,10 @@ fn unfit(figure: Figure, job: &Job) -> Option<&'static str> {
             Some("needs a grid or random initial conditions in [sweep] initial")
         }
         Figure::RegularFraction if !axes => Some("needs a model axis in [sweep]"),
+        Figure::Response if job.sweep.axes.iter().filter(|a| a.spec.len() >= 2).count() > 1 => {
+            Some("needs a sweep of one model axis (the others of one value)")
+        }
+        Figure::Response if !axes => Some("needs a model axis in [sweep]"),
         _ => None,
     }
 }
@@ -325,6 +354,7 @@ impl RawPlot {
             x_axis,
             timeseries_tasks,
             time: self.time,
+            colour_by: self.colour_by,
             stiffness_cycles,
             stiffness_from_cycle,
             width: size[0],
@@ -352,7 +382,10 @@ mod tests {
             "{HEAD}[sweep]\n\"model.stiffness.sigma_k\" = {{ linspace = [0.0, 0.4, 5] }}\ninitial = {{ list = [[-9.0, 1.0], [-9.0, -1.0]] }}\nrealizations = 3\n"
         ))
         .unwrap();
-        assert_eq!(fig8.plot.figures, [Figure::Bifurcation, Figure::RegularFraction, Figure::Stiffness]);
+        assert_eq!(
+            fig8.plot.figures,
+            [Figure::Bifurcation, Figure::RegularFraction, Figure::Response, Figure::Stiffness]
+        );
         assert_eq!(fig8.plot.x_axis.as_deref(), Some("model.stiffness.sigma_k"));
         // Realization 0 of tasks spread over the list.
         assert_eq!(fig8.plot.timeseries_tasks, [0, 9, 18, 27]);
@@ -387,6 +420,7 @@ mod tests {
             ("timeseries_tasks = [1]", "plot.timeseries_tasks", "not in the job"),
             ("width = 10", "plot.width", "200..=8000"),
             ("colour = 1", "plot", "unknown field"),
+            ("colour_by = \"attractor\"", "plot.colour_by", "unknown variant"),
         ] {
             let e = parse(&format!("{base}{bad}\n")).unwrap_err();
             assert!(e.key.as_deref().is_some_and(|k| k.starts_with(key)), "{bad}: {e}");
