@@ -629,7 +629,7 @@ pub fn stiffness(run: &RunData, path: &Path) -> anyhow::Result<()> {
             line.push((seg.start.max(t0), seg.k));
             line.push((seg.end.min(t1), seg.k));
         }
-        let noisy = s.sigma_k > 0.0
+        let noisy = s.sigma_k_abs() > 0.0
             || s.sigma_delta.is_some_and(|v| v > 0.0)
             || s.sigma_delta_rel.is_some_and(|v| v > 0.0);
         let swept = |path: &str| job.sweep.axes.iter().any(|a| a.path == path);
@@ -640,8 +640,14 @@ pub fn stiffness(run: &RunData, path: &Path) -> anyhow::Result<()> {
         if job.sweep.axes.is_empty() || !noisy && s.fault.teeth.is_empty() {
             parts.push(format!("d = {}, k_max = {}, k_min = {}", num(s.duty), num(s.k_max), num(s.k_min)));
         }
-        if s.sigma_k > 0.0 && !swept("model.stiffness.sigma_k") {
-            parts.push(format!("σ_k = {}", num(s.sigma_k)));
+        match s.sigma_k_rel {
+            Some(r) if r > 0.0 && !swept("model.stiffness.sigma_k_rel") => {
+                parts.push(format!("σ_k = {} |k_max − k_min|", num(r)))
+            }
+            None if s.sigma_k > 0.0 && !swept("model.stiffness.sigma_k") => {
+                parts.push(format!("σ_k = {}", num(s.sigma_k)))
+            }
+            _ => {}
         }
         match (s.sigma_delta, s.sigma_delta_rel) {
             (Some(v), _) if v > 0.0 && !swept("model.stiffness.sigma_delta") => {

@@ -95,6 +95,7 @@ pub fn symbol(path: &str) -> String {
         "eta" => "η",
         "theta" => "Θ",
         "stiffness.sigma_k" => "σ_k",
+        "stiffness.sigma_k_rel" => "σ_k / (k_max − k_min)",
         "stiffness.sigma_delta" => "σ_δ",
         "stiffness.sigma_delta_rel" => "σ_δ / δ",
         "stiffness.duty" => "d",

@@ -126,8 +126,12 @@ pub struct StiffnessParams {
     /// Pitch noise σ_δ in multiples of the single-contact span δ̄ = (1 − d)·P.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sigma_delta_rel: Option<f64>,
-    /// Amplitude noise σ_k (absolute).
+    /// Amplitude noise σ_k, absolute: `k_hi,j = k_max + σ_k ξ_j` (SPEC's reading).
     pub sigma_k: f64,
+    /// Amplitude noise in multiples of the stiffness variation `|k_max − k_min|`:
+    /// `σ_k = sigma_k_rel·|k_max − k_min|` (the reading of issue #15; docs/model.md).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sigma_k_rel: Option<f64>,
     pub noise: NoiseMode,
     pub fault: FaultParams,
 }
@@ -144,6 +148,7 @@ impl Default for StiffnessParams {
             sigma_delta: None,
             sigma_delta_rel: None,
             sigma_k: 0.0,
+            sigma_k_rel: None,
             noise: NoiseMode::Cycle,
             fault: FaultParams::default(),
         }
@@ -165,9 +170,17 @@ impl StiffnessParams {
         }
     }
 
+    /// The amplitude noise σ_k in units of stiffness, whichever way it was given.
+    pub fn sigma_k_abs(&self) -> f64 {
+        match self.sigma_k_rel {
+            Some(r) => r * (self.k_max - self.k_min).abs(),
+            None => self.sigma_k,
+        }
+    }
+
     /// Whether the stiffness is random.
     pub fn is_noisy(&self) -> bool {
-        self.sigma_delta_abs() > 0.0 || self.sigma_k > 0.0
+        self.sigma_delta_abs() > 0.0 || self.sigma_k_abs() > 0.0
     }
 }
 
@@ -234,6 +247,19 @@ impl ModelParams {
             (None, None) => {}
         }
         non_negative("model.stiffness.sigma_k", s.sigma_k)?;
+        if let Some(r) = s.sigma_k_rel {
+            non_negative("model.stiffness.sigma_k_rel", r)?;
+            // sigma_k = 0 is its default, and so also what a job that never set it holds.
+            if s.sigma_k != 0.0 {
+                return Err(err(
+                    "model.stiffness.sigma_k_rel",
+                    format!(
+                        "give either sigma_k (absolute, here {}) or sigma_k_rel (relative to |k_max - k_min|), not both",
+                        s.sigma_k
+                    ),
+                ));
+            }
+        }
         let f = &s.fault;
         if !(0.0..=1.0).contains(&f.severity) {
             return Err(err(

@@ -38,6 +38,8 @@ const MAX_MERGE: usize = 256;
 pub struct StiffnessStream {
     p: StiffnessParams,
     sigma_delta: f64,
+    /// σ_k in units of stiffness (`sigma_k`, or `sigma_k_rel·|k_max − k_min|`).
+    sigma_k: f64,
     high_span: f64,
     broken: Vec<bool>,
     pitch: ChaCha8Rng,
@@ -69,7 +71,7 @@ impl StiffnessStream {
             if sigma_delta > 0.0 {
                 tooth_eps = (0..z).map(|_| sigma_delta * normal(&mut pitch)).collect();
             }
-            if params.sigma_k > 0.0 {
+            if params.sigma_k_abs() > 0.0 {
                 tooth_xi = (0..z).map(|_| normal(&mut amplitude)).collect();
             }
         }
@@ -81,6 +83,7 @@ impl StiffnessStream {
         let mut s = StiffnessStream {
             p: params.clone(),
             sigma_delta,
+            sigma_k: params.sigma_k_abs(),
             high_span: params.duty * params.period,
             broken,
             pitch,
@@ -126,14 +129,14 @@ impl StiffnessStream {
             NoiseMode::Tooth => self.tooth_eps[tooth],
         };
         let xi = match self.p.noise {
-            _ if self.p.sigma_k == 0.0 => 0.0,
+            _ if self.sigma_k == 0.0 => 0.0,
             NoiseMode::Cycle => normal(&mut self.amplitude),
             NoiseMode::Tooth => self.tooth_xi[tooth],
         };
         let nominal = j as f64 * self.p.period + self.p.phase + eps;
         // Overlapping noisy windows: a cycle starts no earlier than the previous high phase ends.
         let start = prev.map_or(nominal, |c| nominal.max(c.start + self.high_span));
-        let mut k_hi = self.p.k_max + self.p.sigma_k * xi;
+        let mut k_hi = self.p.k_max + self.sigma_k * xi;
         if k_hi < 0.0 {
             k_hi = 0.0;
             self.clamped += 1;

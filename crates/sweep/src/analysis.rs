@@ -43,6 +43,7 @@ pub fn ideal(m: &ModelParams) -> ModelParams {
     m.stiffness.sigma_delta = None;
     m.stiffness.sigma_delta_rel = None;
     m.stiffness.sigma_k = 0.0;
+    m.stiffness.sigma_k_rel = None;
     m.stiffness.fault = FaultParams::default();
     m
 }
