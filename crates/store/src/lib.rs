@@ -31,6 +31,6 @@ pub use analysis_tables::{AttractorRow, AttractorRows, WindowRows};
 pub use encodings::strobe_encodings;
 pub use read::{BatchIter, ParquetSource};
 pub use response_columns::ResponseCells;
-pub use sink::{ParquetSink, StoreError, temporary_path};
+pub use sink::{ParquetSink, StoreError, partial_target, temporary_path};
 pub use tables::{SeriesRows, StrobeRows};
 pub use task_table::{TaskRow, TaskRows};
