@@ -58,7 +58,17 @@ fn tables_have_the_contract_columns_in_task_order() {
             "stop_reason",
             "mean_dwell_regular",
             "mean_dwell_chaotic",
-            "clamped"
+            "clamped",
+            "regime",
+            "contact_fraction",
+            "gap_fraction",
+            "back_fraction",
+            "impacts_drive",
+            "impacts_back",
+            "x_rms",
+            "x_mean",
+            "x_min",
+            "x_max"
         ]
     );
     let types: Vec<&str> = t.columns.iter().map(|(_, ty)| ty.as_str()).collect();
@@ -67,9 +77,23 @@ fn tables_have_the_contract_columns_in_task_order() {
         [
             "UInt64", "UInt64", "Float64", "Float64", "UInt32", "Float64", "Utf8", "Utf8", "UInt32",
             "UInt32", "Float64", "Float64", "Float64", "UInt32", "UInt64", "UInt64", "UInt64", "Utf8",
-            "Float64", "Float64", "UInt64"
+            "Float64", "Float64", "UInt64", "Utf8", "Float64", "Float64", "Float64", "Float64", "Float64",
+            "Float64", "Float64", "Float64", "Float64"
         ]
     );
+    // The response block: a known regime and fractions that sum to 1 wherever it was measured.
+    let regime = t.column("regime");
+    let fractions: Vec<Vec<Cell>> =
+        ["contact_fraction", "gap_fraction", "back_fraction"].iter().map(|c| t.column(c)).collect();
+    for (i, r) in regime.iter().enumerate() {
+        if *r == Cell::Null {
+            continue;
+        }
+        assert!(["no-impact", "single-sided", "double-sided"].contains(&r.str()), "{r:?}");
+        let sum: f64 = fractions.iter().map(|f| f[i].f64()).sum();
+        assert!((sum - 1.0).abs() < 1e-9, "task {i}: fractions sum to {sum}");
+    }
+    assert!(regime.iter().any(|r| *r != Cell::Null), "the tasks that stayed are measured");
     // 3 noise levels × 4 initial conditions × 2 realizations, realization fastest.
     assert_eq!(t.rows.len(), 24);
     let ids: Vec<u64> = t.column("task_id").iter().map(Cell::u64).collect();
