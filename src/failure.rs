@@ -31,7 +31,18 @@ impl fmt::Display for Failure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Failure::Input(m) | Failure::Interrupted { message: m, .. } => f.write_str(m),
-            Failure::Other(e) => write!(f, "{e:#}"),
+            // The error and its causes, each once: an error that already shows its cause (`path:
+            // No space left on device`) is not followed by that cause again.
+            Failure::Other(e) => {
+                let mut text = e.to_string();
+                for cause in e.chain().skip(1) {
+                    let cause = cause.to_string();
+                    if !text.contains(&cause) {
+                        text = format!("{text}: {cause}");
+                    }
+                }
+                f.write_str(&text)
+            }
         }
     }
 }

@@ -62,6 +62,8 @@ fn a_full_disk_fails_cleanly_and_resume_after_room_is_made_gives_the_uninterrupt
     assert_eq!(r.status.code(), Some(1), "stderr: {err}");
     assert!(err.contains("No space left on device") && err.contains(out.to_str().unwrap()), "{err}");
     assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(err.matches("No space left on device").count(), 1, "the OS error, once: {err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
 
     let mut files = Vec::new();
     walk(&out, &mut files);
