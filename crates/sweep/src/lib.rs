@@ -9,9 +9,11 @@
 //!   each task seeded by [`seed::task_seed`]`(master, task_id)`;
 //! - [`run`]: chunks of tasks on a local rayon pool, one strobe part and one task-rows file per
 //!   chunk, `tasks.parquet` and `manifest.json` at the end, resume after a kill; with a
-//!   [`Shard`], only that shard's chunks and its own manifest;
-//! - [`merge`]: the shards of a job, checked and assembled into the tables of a single run;
-//! - [`estimate`]: the task count and a calibrated cost, for `gearbif check`.
+//!   [`Shard`], only that shard's chunks and its own manifest. The output directory is locked while a run, merge or plot uses it ([`DirLock`]); a resume
+//!   by another build is refused unless asked for; a stop flag ends a run cleanly, every
+//!   finished chunk kept;
+//! - [`merge()`]: the shards of a job, checked and assembled into the tables of a single run;
+//! - [`estimate()`]: the task count and a calibrated cost, for `gearbif check`.
 //!
 //! ```
 //! use gearbif_sweep::{Job, NoProgress, RunOptions, TaskList, run};

@@ -2,7 +2,7 @@
 //!
 //! `tasks.parquet` is the chunks' task rows in chunk order with the attractor ids of the
 //! catalogue; `attractors.parquet` and `windows.parquet` follow. The end of an unsharded run and
-//! `gearbif merge` both end the job here, through [`complete`], so their tables are the same.
+//! `gearbif merge` both end the job here, through `complete`, so their tables are the same.
 
 use crate::analysis::{self, Assigned, Basin, Prior, TaskFeatures};
 use crate::error::SweepError;

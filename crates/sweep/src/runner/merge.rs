@@ -1,5 +1,5 @@
 //! `gearbif merge`: the shards of a job, checked and joined into the tables and `manifest.json`
-//! of a single run of that job, through the same [`complete`] as the end of an unsharded run.
+//! of a single run of that job, through the same `complete` as the end of an unsharded run.
 
 use super::assemble::complete;
 use super::execute::worker_pool;
