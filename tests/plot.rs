@@ -139,10 +139,13 @@ fn plot_draws_the_figures_the_job_calls_for() {
         assert_figure(&out.join("figures").join(format!("{n}.png")), 640, 480);
     }
 
-    // Drawing again gives the same bytes.
+    // Drawing again gives the same bytes, and removes what a killed plot left half-written.
     let before = std::fs::read(out.join("figures/bifurcation.png")).unwrap();
+    let cut_off = out.join("figures/bifurcation.png.4194000-3.partial");
+    std::fs::write(&cut_off, b"cut off").unwrap();
     ok(&gearbif(&["plot", s(&out), "--quiet"]));
     assert_eq!(before, std::fs::read(out.join("figures/bifurcation.png")).unwrap());
+    assert!(!cut_off.exists(), "a half-written figure is left");
 
     // Another [plot] for the same run, from a job file that differs in nothing else.
     let wider = dir.join("wider.toml");

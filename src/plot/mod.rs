@@ -75,6 +75,12 @@ pub fn draw_with(dir: &Path, plot_from: Option<(&Path, &Job)>) -> Result<Vec<Pat
     style::register_fonts();
     let out = dir.join("figures");
     std::fs::create_dir_all(&out).map_err(|e| anyhow!("{}: {e}", out.display()))?;
+    // Half-written figures of a killed plot: the lock says that their process is gone.
+    for entry in std::fs::read_dir(&out).map_err(|e| anyhow!("{}: {e}", out.display()))?.flatten() {
+        if gearbif_store::partial_target(&entry.file_name().to_string_lossy()).is_some() {
+            std::fs::remove_file(entry.path()).map_err(|e| anyhow!("{}: {e}", entry.path().display()))?;
+        }
+    }
     let mut written = Vec::new();
     let mut failed = Vec::new();
     for &figure in &run.job.plot.figures {
