@@ -228,3 +228,31 @@ fn shards_run_at_once_into_one_directory_but_the_same_shard_twice_does_not() {
     assert_eq!(tables_bytes(&out), tables_bytes(&reference), "the merged tables differ from a single run's");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn shards_of_another_build_merge_only_when_allowed_and_are_then_recorded() {
+    let dir = scratch("robust-merge-engine");
+    let job = job("shard-small.toml");
+    let (single, out) = (dir.join("single"), dir.join("out"));
+    let s = out.to_str().unwrap();
+    ok(&gearbif(&["run", &job, "--out", single.to_str().unwrap(), "--quiet", "--no-plots"]));
+    for shard in ["0/2", "1/2"] {
+        ok(&gearbif(&["run", &job, "--out", s, "--shard", shard, "--quiet"]));
+    }
+    // As if shard 1 had been run by an older build.
+    let path = out.join("shards/shard-0001-of-0002.json");
+    let mut m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    m["engine"]["version"] = "0.0.1-old".into();
+    std::fs::write(&path, serde_json::to_string_pretty(&m).unwrap()).unwrap();
+
+    refused(&gearbif(&["merge", s, "--quiet"]), &["different builds", "0.0.1-old", "--allow-engine-change"]);
+    assert!(!out.join("manifest.json").exists(), "a refused merge wrote the manifest");
+    ok(&gearbif(&["merge", s, "--allow-engine-change", "--quiet", "--no-plots"]));
+    let merged = manifest(&out);
+    assert_eq!(merged["state"], "complete");
+    assert_eq!(merged["engine"], manifest(&single)["engine"]);
+    assert_eq!(merged["previous_engines"].as_array().map(Vec::len), Some(1), "{merged}");
+    assert_eq!(merged["previous_engines"][0]["version"], "0.0.1-old");
+    assert_eq!(tables_bytes(&out), tables_bytes(&single));
+    let _ = std::fs::remove_dir_all(&dir);
+}
