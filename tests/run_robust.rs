@@ -247,7 +247,11 @@ fn shards_of_another_build_merge_only_when_allowed_and_are_then_recorded() {
 
     refused(&gearbif(&["merge", s, "--quiet"]), &["different builds", "0.0.1-old", "--allow-engine-change"]);
     assert!(!out.join("manifest.json").exists(), "a refused merge wrote the manifest");
+    // What a killed merge left half-written goes.
+    let cut_off = out.join("tasks.parquet.4194000-1.partial");
+    std::fs::write(&cut_off, b"cut off").unwrap();
     ok(&gearbif(&["merge", s, "--allow-engine-change", "--quiet", "--no-plots"]));
+    assert!(!cut_off.exists(), "a killed merge's partial file is left");
     let merged = manifest(&out);
     assert_eq!(merged["state"], "complete");
     assert_eq!(merged["engine"], manifest(&single)["engine"]);

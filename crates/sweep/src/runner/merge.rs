@@ -4,6 +4,7 @@
 use super::assemble::complete;
 use super::execute::worker_pool;
 use super::lock::DirLock;
+use super::state::remove_partials;
 use crate::analysis::{self, Basin};
 use crate::error::SweepError;
 use crate::job::Job;
@@ -324,6 +325,10 @@ pub fn merge(opts: &MergeOptions) -> Result<MergeSummary, SweepError> {
             threads: all.iter().map(|t| t.threads).max().unwrap_or(0),
         }
     };
+    // What a killed merge (or shard) left half-written: the lock says no one is writing now.
+    for d in [layout.dir.clone(), layout.strobe_dir(), layout.chunk_dir(), layout.shard_dir()] {
+        remove_partials(&d)?;
+    }
     let assembled =
         pool.install(|| complete(&layout, &tasks, &job.to_json(), &prior, &mut manifest, timings))?;
     Ok(MergeSummary {
