@@ -44,6 +44,6 @@ pub mod windows;
 pub use catalogue::{Attractor, Catalogue, EarlyStop, MatchSettings, Origin, StopReason};
 pub use features::Features;
 pub use label::{Label, Thresholds, exponents, label};
-pub use mapper::{Mapped, MapperSettings, Watch, map_trajectory};
+pub use mapper::{Mapped, MapperSettings, Watch, map_trajectory, map_trajectory_from};
 pub use periodic::{Orbit, detect_period, refine_orbit};
 pub use windows::{JumpStats, Window, jump_stats, label_window};

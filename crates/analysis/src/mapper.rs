@@ -7,7 +7,7 @@ use crate::features::Features;
 use crate::label::{Label, Thresholds, exponents, label};
 use crate::tangent::orthonormalize;
 use crate::windows::{JumpStats, Window, jump_stats, label_window};
-use gearbif_model::{ModelParams, RunSpec, TrajectoryEnd, simulate_landed};
+use gearbif_model::{ModelParams, RunSpec, TrajectoryEnd, simulate_landed_from};
 use gearbif_ode::{Options, Stats};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
@@ -61,6 +61,10 @@ pub struct Mapped {
     pub jumps: Option<JumpStats>,
     /// How often amplitude noise was clamped at zero.
     pub clamped: u64,
+    /// The state `(x, v)` where the run ended, at `τ = end_tau`: where the next link of a
+    /// quasi-static sweep's chain starts.
+    pub end_state: [f64; 2],
+    pub end_tau: f64,
 }
 
 /// What to watch for while mapping: catalogued attractors to stop on, and the reference
@@ -83,16 +87,35 @@ pub fn map_trajectory(
     watch: Watch<'_>,
     on_record: impl FnMut(u64, f64, [f64; 2]),
 ) -> Mapped {
+    map_trajectory_from(params, seed, 0, spec, opts, settings, watch, on_record)
+}
+
+/// [`map_trajectory`] for a run that continues its realization's clock after `offset` forcing
+/// periods (see [`gearbif_model::simulate_landed_from`]): the links of a quasi-static sweep's
+/// chain. Strobe indices `n` count from the run's own start; `τ` is the clock's.
+#[allow(clippy::too_many_arguments)]
+pub fn map_trajectory_from(
+    params: &ModelParams,
+    seed: u64,
+    offset: u64,
+    spec: &RunSpec,
+    opts: &Options,
+    settings: &MapperSettings,
+    watch: Watch<'_>,
+    on_record: impl FnMut(u64, f64, [f64; 2]),
+) -> Mapped {
     if settings.lyapunov {
-        drive::<6>(params, seed, spec, opts, settings, watch, on_record)
+        drive::<6>(params, seed, offset, spec, opts, settings, watch, on_record)
     } else {
-        drive::<2>(params, seed, spec, opts, settings, watch, on_record)
+        drive::<2>(params, seed, offset, spec, opts, settings, watch, on_record)
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn drive<const N: usize>(
     params: &ModelParams,
     seed: u64,
+    offset: u64,
     spec: &RunSpec,
     opts: &Options,
     settings: &MapperSettings,
@@ -110,30 +133,35 @@ fn drive<const N: usize>(
     let mut first_label_n = None;
     let mut stopped = None;
     let mut periods = 0;
-    let end: TrajectoryEnd<N> = simulate_landed::<N, _>(params, seed, &full, opts, |n, tau, y| {
-        periods = n;
-        let stretch = (N == 6).then(|| {
-            let y6: &mut [f64; 6] = (&mut y[..]).try_into().expect("N is 6");
-            orthonormalize(y6)
-        });
-        let p = [y[0], y[1]];
-        if n > transient && n <= last_record {
-            on_record(n, tau, p);
-        }
-        if n > transient && n <= last_label {
-            first_label_n.get_or_insert(n);
-            points.push(p);
-            if let Some(s) = stretch {
-                logs.push(s);
+    let end: TrajectoryEnd<N> =
+        simulate_landed_from::<N, _>(params, seed, offset, &full, opts, |n, tau, y| {
+            periods = n;
+            let stretch = (N == 6).then(|| {
+                let y6: &mut [f64; 6] = (&mut y[..]).try_into().expect("N is 6");
+                orthonormalize(y6)
+            });
+            let p = [y[0], y[1]];
+            if n > transient && n <= last_record {
+                on_record(n, tau, p);
             }
-        }
-        if let Some(es) = &mut watch.early_stop
-            && let Some(hit) = es.push(p)
-        {
-            stopped.get_or_insert(hit);
-        }
-        if stopped.is_some() && n >= stop_from { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
-    });
+            if n > transient && n <= last_label {
+                first_label_n.get_or_insert(n);
+                points.push(p);
+                if let Some(s) = stretch {
+                    logs.push(s);
+                }
+            }
+            if let Some(es) = &mut watch.early_stop
+                && let Some(hit) = es.push(p)
+            {
+                stopped.get_or_insert(hit);
+            }
+            if stopped.is_some() && n >= stop_from {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        });
 
     let logs_opt = (N == 6 && !logs.is_empty()).then_some(&logs[..]);
     let (label, period, lyapunov) = match stopped {
@@ -188,5 +216,7 @@ fn drive<const N: usize>(
         windows,
         jumps,
         clamped: end.clamped,
+        end_state: [end.y[0], end.y[1]],
+        end_tau: end.tau,
     }
 }

@@ -86,7 +86,7 @@ impl<const N: usize> Gear<N> {
     /// The parameters must be valid (see [`ModelParams::validate`]).
     pub fn new(params: &ModelParams, seed: u64, t0: f64, x0: f64) -> Self {
         assert!(N == 2 || N == 6, "the gear has 2 states, or 6 with its tangent dynamics");
-        let mut stiffness = StiffnessStream::new(&params.stiffness, seed);
+        let mut stiffness = StiffnessStream::starting_near(&params.stiffness, seed, t0);
         let mut piece = stiffness.next_segment();
         while piece.end <= t0 {
             piece = stiffness.next_segment();

@@ -39,4 +39,5 @@ pub use params::{FaultKind, FaultParams, ModelParams, NoiseMode, ParamError, Sti
 pub use stiffness::{Segment, StiffnessStream};
 pub use trajectory::{
     Grid, RunSpec, Sample, TrajectoryEnd, TrajectoryObserver, TrajectoryStatus, simulate, simulate_landed,
+    simulate_landed_from, start_time,
 };

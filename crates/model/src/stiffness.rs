@@ -58,6 +58,38 @@ pub struct StiffnessStream {
 impl StiffnessStream {
     /// The stiffness of the realization with this `seed`. The parameters must be valid.
     pub fn new(params: &StiffnessParams, seed: u64) -> Self {
+        Self::from_cycle(params, seed, Self::first_cycle(params))
+    }
+
+    /// The same stream as [`StiffnessStream::new`], positioned so that its first pieces cover
+    /// time `t0`: its pieces from there on are those of `new` (up to where a run of more than
+    /// 256 equal pieces is cut). Where every cycle is a function of its index alone (no pitch
+    /// noise, and amplitude noise only per tooth, drawn up front) it starts a few cycles
+    /// before `t0` at once; with `cycle` noise the draws come in cycle order, so it generates
+    /// every cycle from the start (about one draw of each kind per cycle, cheap next to the
+    /// integration of the same span). Continuing a trajectory at a later time (a quasi-static
+    /// sweep's chain) calls this.
+    pub fn starting_near(params: &StiffnessParams, seed: u64, t0: f64) -> Self {
+        let first = Self::first_cycle(params);
+        // Cycle starts are then `j·P + φ` (no pitch noise, and a high phase that cannot reach
+        // the next cycle), and amplitudes are drawn up front or not at all.
+        let by_index = params.sigma_delta_abs() == 0.0
+            && (params.noise == NoiseMode::Tooth || params.sigma_k == 0.0)
+            && params.duty < 0.999;
+        let near = ((t0 - params.phase) / params.period).floor();
+        if by_index && near.is_finite() && near - 2.0 > first as f64 && near < 2f64.powi(52) {
+            Self::from_cycle(params, seed, near as i64 - 2)
+        } else {
+            Self::from_cycle(params, seed, first)
+        }
+    }
+
+    /// Two cycles before τ = 0, so the first piece covers the start of any run.
+    fn first_cycle(params: &StiffnessParams) -> i64 {
+        (-params.phase / params.period).floor() as i64 - 2
+    }
+
+    fn from_cycle(params: &StiffnessParams, seed: u64, j0: i64) -> Self {
         let z = params.wheel_teeth as usize;
         let mut pitch = ChaCha8Rng::seed_from_u64(seed);
         pitch.set_stream(0);
@@ -95,8 +127,6 @@ impl StiffnessStream {
             clamped: 0,
             cycles: 0,
         };
-        // Start two cycles before τ = 0, so the first piece covers the start of any run.
-        let j0 = (-params.phase / params.period).floor() as i64 - 2;
         s.current = s.make_cycle(j0, None);
         s.next = s.make_cycle(j0 + 1, Some(s.current));
         s.cut_current();

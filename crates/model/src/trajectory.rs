@@ -212,6 +212,8 @@ pub fn simulate<const N: usize, O: TrajectoryObserver<N>>(
 struct Landing<const N: usize, H> {
     gear: Gear<N>,
     spec: RunSpec,
+    /// Strobe `n` of the run is strobe `offset + n` of the clock.
+    offset: u64,
     next_n: u64,
     next_switch: f64,
     hook: H,
@@ -219,7 +221,7 @@ struct Landing<const N: usize, H> {
 
 impl<const N: usize, H> Landing<N, H> {
     fn next_strobe(&self) -> f64 {
-        self.spec.strobe_time(self.next_n)
+        self.spec.strobe_time(self.offset + self.next_n)
     }
 }
 
@@ -272,16 +274,41 @@ pub fn simulate_landed<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> Cont
     opts: &Options,
     hook: H,
 ) -> TrajectoryEnd<N> {
-    let mut gear = Gear::<N>::new(params, seed, 0.0, spec.x0);
-    let next_switch = gear.next_time_event(0.0).unwrap_or(f64::INFINITY);
-    let mut sys = Landing { gear, spec: spec.clone(), next_n: 1, next_switch, hook };
+    simulate_landed_from(params, seed, 0, spec, opts, hook)
+}
+
+/// The time at which a run that continues after `offset` forcing periods of its realization's
+/// clock starts: `τ = 0` for a fresh run (`offset = 0`), else the strobe time
+/// `2π·offset + section_phase`, where the run it continues ended.
+pub fn start_time(spec: &RunSpec, offset: u64) -> f64 {
+    if offset == 0 { 0.0 } else { spec.strobe_time(offset) }
+}
+
+/// [`simulate_landed`] for a run that continues its realization's clock: it starts from
+/// `(spec.x0, spec.v0)` at [`start_time`]`(spec, offset)`, its strobe `n` (as `hook` and
+/// `spec` count them, from 1) is at `τ = 2π(offset + n) + section_phase`, and the meshing
+/// stiffness is the one realization `seed` has at those times. A quasi-static sweep chains
+/// runs this way, each starting where the last one ended.
+pub fn simulate_landed_from<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>>(
+    params: &ModelParams,
+    seed: u64,
+    offset: u64,
+    spec: &RunSpec,
+    opts: &Options,
+    hook: H,
+) -> TrajectoryEnd<N> {
+    let t0 = start_time(spec, offset);
+    let mut gear = Gear::<N>::new(params, seed, t0, spec.x0);
+    let next_switch = gear.next_time_event(t0).unwrap_or(f64::INFINITY);
+    let mut sys = Landing { gear, spec: spec.clone(), offset, next_n: 1, next_switch, hook };
     let mut watch = Watch::<N, NoStrobe> {
         strobes: Grid::new(0.0, 1.0, 1, 0),
         escape: spec.escape,
         escaped: false,
         inner: &mut NoStrobe,
     };
-    let mut out = integrate(&mut sys, 0.0, initial_state(spec), spec.end_time(), opts, &mut watch);
+    let end = spec.strobe_time(offset + spec.transient + spec.record);
+    let mut out = integrate(&mut sys, t0, initial_state(spec), end, opts, &mut watch);
     // The integration ends on the last strobe time without applying it as an event.
     if out.status == Status::Finished
         && out.t == sys.next_strobe()

@@ -10,7 +10,7 @@ use crate::job::Job;
 use crate::tasks::{Task, TaskList};
 use gearbif_analysis::{
     Attractor, Catalogue, EarlyStop, Features, Label, Mapped, MapperSettings, MatchSettings, Origin,
-    Thresholds, Watch, map_trajectory, refine_orbit,
+    Thresholds, Watch, map_trajectory, map_trajectory_from, refine_orbit,
 };
 use gearbif_model::{FaultParams, ModelParams, RunSpec};
 use gearbif_ode::Options;
@@ -140,16 +140,13 @@ pub fn prior(tasks: &TaskList, opts: &Options) -> Result<Prior, SweepError> {
     // Pilot catalogues for early stopping, on the sweep points without noise.
     if job.analysis.early_stop {
         let initial = tasks.initial_count();
-        let per_point = initial * job.sweep.realizations as u64;
         for p in 0..points {
             if models[p as usize].stiffness.is_noisy() {
                 continue;
             }
             early_stop[p as usize] = true;
             let n = PILOT_TRAJECTORIES.min(initial);
-            let pilots: Vec<Task> = (0..n)
-                .map(|i| tasks.task(p * per_point + i * initial / n * job.sweep.realizations as u64))
-                .collect();
+            let pilots: Vec<Task> = (0..n).map(|i| tasks.task(tasks.id_at(p, i * initial / n, 0))).collect();
             let mapped: Vec<Mapped> = pilots
                 .par_iter()
                 .map(|t| {
@@ -188,14 +185,31 @@ impl Prior {
         settings: &MapperSettings,
         on_record: impl FnMut(u64, f64, [f64; 2]),
     ) -> Mapped {
+        self.map_from(task, 0, model, spec, opts, settings, on_record)
+    }
+
+    /// Maps one task of `point` that continues its realization's clock after `offset` periods
+    /// (a link of a chain; see [`gearbif_analysis::map_trajectory_from`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn map_from(
+        &self,
+        task: &Task,
+        offset: u64,
+        model: &ModelParams,
+        spec: &RunSpec,
+        opts: &Options,
+        settings: &MapperSettings,
+        on_record: impl FnMut(u64, f64, [f64; 2]),
+    ) -> Mapped {
         let p = task.point as usize;
         let refs: Vec<&Attractor> =
             self.references[p].iter().map(|&id| &self.catalogue.attractors[id as usize]).collect();
         let early_stop =
             self.early_stop[p].then(|| EarlyStop::new(&self.catalogue, task.point)).filter(|e| !e.is_empty());
-        map_trajectory(
+        map_trajectory_from(
             model,
             task.seed,
+            offset,
             spec,
             opts,
             settings,
@@ -285,7 +299,7 @@ pub struct Basin {
 
 /// Basin fractions of the job's attractors, per sweep point.
 pub fn basins(catalogue: &Catalogue, tasks: &TaskList) -> Vec<Basin> {
-    let n = (tasks.initial_count() * tasks.job().sweep.realizations as u64) as f64;
+    let n = tasks.tasks_per_point() as f64;
     let names = tasks.job().axis_names();
     catalogue
         .attractors

@@ -108,6 +108,41 @@ pub struct SweepSection {
     pub initial: InitialSpec,
     /// Noise realizations per point, varying fastest.
     pub realizations: u32,
+    /// `follow` and `direction`: a quasi-static sweep along one axis (SPEC §8). Absent from the
+    /// JSON of jobs without one, so their fingerprints are those of older builds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub follow: Option<Follow>,
+}
+
+/// Which way a quasi-static sweep runs along its axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Direction {
+    /// The axis in file order.
+    Up,
+    /// The axis in reverse order.
+    Down,
+    /// Up, then down from where the up chain ended.
+    Both,
+}
+
+impl Direction {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Direction::Up => "up",
+            Direction::Down => "down",
+            Direction::Both => "both",
+        }
+    }
+}
+
+/// `[sweep] follow = "PATH"` and `direction`: the tasks along axis `path` form chains, each
+/// starting from the previous one's final state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Follow {
+    /// The followed axis, one of the sweep's.
+    pub path: String,
+    pub direction: Direction,
 }
 
 /// `[analysis]`: validated and recorded; the labeller that uses it comes later.
@@ -124,6 +159,18 @@ pub struct AnalysisSection {
     pub window: u64,
     /// The longest period the labeller looks for.
     pub max_period: u32,
+    /// Attractors of neighbouring sweep points are one when the Hausdorff distance between
+    /// their strobe sets (orbit points, or the centres of occupied cells) is below this, in
+    /// units of `x` and `v` (see docs/analysis.md). Left out of the job's JSON at its default.
+    #[serde(skip_serializing_if = "is_default_match_distance")]
+    pub match_distance: f64,
+}
+
+/// The default `[analysis] match_distance`.
+pub const DEFAULT_MATCH_DISTANCE: f64 = 0.5;
+
+fn is_default_match_distance(d: &f64) -> bool {
+    *d == DEFAULT_MATCH_DISTANCE
 }
 
 impl Default for AnalysisSection {
@@ -134,6 +181,7 @@ impl Default for AnalysisSection {
             early_stop: false,
             window: 100,
             max_period: 64,
+            match_distance: DEFAULT_MATCH_DISTANCE,
         }
     }
 }
@@ -265,6 +313,12 @@ impl Job {
         if a.max_period == 0 {
             return Err(r.error(&["analysis", "max_period"], "must be at least 1"));
         }
+        if !(a.match_distance > 0.0 && a.match_distance.is_finite()) {
+            return Err(r.error(
+                &["analysis", "match_distance"],
+                format!("must be a positive, finite distance, got {}", a.match_distance),
+            ));
+        }
 
         let sweep = parse_sweep(&r, &raw.sweep, &model)?;
         let mut job = Job {
@@ -348,6 +402,8 @@ pub fn apply_axis(
 fn parse_sweep(r: &Reader<'_>, table: &toml::Table, model: &ModelParams) -> Result<SweepSection, JobError> {
     let mut initial = None;
     let mut realizations = 1u32;
+    let mut follow: Option<String> = None;
+    let mut direction: Option<Direction> = None;
     // (path, spec, its key path in the file)
     let mut axes: Vec<(String, AxisSpec, Vec<String>)> = Vec::new();
     for (key, value) in table {
@@ -369,6 +425,24 @@ fn parse_sweep(r: &Reader<'_>, table: &toml::Table, model: &ModelParams) -> Resu
                             )
                         },
                     )?;
+            }
+            "follow" => {
+                let path = value.as_str().ok_or_else(|| {
+                    r.error(
+                        &["sweep", "follow"],
+                        format!("must be the path of one of the sweep's axes, as a string, such as follow = \"model.omega\"; got {value}"),
+                    )
+                })?;
+                follow = Some(path.to_string());
+            }
+            "direction" => {
+                let d = value.clone().try_into().map_err(|_| {
+                    r.error(
+                        &["sweep", "direction"],
+                        format!("must be \"up\", \"down\" or \"both\", got {value}"),
+                    )
+                })?;
+                direction = Some(d);
             }
             _ => collect_axes(r, &mut vec!["sweep".to_string(), key.clone()], value, &mut axes)?,
         }
@@ -392,7 +466,44 @@ fn parse_sweep(r: &Reader<'_>, table: &toml::Table, model: &ModelParams) -> Resu
         validate_axis(r, model, &path, &spec, &at)?;
         out.push(Axis { path, spec });
     }
-    Ok(SweepSection { axes: out, initial, realizations })
+    let follow = validate_follow(r, &out, &initial, follow, direction)?;
+    Ok(SweepSection { axes: out, initial, realizations, follow })
+}
+
+/// `follow` must name one of the axes by its path and needs a fixed set of starts; `direction`
+/// needs `follow`.
+fn validate_follow(
+    r: &Reader<'_>,
+    axes: &[Axis],
+    initial: &InitialSpec,
+    follow: Option<String>,
+    direction: Option<Direction>,
+) -> Result<Option<Follow>, JobError> {
+    let Some(path) = follow else {
+        return match direction {
+            Some(_) => Err(r.error(
+                &["sweep", "direction"],
+                "direction needs follow: name the axis to follow, such as follow = \"model.omega\"",
+            )),
+            None => Ok(None),
+        };
+    };
+    let Some(axis) = axes.iter().find(|a| a.path == path) else {
+        let names: Vec<&str> = axes.iter().map(|a| a.path.as_str()).collect();
+        let have = if names.is_empty() {
+            "the sweep has no model axis".to_string()
+        } else {
+            format!("its axes are {}", names.join(", "))
+        };
+        return Err(r.error(&["sweep", "follow"], format!("{path:?} is not an axis of this sweep; {have}")));
+    };
+    if matches!(initial, InitialSpec::Random { .. }) {
+        return Err(r.error(
+            &["sweep", "follow"],
+            "a quasi-static sweep follows each start along its axis, so it takes initial = { list = … } or { grid = … }, not random initial conditions",
+        ));
+    }
+    Ok(Some(Follow { path: axis.path.clone(), direction: direction.unwrap_or(Direction::Both) }))
 }
 
 /// Walks `sweep.<key>`: a table with `list`, `linspace` or `logspace` is an axis whose path is
@@ -408,7 +519,7 @@ fn collect_axes(
     if !path.starts_with("model.") && path != "model" {
         return Err(r.error(
             at,
-            "unknown key; [sweep] takes `initial`, `realizations` and model parameter axes such as \"model.stiffness.sigma_k\" = { linspace = [0.0, 0.4, 201] }",
+            "unknown key; [sweep] takes `initial`, `realizations`, `follow`, `direction` and model parameter axes such as \"model.stiffness.sigma_k\" = { linspace = [0.0, 0.4, 201] }",
         ));
     }
     let Some(table) = value.as_table() else {
@@ -633,6 +744,35 @@ mod tests {
         assert_eq!(j.model.stiffness.fault.teeth, [0, 1]);
         assert!(j.model.fault.is_none());
         assert!(j.to_json().contains("\"teeth\":[0,1]"));
+    }
+
+    #[test]
+    fn follow_names_an_axis_and_a_direction() {
+        let j = parse(&format!("{BASE}follow = \"model.zeta\"\n")).unwrap();
+        assert_eq!(j.sweep.follow, Some(Follow { path: "model.zeta".into(), direction: Direction::Both }));
+        assert!(j.to_json().contains("\"follow\":{\"path\":\"model.zeta\",\"direction\":\"both\"}"));
+        assert!(!parse(BASE).unwrap().to_json().contains("follow"), "absent without follow");
+        let at = |text: String| {
+            let e = parse(&text).unwrap_err();
+            (e.key.clone().unwrap_or_default(), e.position.map(|p| p.0), e.to_string())
+        };
+        let (key, line, msg) = at(format!("{BASE}follow = \"model.eta\"\n"));
+        assert_eq!((key.as_str(), line), ("sweep.follow", Some(10)));
+        assert!(msg.contains("not an axis") && msg.contains("model.omega, model.zeta"), "{msg}");
+        let (key, line, msg) = at(format!("{BASE}follow = \"model.zeta\"\ndirection = \"upward\"\n"));
+        assert_eq!((key.as_str(), line), ("sweep.direction", Some(11)));
+        assert!(msg.contains("\"up\", \"down\" or \"both\""), "{msg}");
+        let random = BASE.replace(
+            "initial = { list = [[-9.0, 1.0]] }",
+            "initial = { random = { n = 4, x0 = [-1.0, 1.0], v0 = [-1.0, 1.0] } }\nfollow = \"model.omega\"",
+        );
+        let (key, line, msg) = at(random);
+        assert_eq!((key.as_str(), line), ("sweep.follow", Some(10)));
+        assert!(msg.contains("random"), "{msg}");
+        let (key, _, _) = at(format!("{BASE}direction = \"up\"\n"));
+        assert_eq!(key, "sweep.direction");
+        let (key, _, _) = at(format!("{BASE}[analysis]\nmatch_distance = 0.0\n"));
+        assert_eq!(key, "analysis.match_distance");
     }
 
     #[test]

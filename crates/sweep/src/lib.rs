@@ -39,6 +39,7 @@
 
 pub mod analysis;
 pub mod axis;
+pub mod chains;
 mod error;
 pub mod estimate;
 pub mod job;
@@ -51,9 +52,10 @@ pub mod shard;
 pub mod tasks;
 
 pub use axis::{AxisSpec, InitialSpec};
+pub use chains::{ChainLayout, Link};
 pub use error::{JobError, SweepError};
 pub use estimate::{Calibration, Estimate, estimate};
-pub use job::{Axis, Job, default_out_dir};
+pub use job::{Axis, Direction, Follow, Job, default_out_dir};
 pub use layout::{Layout, Manifest, RunState, StatusCounts};
 pub use plot_section::{Figure, PlotSection, TimeAxis};
 pub use runner::{MergeOptions, MergeSummary, NoProgress, Progress, RunOptions, RunSummary, merge, run};

@@ -4,7 +4,11 @@
 //! slowest), then the initial conditions, then the realizations (fastest). Task `i` is found by
 //! reading `i` in the mixed radix of those lengths, so no list is ever built. Its seed is
 //! [`task_seed`]`(job.seed, i)`. Chunk `c` holds tasks `c·chunk .. min((c+1)·chunk, len)`.
+//!
+//! A follow job (`[sweep] follow`) orders its tasks by chain instead, and its chunks hold whole
+//! chains: see [`crate::chains`].
 
+use crate::chains::{ChainLayout, Link};
 use crate::job::{Axis, Job, apply_axis};
 use crate::seed::task_seed;
 use gearbif_model::{ModelParams, ParamError};
@@ -20,6 +24,8 @@ pub struct Task {
     pub realization: u32,
     /// The index of its model point (its position in the product of the model axes).
     pub point: u64,
+    /// Its place in a quasi-static sweep's chain (follow jobs only).
+    pub link: Option<Link>,
 }
 
 /// The tasks of a job.
@@ -31,6 +37,7 @@ pub struct TaskList {
     initial: u64,
     realizations: u64,
     len: u64,
+    chains: Option<ChainLayout>,
 }
 
 /// `index` in the mixed radix `lens` (the last digit fastest).
@@ -56,7 +63,14 @@ impl TaskList {
     /// The task count of a job, or `None` if it overflows.
     pub fn checked_len(job: &Job) -> Option<u64> {
         let points = job.sweep.axes.iter().try_fold(1u64, |acc, a| acc.checked_mul(a.spec.len()))?;
-        points.checked_mul(job.sweep.initial.checked_len()?)?.checked_mul(job.sweep.realizations as u64)
+        let directions = match &job.sweep.follow {
+            Some(f) if f.direction == crate::job::Direction::Both => 2,
+            _ => 1,
+        };
+        points
+            .checked_mul(job.sweep.initial.checked_len()?)?
+            .checked_mul(job.sweep.realizations as u64)?
+            .checked_mul(directions)
     }
 
     /// The tasks of a validated job.
@@ -66,7 +80,41 @@ impl TaskList {
         let initial = job.sweep.initial.len();
         let realizations = job.sweep.realizations as u64;
         let len = Self::checked_len(job).expect("a validated job's task count fits");
-        TaskList { job: job.clone(), axis_lens, points, initial, realizations, len }
+        let chains = ChainLayout::of(job);
+        TaskList { job: job.clone(), axis_lens, points, initial, realizations, len, chains }
+    }
+
+    /// The chains of a follow job.
+    pub fn chains(&self) -> Option<&ChainLayout> {
+        self.chains.as_ref()
+    }
+
+    /// Tasks per model point: one per initial condition and realization, and per direction
+    /// of a follow job.
+    pub fn tasks_per_point(&self) -> u64 {
+        self.initial * self.realizations * self.chains.as_ref().map_or(1, |c| c.directions())
+    }
+
+    /// The id of the task at `point` from initial condition `k`, realization `r` (the up chain's
+    /// task, or the only direction's, in a follow job).
+    pub fn id_at(&self, point: u64, k: u64, r: u64) -> u64 {
+        let Some(c) = &self.chains else {
+            return (point * self.initial + k) * self.realizations + r;
+        };
+        let idx = digits(point, &self.axis_lens);
+        let other = idx
+            .iter()
+            .zip(&self.axis_lens)
+            .enumerate()
+            .filter(|(i, _)| *i != c.axis)
+            .fold(0, |acc, (_, (&d, &n))| acc * n + d);
+        let group = (other * self.initial + k) * self.realizations + r;
+        let direction = if c.direction == crate::job::Direction::Down {
+            crate::job::Direction::Down
+        } else {
+            crate::job::Direction::Up
+        };
+        c.task_at(group, direction, idx[c.axis]).expect("the job runs this direction")
     }
 
     pub fn job(&self) -> &Job {
@@ -94,12 +142,29 @@ impl TaskList {
     /// Task `id`, `id < len()`.
     pub fn task(&self, id: u64) -> Task {
         assert!(id < self.len, "task {id} of {}", self.len);
-        let realization = id % self.realizations;
-        let rest = id / self.realizations;
+        let Some(c) = &self.chains else {
+            let realization = id % self.realizations;
+            let rest = id / self.realizations;
+            let k = rest % self.initial;
+            let point = rest / self.initial;
+            let (x0, v0) = self.job.sweep.initial.point(k, self.job.seed);
+            let seed = task_seed(self.job.seed, id);
+            return Task { id, seed, x0, v0, realization: realization as u32, point, link: None };
+        };
+        let link = c.link(id);
+        let realization = link.group % self.realizations;
+        let rest = link.group / self.realizations;
         let k = rest % self.initial;
-        let point = rest / self.initial;
+        let other = rest / self.initial;
+        // The point: the other axes' digits of `other`, the followed axis's index in its place.
+        let mut other_lens = self.axis_lens.clone();
+        other_lens.remove(c.axis);
+        let mut idx = digits(other, &other_lens);
+        idx.insert(c.axis, link.axis_index);
+        let point = idx.iter().zip(&self.axis_lens).fold(0, |acc, (&d, &n)| acc * n + d);
         let (x0, v0) = self.job.sweep.initial.point(k, self.job.seed);
-        Task { id, seed: task_seed(self.job.seed, id), x0, v0, realization: realization as u32, point }
+        let seed = c.seed(self.job.seed, link.group);
+        Task { id, seed, x0, v0, realization: realization as u32, point, link: Some(link) }
     }
 
     /// The axis values of model point `point`, in axis order.
@@ -118,9 +183,9 @@ impl TaskList {
         Ok(m)
     }
 
-    /// Tasks per chunk.
+    /// Tasks per chunk: `[run] chunk`, rounded to whole groups of chains in a follow job.
     pub fn chunk_size(&self) -> u64 {
-        self.job.run.chunk
+        self.chains.as_ref().map_or(self.job.run.chunk, |c| c.chunk_size(self.job.run.chunk))
     }
 
     /// How many chunks the job has.
