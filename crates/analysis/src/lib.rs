@@ -11,6 +11,8 @@
 //! - [`features`] and [`catalogue`]: trajectories grouped into attractors per sweep point
 //!   (orbits up to a cyclic shift, other attractors by the overlap of their occupied cells),
 //!   with deterministic ids, and early stopping once a trajectory is certain of one;
+//! - [`matching`]: those attractors joined along the sweep axes by the distance between their
+//!   sets, so an attractor that moves with the parameters keeps one id;
 //! - [`windows`]: windows of noisy trajectories labelled against the ideal gear's attractors,
 //!   and their jumps.
 //!
@@ -37,6 +39,7 @@ pub mod catalogue;
 pub mod features;
 pub mod label;
 pub mod mapper;
+pub mod matching;
 pub mod periodic;
 pub mod tangent;
 pub mod windows;
@@ -45,5 +48,6 @@ pub use catalogue::{Attractor, Catalogue, EarlyStop, MatchSettings, Origin, Stop
 pub use features::Features;
 pub use label::{Label, Thresholds, exponents, label};
 pub use mapper::{Mapped, MapperSettings, Watch, map_trajectory, map_trajectory_from};
+pub use matching::{Matching, match_along_axes, set_distance};
 pub use periodic::{Orbit, detect_period, refine_orbit};
 pub use windows::{JumpStats, Window, jump_stats, label_window};
