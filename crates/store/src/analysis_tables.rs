@@ -85,6 +85,10 @@ pub struct AttractorRow<'a> {
     pub multipliers: Option<[(f64, f64); 2]>,
     /// Whether Newton's shooting converged on the orbit.
     pub refined: Option<bool>,
+    /// Matched along the axis of births and deaths: no attractor of this id at the previous
+    /// point (`born`) or at the next (`dies`); false at the axis's ends.
+    pub born: bool,
+    pub dies: bool,
 }
 
 /// Rows of `attractors.parquet`; see [`AttractorRow`] for the columns.
@@ -105,6 +109,8 @@ pub struct AttractorRows {
     multiplier_re: ListBuilder<Float64Builder>,
     multiplier_im: ListBuilder<Float64Builder>,
     refined: BooleanBuilder,
+    born: BooleanBuilder,
+    dies: BooleanBuilder,
 }
 
 fn list(name: &str, nullable: bool) -> Field {
@@ -129,6 +135,8 @@ impl AttractorRows {
             multiplier_re: ListBuilder::new(Float64Builder::new()),
             multiplier_im: ListBuilder::new(Float64Builder::new()),
             refined: BooleanBuilder::new(),
+            born: BooleanBuilder::new(),
+            dies: BooleanBuilder::new(),
         }
     }
 
@@ -150,6 +158,8 @@ impl AttractorRows {
             list("multiplier_re", true),
             list("multiplier_im", true),
             Field::new("refined", DataType::Boolean, true),
+            Field::new("born", DataType::Boolean, false),
+            Field::new("dies", DataType::Boolean, false),
         ]);
         Arc::new(Schema::new(fields))
     }
@@ -186,6 +196,8 @@ impl AttractorRows {
             }
         }
         self.refined.append_option(r.refined);
+        self.born.append_value(r.born);
+        self.dies.append_value(r.dies);
     }
 
     pub fn take_batch(&mut self) -> RecordBatch {
@@ -198,7 +210,7 @@ impl AttractorRows {
         for col in &mut self.axes {
             cols.push(Arc::new(col.finish()));
         }
-        cols.extend::<[ArrayRef; 9]>([
+        cols.extend::<[ArrayRef; 11]>([
             Arc::new(self.members.finish()),
             Arc::new(self.basin_fraction.finish()),
             Arc::new(self.basin_stderr.finish()),
@@ -208,6 +220,8 @@ impl AttractorRows {
             Arc::new(self.multiplier_re.finish()),
             Arc::new(self.multiplier_im.finish()),
             Arc::new(self.refined.finish()),
+            Arc::new(self.born.finish()),
+            Arc::new(self.dies.finish()),
         ]);
         RecordBatch::try_new(self.schema.clone(), cols).expect("columns match the schema")
     }

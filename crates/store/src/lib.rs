@@ -21,6 +21,7 @@
 
 mod analysis_tables;
 mod encodings;
+mod hysteresis_table;
 mod read;
 mod sink;
 mod tables;
@@ -28,7 +29,8 @@ mod task_table;
 
 pub use analysis_tables::{AttractorRow, AttractorRows, WindowRows};
 pub use encodings::strobe_encodings;
+pub use hysteresis_table::{HysteresisRow, HysteresisRows};
 pub use read::{BatchIter, ParquetSource};
 pub use sink::{ParquetSink, StoreError, temporary_path};
 pub use tables::{SeriesRows, StrobeRows};
-pub use task_table::{TaskRow, TaskRows};
+pub use task_table::{TaskRow, TaskRows, TaskStart};

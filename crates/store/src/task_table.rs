@@ -36,13 +36,67 @@ pub struct TaskRow<'a> {
     pub mean_dwell_chaotic: Option<f64>,
     /// How often amplitude noise was clamped at zero.
     pub clamped: u64,
+    /// Where the task started, and its place in a quasi-static sweep's chain.
+    pub start: TaskStart<'a>,
+}
+
+/// The columns of a task's start (SPEC §8): `direction` (`up`, `down`, null outside a chain),
+/// `chain` (u64), `step` (u32, the index along the chain; both null outside a chain), and
+/// `x_start`, `v_start`, the state it started from (`x0`, `v0` outside a chain).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskStart<'a> {
+    pub direction: Option<&'a str>,
+    pub chain: Option<u64>,
+    pub step: Option<u32>,
+    pub x_start: f64,
+    pub v_start: f64,
+}
+
+/// The start columns' buffers.
+#[derive(Debug, Default)]
+struct StartColumns {
+    direction: StringBuilder,
+    chain: UInt64Builder,
+    step: UInt32Builder,
+    x_start: Float64Builder,
+    v_start: Float64Builder,
+}
+
+impl StartColumns {
+    fn fields() -> [Field; 5] {
+        [
+            Field::new("direction", DataType::Utf8, true),
+            Field::new("chain", DataType::UInt64, true),
+            Field::new("step", DataType::UInt32, true),
+            Field::new("x_start", DataType::Float64, false),
+            Field::new("v_start", DataType::Float64, false),
+        ]
+    }
+
+    fn push(&mut self, s: &TaskStart<'_>) {
+        self.direction.append_option(s.direction);
+        self.chain.append_option(s.chain);
+        self.step.append_option(s.step);
+        self.x_start.append_value(s.x_start);
+        self.v_start.append_value(s.v_start);
+    }
+
+    fn finish(&mut self) -> [ArrayRef; 5] {
+        [
+            Arc::new(self.direction.finish()),
+            Arc::new(self.chain.finish()),
+            Arc::new(self.step.finish()),
+            Arc::new(self.x_start.finish()),
+            Arc::new(self.v_start.finish()),
+        ]
+    }
 }
 
 /// Column buffers of `tasks.parquet` (SPEC §5): `task_id`, `seed`, `x0`, `v0`, `realization`,
 /// one f64 column per sweep axis named by its path, then `status`, `label`, `period`,
 /// `attractor_id`, `lyapunov_max`, `lyapunov_min`, `regular_fraction`, `jumps`, `rhs_evals`,
 /// `events`, and after those `periods`, `stop_reason`, `mean_dwell_regular`,
-/// `mean_dwell_chaotic`, `clamped`. Values that were not computed are null, never NaN.
+/// `mean_dwell_chaotic`, `clamped`, then the start's columns ([`TaskStart`]). Values that were not computed are null, never NaN.
 #[derive(Debug)]
 pub struct TaskRows {
     schema: SchemaRef,
@@ -67,6 +121,7 @@ pub struct TaskRows {
     mean_dwell_regular: Float64Builder,
     mean_dwell_chaotic: Float64Builder,
     clamped: UInt64Builder,
+    start: StartColumns,
     len: usize,
 }
 
@@ -102,6 +157,7 @@ impl TaskRows {
             mean_dwell_regular: Float64Builder::new(),
             mean_dwell_chaotic: Float64Builder::new(),
             clamped: UInt64Builder::new(),
+            start: StartColumns::default(),
             len: 0,
         }
     }
@@ -133,6 +189,7 @@ impl TaskRows {
             Field::new("mean_dwell_chaotic", DataType::Float64, true),
             Field::new("clamped", DataType::UInt64, false),
         ]);
+        fields.extend(StartColumns::fields());
         Arc::new(Schema::new(fields))
     }
 
@@ -162,6 +219,7 @@ impl TaskRows {
         self.mean_dwell_regular.append_option(finite(row.mean_dwell_regular));
         self.mean_dwell_chaotic.append_option(finite(row.mean_dwell_chaotic));
         self.clamped.append_value(row.clamped);
+        self.start.push(&row.start);
         self.len += 1;
     }
 
@@ -202,6 +260,7 @@ impl TaskRows {
             Arc::new(self.mean_dwell_chaotic.finish()),
             Arc::new(self.clamped.finish()),
         ]);
+        cols.extend(self.start.finish());
         self.len = 0;
         RecordBatch::try_new(self.schema.clone(), cols).expect("columns match the schema")
     }
@@ -236,6 +295,7 @@ mod tests {
             mean_dwell_regular: None,
             mean_dwell_chaotic: Some(600.0),
             clamped: 0,
+            start: TaskStart { direction: None, chain: None, step: None, x_start: -9.0, v_start: 1.0 },
         });
         let batch = rows.take_batch();
         let names: Vec<_> = batch.schema().fields().iter().map(|f| f.name().clone()).collect();
