@@ -9,8 +9,8 @@ use crate::error::SweepError;
 use crate::job::Job;
 use crate::tasks::{Task, TaskList};
 use gearbif_analysis::{
-    Attractor, Catalogue, EarlyStop, Features, Label, Mapped, MapperSettings, MatchSettings, Origin,
-    Thresholds, Watch, map_trajectory, map_trajectory_from, refine_orbit,
+    Attractor, Catalogue, EarlyStop, Features, Label, Mapped, MapperSettings, MatchSettings, Matching,
+    Origin, Thresholds, Watch, map_trajectory, map_trajectory_from, match_along_axes, refine_orbit,
 };
 use gearbif_model::{FaultParams, ModelParams, RunSpec};
 use gearbif_ode::Options;
@@ -239,14 +239,26 @@ pub struct Assigned {
     pub label: Label,
 }
 
-/// Adds a task to the catalogue, in task order.
+/// Whether features are of a bounded motion that contracts but does not repeat (a periodic
+/// orbit shaken by noise, or one not yet settled): unresolved, with `λ_max < −zero`.
+fn contracting(f: &Features) -> bool {
+    f.label == Label::Unresolved
+        && !f.cells.is_empty()
+        && f.lyapunov.is_some_and(|l| l[0] < -Thresholds::default().zero)
+}
+
+/// Adds a task to the catalogue, in task order. A contracting unresolved run that matches no
+/// attractor founds one of its own, so that it can be matched along the axes.
 pub fn assign(catalogue: &mut Catalogue, t: &TaskFeatures) -> Assigned {
+    let origin = Origin { seed: t.seed, n0: t.orbit_n0 };
     let id = match t.stopped {
         Some(id) => {
             catalogue.add_member(id);
             Some(id)
         }
-        None => catalogue.assign(t.point, &t.features, Origin { seed: t.seed, n0: t.orbit_n0 }),
+        None => catalogue
+            .assign(t.point, &t.features, origin)
+            .or_else(|| contracting(&t.features).then(|| catalogue.found(t.point, &t.features, origin))),
     };
     let label = match (t.features.label, id) {
         (Label::Unresolved, Some(id)) => catalogue.attractors[id as usize].label,
@@ -324,4 +336,24 @@ pub fn basins(catalogue: &Catalogue, tasks: &TaskList) -> Vec<Basin> {
             }
         })
         .collect()
+}
+
+/// The axis along which births and deaths are read: the followed one, else the figures' x
+/// axis, else the first.
+pub fn births_axis(job: &Job) -> Option<usize> {
+    let names = job.axis_names();
+    let by_path = |p: &String| names.iter().position(|n| n == p);
+    job.sweep
+        .follow
+        .as_ref()
+        .and_then(|f| by_path(&f.path))
+        .or_else(|| job.plot.x_axis.as_ref().and_then(by_path))
+        .or((!names.is_empty()).then_some(0))
+}
+
+/// The catalogue's attractors matched along the job's axes (`[analysis] match_distance`).
+pub fn match_catalogue(catalogue: &Catalogue, tasks: &TaskList) -> Matching {
+    let job = tasks.job();
+    let lens: Vec<u64> = job.sweep.axes.iter().map(|a| a.spec.len()).collect();
+    match_along_axes(catalogue, &lens, job.analysis.match_distance, births_axis(job))
 }

@@ -6,6 +6,7 @@
 //! DIR/strobe/part-000000.parquet    strobe rows of chunk 0, in task order, then n
 //! DIR/attractors.parquet            the attractor catalogue (written at the end)
 //! DIR/windows.parquet               labelled windows of noisy or faulty runs (at the end)
+//! DIR/hysteresis.parquet            up/down intervals of a follow job (at the end)
 //! DIR/chunks/tasks-000000.parquet   task rows of chunk 0 (while the run is incomplete)
 //! DIR/chunks/features-000000.json   their attractor features, for the catalogue
 //! DIR/chunks/windows-000000.parquet their windows
@@ -81,6 +82,10 @@ impl Layout {
     }
     pub fn attractors(&self) -> PathBuf {
         self.dir.join("attractors.parquet")
+    }
+    /// `hysteresis.parquet`, of a follow job that runs both ways.
+    pub fn hysteresis(&self) -> PathBuf {
+        self.dir.join("hysteresis.parquet")
     }
     /// `shards/`: the manifests of the shards of a sharded run.
     pub fn shard_dir(&self) -> PathBuf {

@@ -42,6 +42,7 @@ pub mod axis;
 pub mod chains;
 mod error;
 pub mod estimate;
+pub mod hysteresis;
 pub mod job;
 pub mod layout;
 mod locate;

@@ -1,11 +1,13 @@
 //! Assembly: the job's final tables from its chunks' files, once every chunk is done.
 //!
 //! `tasks.parquet` is the chunks' task rows in chunk order with the attractor ids of the
-//! catalogue; `attractors.parquet` and `windows.parquet` follow. The end of an unsharded run and
+//! catalogue matched along the axes; `attractors.parquet`, `windows.parquet` and, for a follow
+//! job run both ways, `hysteresis.parquet` follow. The end of an unsharded run and
 //! `gearbif merge` both end the job here, through [`complete`], so their tables are the same.
 
 use crate::analysis::{self, Assigned, Basin, Prior, TaskFeatures};
 use crate::error::SweepError;
+use crate::hysteresis;
 use crate::layout::{Layout, Manifest, RunState, StatusCounts, Timings};
 use crate::tasks::TaskList;
 use arrow_array::{Array, RecordBatch, StringArray, UInt32Array};
@@ -152,7 +154,16 @@ fn assemble(
         }
     }
     analysis::refine(&mut catalogue, tasks);
-    let basins = analysis::basins(&catalogue, tasks);
+    // Every attractor id written from here on is the matched one.
+    let matching = analysis::match_catalogue(&catalogue, tasks);
+    let matched = |id: Option<u32>| id.map(|i| matching.ids[i as usize]);
+    for a in &mut assigned {
+        a.attractor_id = matched(a.attractor_id);
+    }
+    let mut basins = analysis::basins(&catalogue, tasks);
+    for b in &mut basins {
+        b.attractor_id = matching.ids[b.attractor_id as usize];
+    }
 
     let schema = TaskRows::schema(&axis_names);
     let id_col = schema.index_of("attractor_id").expect("tasks schema has attractor_id");
@@ -202,9 +213,10 @@ fn assemble(
         } else {
             a.orbit.iter().map(|p| (p[0], p[1])).unzip()
         };
-        let basin = basins.iter().find(|b| b.attractor_id == a.id);
+        let id = matching.ids[a.id as usize];
+        let basin = basins.iter().find(|b| b.attractor_id == id && b.point == a.point);
         rows.push(&AttractorRow {
-            attractor_id: a.id,
+            attractor_id: id,
             kind: if a.reference { "reference" } else { "attractor" },
             label: a.label.as_str(),
             period: a.period,
@@ -217,6 +229,8 @@ fn assemble(
             lyapunov_max: a.lyapunov_max,
             multipliers: a.multipliers,
             refined: a.period.map(|_| a.multipliers.is_some()),
+            born: matching.born[a.id as usize],
+            dies: matching.dies[a.id as usize],
         });
     }
     let mut sink = ParquetSink::create(&layout.attractors(), AttractorRows::schema(&axis_names), &meta)?;
@@ -230,10 +244,31 @@ fn assemble(
             continue;
         }
         for batch in ParquetSource::open(&path)?.batches(ASSEMBLY_BATCH)? {
-            sink.write(&batch?)?;
+            sink.write(&rematch_windows(batch?, &matching.ids, &path)?)?;
         }
     }
     sink.finish()?;
 
-    Ok(Assembled { strobe_rows, status, basins, attractors: catalogue.attractors.len() as u64 })
+    if let Some(mut rows) = hysteresis::rows(tasks, &hysteresis::intervals(tasks, &assigned))
+        && tasks.chains().is_some_and(|c| c.directions() == 2)
+    {
+        let batch = rows.take_batch();
+        let mut sink = ParquetSink::create(&layout.hysteresis(), batch.schema(), &meta)?;
+        sink.write(&batch)?;
+        sink.finish()?;
+    }
+
+    Ok(Assembled { strobe_rows, status, basins, attractors: matching.count as u64 })
+}
+
+/// A chunk's windows with their (reference) attractor ids matched along the axes.
+fn rematch_windows(batch: RecordBatch, ids: &[u32], path: &Path) -> Result<RecordBatch, SweepError> {
+    let corrupt = |what: &str| SweepError::Corrupt(format!("{}: {what}", path.display()));
+    let schema = batch.schema();
+    let col = schema.index_of("attractor_id").map_err(|_| corrupt("no attractor_id column"))?;
+    let old = batch.column(col).as_any().downcast_ref::<UInt32Array>().ok_or_else(|| corrupt("attractor_id is not u32"))?;
+    let new: UInt32Array = old.iter().map(|id| id.and_then(|i| ids.get(i as usize).copied())).collect();
+    let mut columns = batch.columns().to_vec();
+    columns[col] = Arc::new(new);
+    RecordBatch::try_new(schema, columns).map_err(|e| corrupt(&e.to_string()))
 }

@@ -15,7 +15,7 @@ use crate::tasks::{Task, TaskList};
 use gearbif_analysis::{Label, Mapped, MapperSettings};
 use gearbif_model::{ModelParams, RunSpec};
 use gearbif_ode::Options;
-use gearbif_store::{ParquetSink, StrobeRows, TaskRow, TaskRows, WindowRows, strobe_encodings};
+use gearbif_store::{ParquetSink, StrobeRows, TaskRow, TaskRows, TaskStart, WindowRows, strobe_encodings};
 use rayon::prelude::*;
 use serde_json::json;
 use std::path::Path;
@@ -75,8 +75,30 @@ pub(super) struct Live {
 /// One task's results.
 struct TaskOutput {
     task: Task,
+    /// The state it started from.
+    start: [f64; 2],
     mapped: Mapped,
     strobe: StrobeRows,
+}
+
+/// Where the next task of a chain starts: the state and the clock (periods of the chain's
+/// realization run so far).
+#[derive(Debug, Clone, Copy)]
+struct Handover {
+    state: [f64; 2],
+    offset: u64,
+}
+
+impl Handover {
+    /// The next task starts where `out` ended, on the clock after its periods; after a failed
+    /// task (escaped, step underflow, chattering) it starts again from the chain's initial
+    /// condition, the clock still running.
+    fn after(out: &TaskOutput, offset: u64) -> Handover {
+        let m = &out.mapped;
+        let ok = m.status == gearbif_model::TrajectoryStatus::Ok && m.end_state.iter().all(|v| v.is_finite());
+        let state = if ok { m.end_state } else { [out.task.x0, out.task.v0] };
+        Handover { state, offset: offset + m.periods }
+    }
 }
 
 impl Executor<'_> {
@@ -106,12 +128,15 @@ impl Executor<'_> {
         ]
     }
 
-    fn run_task(&self, id: u64, model: &ModelParams) -> TaskOutput {
+    /// Runs task `id` from `from` (the chain's handover; `None` for a chain's first task,
+    /// which starts from its initial condition at `τ = 0`).
+    fn run_task(&self, id: u64, model: &ModelParams, from: Option<Handover>) -> TaskOutput {
         let task = self.tasks.task(id);
         let job = self.tasks.job();
+        let Handover { state: start, offset } = from.unwrap_or(Handover { state: [task.x0, task.v0], offset: 0 });
         let spec = RunSpec {
-            x0: task.x0,
-            v0: task.v0,
+            x0: start[0],
+            v0: start[1],
             transient: job.run.transient,
             record: job.run.record,
             section_phase: job.run.section_phase,
@@ -119,7 +144,7 @@ impl Executor<'_> {
         };
         let mut rows = StrobeRows::default();
         let t0 = Instant::now();
-        let mapped = self.prior.map(&task, model, &spec, &self.options, &self.settings, |n, tau, p| {
+        let mapped = self.prior.map_from(&task, offset, model, &spec, &self.options, &self.settings, |n, tau, p| {
             // A non-finite point is skipped, never written.
             if tau.is_finite() && p.iter().all(|v| v.is_finite()) {
                 rows.push(id, n as u32, tau, p[0], p[1]);
@@ -128,7 +153,19 @@ impl Executor<'_> {
         self.task_nanos.fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
         self.computed.fetch_add(1, Ordering::Relaxed);
         self.progress.advance(1);
-        TaskOutput { task, mapped, strobe: rows }
+        TaskOutput { task, start, mapped, strobe: rows }
+    }
+
+    /// Runs a chain's tasks in order, each from where the one before it ended.
+    fn run_chain<'m>(&self, chain: &[u64], model_of: impl Fn(u64) -> &'m ModelParams) -> Vec<TaskOutput> {
+        let mut from: Option<Handover> = None;
+        let mut out = Vec::with_capacity(chain.len());
+        for &id in chain {
+            let o = self.run_task(id, model_of(self.tasks.task(id).point), from);
+            from = Some(Handover::after(&o, from.map_or(0, |h| h.offset)));
+            out.push(o);
+        }
+        out
     }
 
     fn run_chunk(&self, chunk: &ChunkPlan) -> Result<(), SweepError> {
@@ -156,10 +193,7 @@ impl Executor<'_> {
             .chains
             .par_iter()
             .flat_map_iter(|chain| {
-                chain.tasks.iter().map(|&id| {
-                    let point = self.tasks.task(id).point;
-                    self.run_task(id, &models[(point - first_point) as usize].0)
-                })
+                self.run_chain(&chain.tasks, |point| &models[(point - first_point) as usize].0)
             })
             .collect();
         outputs.sort_by_key(|o| o.task.id);
@@ -240,6 +274,13 @@ impl Executor<'_> {
                 mean_dwell_regular: m.jumps.and_then(|j| j.mean_dwell_regular),
                 mean_dwell_chaotic: m.jumps.and_then(|j| j.mean_dwell_chaotic),
                 clamped: m.clamped,
+                start: TaskStart {
+                    direction: t.link.map(|l| l.direction.as_str()),
+                    chain: t.link.map(|l| l.chain),
+                    step: t.link.map(|l| l.step),
+                    x_start: o.start[0],
+                    v_start: o.start[1],
+                },
             });
         }
         let mut sink = ParquetSink::create(

@@ -3,9 +3,10 @@
 //! A job's tasks are grouped into chunks (the unit of output and of resume: a chunk's files
 //! are a function of the job and the chunk index alone). Inside a chunk, tasks are grouped
 //! into [`Chain`]s: the chains of a chunk run in parallel, the tasks of a chain in order, and
-//! a chunk never splits a chain. Today every task is a chain of its own; a sweep that carries
-//! one task's final state into the next (SPEC §8) changes only [`Plan::chunk`], not the
-//! executor.
+//! a chunk never splits a chain. Each task of a chain starts from the final state of the one
+//! before it. In a follow job (SPEC §8) a chain is a group of [`crate::chains`]: one start's
+//! up chain and then its down chain, as the rig would run them; in any other job every task is
+//! a chain of its own.
 
 use crate::shard::Shard;
 use crate::tasks::TaskList;
@@ -67,7 +68,16 @@ impl<'a> Plan<'a> {
     /// What chunk `c` runs.
     pub fn chunk(&self, c: u64) -> ChunkPlan {
         let tasks = self.tasks.chunk_range(c);
-        let chains = tasks.clone().map(|t| Chain { tasks: vec![t] }).collect();
+        let chains = match self.tasks.chains() {
+            // Chunks hold whole groups (`TaskList::chunk_size`).
+            Some(layout) => {
+                let g = layout.group_len();
+                (tasks.start / g..tasks.end.div_ceil(g))
+                    .map(|group| Chain { tasks: layout.group_tasks(group).collect() })
+                    .collect()
+            }
+            None => tasks.clone().map(|t| Chain { tasks: vec![t] }).collect(),
+        };
         ChunkPlan { index: c, tasks, chains }
     }
 }
@@ -105,5 +115,21 @@ mod tests {
         assert_eq!(plan.owned_tasks(), 6);
         let shard = Plan::new(&tasks, Shard::new(1, 2));
         assert_eq!((shard.owned(), shard.owned_tasks()), (&[1][..], 2));
+    }
+
+    /// A follow job's chunks hold whole groups (up then down), in task order, and a shard
+    /// takes whole chunks, so never part of a chain.
+    #[test]
+    fn a_follow_jobs_chains_are_its_groups() {
+        let text = "name = \"plan\"\n[run]\ntransient = 1\nrecord = 1\nchunk = 13\n[sweep]\n\"model.stiffness.sigma_k\" = { list = [0.0, 0.1, 0.2] }\ninitial = { list = [[-9.0, 1.0], [-9.0, -1.0], [1.0, 1.0]] }\nfollow = \"model.stiffness.sigma_k\"\n";
+        let job = Job::parse(text, Path::new("plan.toml")).unwrap();
+        let tasks = TaskList::new(&job);
+        let plan = Plan::new(&tasks, None);
+        assert_eq!((tasks.len(), tasks.chunk_size(), plan.owned()), (18, 12, &[0, 1][..]));
+        let chunk = plan.chunk(0);
+        assert_eq!(chunk.chains, [Chain { tasks: (0..6).collect() }, Chain { tasks: (6..12).collect() }]);
+        assert_eq!(plan.chunk(1).chains, [Chain { tasks: (12..18).collect() }]);
+        let shard = Plan::new(&tasks, Shard::new(1, 2));
+        assert_eq!(shard.owned_tasks(), 6);
     }
 }

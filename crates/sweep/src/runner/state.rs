@@ -93,8 +93,15 @@ pub(super) enum ShardStart {
 
 /// Entries a sharded run's directory may hold besides `shards/`: other shards' files, and the
 /// tables of a merge that was cut off before it wrote `manifest.json`.
-const SHARDED_ENTRIES: [&str; 6] =
-    ["shards", "strobe", "chunks", "tasks.parquet", "attractors.parquet", "windows.parquet"];
+const SHARDED_ENTRIES: [&str; 7] = [
+    "shards",
+    "strobe",
+    "chunks",
+    "tasks.parquet",
+    "attractors.parquet",
+    "windows.parquet",
+    "hysteresis.parquet",
+];
 
 /// [`prepare_dir`] for shard `shard`: the directory may hold the other shards of the same job
 /// and split (they may be running), but no unsharded run, no other job, no other split.
