@@ -133,12 +133,12 @@ impl RunData {
 
     /// The index of task `id`'s initial condition.
     pub fn initial_index(&self, id: u64) -> u64 {
-        (id / self.realizations()) % self.initial_count()
+        self.tasks.initial_index(id)
     }
 
     /// The first task of model point `p`.
     pub fn first_task(&self, point: u64) -> u64 {
-        point * self.initial_count() * self.realizations()
+        self.tasks.id_at(point, 0, 0)
     }
 
     /// The window labels of the tasks `want` accepts, from `windows.parquet`: task → the label
@@ -259,7 +259,7 @@ pub fn stride(rows: u64, max: u64) -> u64 {
     rows.div_ceil(max.max(1)).max(1)
 }
 
-fn batches(
+pub(super) fn batches(
     path: &Path,
     columns: Option<&[&str]>,
 ) -> anyhow::Result<parquet::arrow::arrow_reader::ParquetRecordBatchReader> {
@@ -278,14 +278,18 @@ fn batches(
     builder.with_batch_size(BATCH).build().with_context(|| format!("{}", path.display()))
 }
 
-fn column<'a, T: 'static>(batch: &'a RecordBatch, name: &str, path: &Path) -> anyhow::Result<&'a T> {
+pub(super) fn column<'a, T: 'static>(
+    batch: &'a RecordBatch,
+    name: &str,
+    path: &Path,
+) -> anyhow::Result<&'a T> {
     batch
         .column_by_name(name)
         .and_then(|a| a.as_any().downcast_ref::<T>())
         .ok_or_else(|| anyhow!("{}: no column {name} of the expected type", path.display()))
 }
 
-fn optional<'a, T: 'static>(batch: &'a RecordBatch, name: &str) -> Option<&'a T> {
+pub(super) fn optional<'a, T: 'static>(batch: &'a RecordBatch, name: &str) -> Option<&'a T> {
     batch.column_by_name(name).and_then(|a| a.as_any().downcast_ref::<T>())
 }
 

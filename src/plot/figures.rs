@@ -13,7 +13,7 @@ use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::ops::Range;
 use std::path::Path;
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+pub(super) type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
 /// Points of one colour.
 type Points = Vec<(f64, f64)>;
@@ -21,18 +21,18 @@ type Points = Vec<(f64, f64)>;
 /// Width of the legend strip, in pixels.
 const LEGEND_WIDTH: u32 = 270;
 
-fn de<E: std::fmt::Display>(e: E) -> anyhow::Error {
+pub(super) fn de<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e}")
 }
 
 /// A heading (or none) and coloured entries.
-struct LegendGroup {
-    heading: Option<String>,
-    entries: Vec<(RGBColor, String)>,
+pub(super) struct LegendGroup {
+    pub heading: Option<String>,
+    pub entries: Vec<(RGBColor, String)>,
 }
 
 /// Draws a figure into `path`: a white page, the title, then `body` on the area below it.
-fn figure(
+pub(super) fn figure(
     run: &RunData,
     path: &Path,
     title: &str,
@@ -74,7 +74,7 @@ fn fit(area: &Area, line: &str, size: u32, width: u32) -> (String, TextStyle<'st
 }
 
 /// Splits off the legend strip on the right and draws the legend into it.
-fn with_legend<'a>(area: &Area<'a>, groups: &[LegendGroup]) -> anyhow::Result<Area<'a>> {
+pub(super) fn with_legend<'a>(area: &Area<'a>, groups: &[LegendGroup]) -> anyhow::Result<Area<'a>> {
     if groups.iter().all(|g| g.entries.is_empty()) {
         return Ok(area.clone());
     }
@@ -112,13 +112,13 @@ fn with_legend<'a>(area: &Area<'a>, groups: &[LegendGroup]) -> anyhow::Result<Ar
 }
 
 /// The panel areas for `n` panels.
-fn panels<'a>(area: &Area<'a>, n: usize) -> Vec<Area<'a>> {
+pub(super) fn panels<'a>(area: &Area<'a>, n: usize) -> Vec<Area<'a>> {
     let (rows, cols) = grid(n);
     area.split_evenly((rows, cols)).into_iter().take(n).collect()
 }
 
 /// Axes, labels and mesh of one panel.
-fn chart<'a, 'b>(
+pub(super) fn chart<'a, 'b>(
     area: &'b Area<'a>,
     caption: &str,
     x: Range<f64>,
@@ -222,7 +222,7 @@ fn initial_caption(x0: f64, v0: f64) -> String {
 }
 
 /// `"σ_k = 0.1, ω = 1.5"` for the axes at these indices.
-fn axes_caption(run: &RunData, values: &[f64], which: &[usize]) -> String {
+pub(super) fn axes_caption(run: &RunData, values: &[f64], which: &[usize]) -> String {
     which
         .iter()
         .map(|&i| format!("{} = {}", symbol(&run.job.sweep.axes[i].path), num(values[i])))
@@ -238,7 +238,7 @@ fn point_caption(run: &RunData, p: u64) -> String {
 }
 
 /// What a title says of panels left out and points thinned.
-fn notes(shown: usize, total: u64, what: &str, stride: u64) -> String {
+pub(super) fn notes(shown: usize, total: u64, what: &str, stride: u64) -> String {
     let mut s = String::new();
     if (shown as u64) < total {
         s += &format!(" ({shown} of {total} {what})");
@@ -249,7 +249,7 @@ fn notes(shown: usize, total: u64, what: &str, stride: u64) -> String {
     s
 }
 
-fn describe_attractor(run: &RunData, id: Option<u32>) -> String {
+pub(super) fn describe_attractor(run: &RunData, id: Option<u32>) -> String {
     let Some(id) = id else { return "no attractor".to_string() };
     match run.attractors.get(&id) {
         Some(a) => {
@@ -279,7 +279,8 @@ fn attractor_colours(ids: &BTreeSet<Option<u32>>) -> HashMap<Option<u32>, RGBCol
 }
 
 /// Strobe `x` against the `x_axis` parameter, one panel per initial condition (and per value of
-/// the other axes), coloured by the task's label (Fig. 8).
+/// the other axes), coloured by the task's label (Fig. 8), or for a follow job by the sweep's
+/// direction (up, then down drawn over it: where they part, the branches differ).
 pub fn bifurcation(run: &RunData, path: &Path) -> anyhow::Result<()> {
     let job = &run.job;
     let plot = &job.plot;
@@ -329,12 +330,21 @@ pub fn bifurcation(run: &RunData, path: &Path) -> anyhow::Result<()> {
     let stride = stride(wanted * job.run.record, plot.max_points);
     let points = run.strobe(|id| panel_of[id as usize].is_some(), stride)?;
     let windows = run.windows(|id| panel_of[id as usize].is_some())?;
-    let mut series: Vec<Vec<Vec<(f64, f64)>>> = vec![vec![Vec::new(); LABELS.len()]; chosen.len()];
+    // A follow job's series are its directions (up, down), any other job's the labels.
+    let follow = run.tasks.chains().is_some();
+    let kinds: Vec<(RGBColor, &str)> =
+        if follow { DIRECTIONS.to_vec() } else { LABELS.iter().map(|&l| (label_colour(l), l)).collect() };
+    let mut series: Vec<Vec<Vec<(f64, f64)>>> = vec![vec![Vec::new(); kinds.len()]; chosen.len()];
     let mut seen = BTreeSet::new();
     for p in &points {
         let s = panel_of[p.task as usize].expect("only wanted tasks are read");
-        let label = run.point_label(&windows, p.task, p.n);
-        let li = LABELS.iter().position(|l| *l == label).unwrap_or(LABELS.len() - 1);
+        let li = match run.tasks.task(p.task).link {
+            Some(l) => (l.direction != gearbif_sweep::Direction::Up) as usize,
+            None => {
+                let label = run.point_label(&windows, p.task, p.n);
+                LABELS.iter().position(|l| *l == label).unwrap_or(LABELS.len() - 1)
+            }
+        };
         seen.insert(li);
         series[s][li].push((xval[p.task as usize], p.x));
     }
@@ -347,15 +357,20 @@ pub fn bifurcation(run: &RunData, path: &Path) -> anyhow::Result<()> {
         job.name,
         notes(chosen.len(), total, "panels", stride)
     );
+    let heading = match (follow, windows.is_empty()) {
+        (true, _) => "sweep direction",
+        (false, true) => "task label",
+        (false, false) => "window label",
+    };
     let legend = [LegendGroup {
-        heading: Some(if windows.is_empty() { "task label" } else { "window label" }.into()),
-        entries: seen.iter().map(|&i| (label_colour(LABELS[i]), LABELS[i].to_string())).collect(),
+        heading: Some(heading.into()),
+        entries: seen.iter().map(|&i| (kinds[i].0, kinds[i].1.to_string())).collect(),
     }];
     figure(run, path, &title, |area| {
         let plots = with_legend(area, &legend)?;
         for ((a, caption), s) in panels(&plots, chosen.len()).iter().zip(&captions).zip(series) {
             let coloured: Vec<(RGBColor, Vec<(f64, f64)>)> =
-                s.into_iter().enumerate().map(|(i, pts)| (label_colour(LABELS[i]), pts)).collect();
+                s.into_iter().enumerate().map(|(i, pts)| (kinds[i].0, pts)).collect();
             scatter(a, caption, padded(xlo, xhi, 0.03), padded(ylo, yhi, 0.05), (&sym, "x"), &coloured)?;
         }
         Ok(())

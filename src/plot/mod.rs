@@ -4,6 +4,7 @@
 //! The tables are read back with the parquet crate's arrow reader ([`data`]); each figure is
 //! one function of [`figures`]; the font is embedded ([`style`]), so no system font is needed.
 
+mod basin_fraction;
 mod data;
 mod figures;
 mod style;
@@ -79,6 +80,7 @@ pub fn draw_with(dir: &Path, plot_from: Option<(&Path, &Job)>) -> Result<Vec<Pat
             Figure::Timeseries => figures::timeseries(&run, &path),
             Figure::Stiffness => figures::stiffness(&run, &path),
             Figure::RegularFraction => figures::regular_fraction(&run, &path),
+            Figure::BasinFraction => basin_fraction::basin_fraction(&run, &path),
         };
         match result {
             Ok(()) => written.push(path),

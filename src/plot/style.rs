@@ -68,6 +68,10 @@ pub fn label_colour(label: &str) -> RGBColor {
     }
 }
 
+/// The colours of a quasi-static sweep's directions.
+pub const DIRECTIONS: [(RGBColor, &str); 2] =
+    [(RGBColor(31, 119, 180), "up"), (RGBColor(255, 127, 14), "down")];
+
 /// The labels in legend order.
 pub const LABELS: [&str; 4] = ["periodic", "quasiperiodic", "chaotic", "unresolved"];
 

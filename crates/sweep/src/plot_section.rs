@@ -25,16 +25,19 @@ pub enum Figure {
     Stiffness,
     /// Mean `regular_fraction` over realizations ± its standard error, per initial condition.
     RegularFraction,
+    /// Basin fraction against a swept parameter, one curve per attractor matched along the axes.
+    BasinFraction,
 }
 
 impl Figure {
-    pub const ALL: [Figure; 6] = [
+    pub const ALL: [Figure; 7] = [
         Figure::Bifurcation,
         Figure::Poincare,
         Figure::Basin,
         Figure::Timeseries,
         Figure::Stiffness,
         Figure::RegularFraction,
+        Figure::BasinFraction,
     ];
 
     /// Its name in job files, also the stem of its file `figures/<name>.png`.
@@ -46,6 +49,7 @@ impl Figure {
             Figure::Timeseries => "timeseries",
             Figure::Stiffness => "stiffness",
             Figure::RegularFraction => "regular-fraction",
+            Figure::BasinFraction => "basin-fraction",
         }
     }
 }
@@ -131,6 +135,8 @@ impl Default for PlotSection {
 ///
 /// - a model axis (of at least two values) and `record > 0`: a bifurcation diagram;
 /// - a model axis and at least two realizations, or `record = 0`: regular-fraction curves;
+/// - a model axis and more than one task per sweep point (or a follow job): basin fractions
+///   against the parameter;
 /// - a grid or random initial conditions: a basin map;
 /// - no model axis and `record > 0`: a Poincaré map;
 /// - `record > 0` with a list of initial conditions and no model axis, or at most 8 sweep
@@ -150,6 +156,12 @@ pub fn infer_figures(job: &Job) -> Vec<Figure> {
     }
     if axes && (job.sweep.realizations >= 2 || !record) {
         out.push(Figure::RegularFraction);
+    }
+    if axes
+        && (job.sweep.follow.is_some()
+            || crate::TaskList::checked_len(job).unwrap_or(0) > points.unwrap_or(1))
+    {
+        out.push(Figure::BasinFraction);
     }
     if !list {
         out.push(Figure::Basin);
@@ -181,7 +193,7 @@ fn unfit(figure: Figure, job: &Job) -> Option<&'static str> {
         Figure::Basin if matches!(job.sweep.initial, InitialSpec::List(_)) => {
             Some("needs a grid or random initial conditions in [sweep] initial")
         }
-        Figure::RegularFraction if !axes => Some("needs a model axis in [sweep]"),
+        Figure::RegularFraction | Figure::BasinFraction if !axes => Some("needs a model axis in [sweep]"),
         _ => None,
     }
 }

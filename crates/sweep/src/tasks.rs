@@ -139,6 +139,12 @@ impl TaskList {
         self.initial
     }
 
+    /// The index of task `id`'s initial condition.
+    pub fn initial_index(&self, id: u64) -> u64 {
+        let start = self.chains.as_ref().map_or(id, |c| c.link(id).group);
+        (start / self.realizations) % self.initial
+    }
+
     /// Task `id`, `id < len()`.
     pub fn task(&self, id: u64) -> Task {
         assert!(id < self.len, "task {id} of {}", self.len);

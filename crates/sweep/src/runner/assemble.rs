@@ -266,7 +266,11 @@ fn rematch_windows(batch: RecordBatch, ids: &[u32], path: &Path) -> Result<Recor
     let corrupt = |what: &str| SweepError::Corrupt(format!("{}: {what}", path.display()));
     let schema = batch.schema();
     let col = schema.index_of("attractor_id").map_err(|_| corrupt("no attractor_id column"))?;
-    let old = batch.column(col).as_any().downcast_ref::<UInt32Array>().ok_or_else(|| corrupt("attractor_id is not u32"))?;
+    let old = batch
+        .column(col)
+        .as_any()
+        .downcast_ref::<UInt32Array>()
+        .ok_or_else(|| corrupt("attractor_id is not u32"))?;
     let new: UInt32Array = old.iter().map(|id| id.and_then(|i| ids.get(i as usize).copied())).collect();
     let mut columns = batch.columns().to_vec();
     columns[col] = Arc::new(new);

@@ -133,7 +133,8 @@ impl Executor<'_> {
     fn run_task(&self, id: u64, model: &ModelParams, from: Option<Handover>) -> TaskOutput {
         let task = self.tasks.task(id);
         let job = self.tasks.job();
-        let Handover { state: start, offset } = from.unwrap_or(Handover { state: [task.x0, task.v0], offset: 0 });
+        let Handover { state: start, offset } =
+            from.unwrap_or(Handover { state: [task.x0, task.v0], offset: 0 });
         let spec = RunSpec {
             x0: start[0],
             v0: start[1],
@@ -144,12 +145,13 @@ impl Executor<'_> {
         };
         let mut rows = StrobeRows::default();
         let t0 = Instant::now();
-        let mapped = self.prior.map_from(&task, offset, model, &spec, &self.options, &self.settings, |n, tau, p| {
-            // A non-finite point is skipped, never written.
-            if tau.is_finite() && p.iter().all(|v| v.is_finite()) {
-                rows.push(id, n as u32, tau, p[0], p[1]);
-            }
-        });
+        let mapped =
+            self.prior.map_from(&task, offset, model, &spec, &self.options, &self.settings, |n, tau, p| {
+                // A non-finite point is skipped, never written.
+                if tau.is_finite() && p.iter().all(|v| v.is_finite()) {
+                    rows.push(id, n as u32, tau, p[0], p[1]);
+                }
+            });
         self.task_nanos.fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
         self.computed.fetch_add(1, Ordering::Relaxed);
         self.progress.advance(1);
@@ -170,11 +172,14 @@ impl Executor<'_> {
 
     fn run_chunk(&self, chunk: &ChunkPlan) -> Result<(), SweepError> {
         let (c, range) = (chunk.index, chunk.tasks.clone());
-        let first_point = self.tasks.task(range.start).point;
-        let last_point = self.tasks.task(range.end - 1).point;
-        // Consecutive tasks share their model point: build each model once per chunk.
-        let models: Vec<(ModelParams, Vec<f64>)> = (first_point..=last_point)
-            .into_par_iter()
+        // Tasks share their model points: build each model once per chunk.
+        let mut points: Vec<u64> = range.clone().map(|id| self.tasks.task(id).point).collect();
+        points.sort_unstable();
+        points.dedup();
+        let slot = |point: u64| points.binary_search(&point).expect("a point of the chunk");
+        let models: Vec<(ModelParams, Vec<f64>)> = points
+            .par_iter()
+            .map(|&p| p)
             .map(|p| {
                 let values = self.tasks.point_values(p);
                 let m = self.tasks.model(p).map_err(|e| {
@@ -192,9 +197,7 @@ impl Executor<'_> {
         let mut outputs: Vec<TaskOutput> = chunk
             .chains
             .par_iter()
-            .flat_map_iter(|chain| {
-                self.run_chain(&chain.tasks, |point| &models[(point - first_point) as usize].0)
-            })
+            .flat_map_iter(|chain| self.run_chain(&chain.tasks, |point| &models[slot(point)].0))
             .collect();
         outputs.sort_by_key(|o| o.task.id);
 
@@ -258,7 +261,7 @@ impl Executor<'_> {
                 x0: t.x0,
                 v0: t.v0,
                 realization: t.realization,
-                axes: &models[(t.point - first_point) as usize].1,
+                axes: &models[slot(t.point)].1,
                 status: m.status.as_str(),
                 label: m.label.as_str(),
                 period: m.period,
