@@ -1,0 +1,175 @@
+//! Quasi-static sweeps (`[sweep] follow`, SPEC §8) through the real binary: each task of a chain
+//! starts exactly where the one before it ended, on the same clock; the tables are the same
+//! bytes on 1 and 2 threads, from 3 merged shards and after a SIGKILL and `--resume`.
+
+mod run_support;
+use run_support::*;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+
+const JOB: &str = "follow-small.toml";
+/// 6 starts × (4 up + 4 down).
+const TASKS: u64 = 48;
+const GROUP: u64 = 8;
+const TRANSIENT: u64 = 60;
+const RECORD: u64 = 60;
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn run(out: &Path, extra: &[&str]) -> String {
+    let mut args = vec!["run", &job(JOB), "--out", s(out), "--quiet", "--no-plots"]
+        .into_iter()
+        .map(String::from)
+        .collect::<Vec<_>>();
+    args.extend(extra.iter().map(|a| a.to_string()));
+    let args: Vec<&str> = args.iter().map(|a| a.as_str()).collect();
+    ok(&gearbif(&args))
+}
+
+/// Every table of a finished run, hysteresis.parquet included, as bytes.
+fn all_tables(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut t = tables_bytes(dir);
+    t.push(("hysteresis.parquet".into(), std::fs::read(dir.join("hysteresis.parquet")).unwrap()));
+    t
+}
+
+/// The last recorded strobe point `(n, τ, x, v)` and the first `τ` of every task.
+fn strobe_ends(dir: &Path) -> BTreeMap<u64, ((u64, f64, Cell, Cell), f64)> {
+    let strobe = table(&strobe_parts(dir));
+    let (id, n, tau, x, v) =
+        (strobe.col("task_id"), strobe.col("n"), strobe.col("tau"), strobe.col("x"), strobe.col("v"));
+    let mut out: BTreeMap<u64, ((u64, f64, Cell, Cell), f64)> = BTreeMap::new();
+    for r in &strobe.rows {
+        let last = (r[n].u64(), r[tau].f64(), r[x].clone(), r[v].clone());
+        out.entry(r[id].u64()).and_modify(|e| e.0 = last.clone()).or_insert((last, r[tau].f64()));
+    }
+    out
+}
+
+#[test]
+fn each_task_of_a_chain_starts_at_the_final_state_and_time_of_the_one_before() {
+    let dir = scratch("follow-chain");
+    let out = dir.join("one");
+    run(&out, &["--threads", "1"]);
+    let tasks = table(&[out.join("tasks.parquet")]);
+    assert_eq!(tasks.rows.len() as u64, TASKS);
+    let ends = strobe_ends(&out);
+    let c = |name: &str| tasks.column(name);
+    let (x0, v0, xs, vs) = (c("x0"), c("v0"), c("x_start"), c("v_start"));
+    let (dir_col, chain, step, seed, b1) = (c("direction"), c("chain"), c("step"), c("seed"), c("model.b1"));
+    for id in 0..TASKS {
+        let i = id as usize;
+        let (group, within) = (id / GROUP, id % GROUP);
+        // Up B1 = 3.5 … 4.5, then down from where the up chain ended.
+        let up = within < GROUP / 2;
+        assert_eq!(dir_col[i].str(), if up { "up" } else { "down" });
+        assert_eq!(chain[i].u64(), group * 2 + !up as u64);
+        assert_eq!(step[i].u64(), within % 4);
+        let k = if up { within } else { 7 - within };
+        assert_eq!(b1[i].f64(), [3.5, 3.5 + 1.0 / 3.0, 3.5 + 2.0 / 3.0, 4.5][k as usize]);
+        // One seed per start: its noise realization runs on through its up and down chains.
+        assert_eq!(seed[i], seed[(group * GROUP) as usize]);
+        if within == 0 {
+            assert_eq!(
+                (&xs[i], &vs[i]),
+                (&x0[i], &v0[i]),
+                "a start's first task starts at its initial condition"
+            );
+            if group > 0 {
+                assert_ne!(seed[i], seed[i - 1]);
+            }
+            continue;
+        }
+        // The bits of the last state of task id − 1 (its last strobe point is its final state,
+        // since it records every labelled period) are the bits task id starts from.
+        let ((n_prev, tau_prev, x_prev, v_prev), _) = &ends[&(id - 1)];
+        assert_eq!(*n_prev, TRANSIENT + RECORD);
+        assert_eq!((&xs[i], &vs[i]), (x_prev, v_prev), "task {id} starts where task {} ended", id - 1);
+        // Its clock runs on: its first recorded strobe point is transient + 1 periods later.
+        let (_, tau_first) = ends[&id];
+        let gap = tau_first - tau_prev;
+        let want = (TRANSIENT + 1) as f64 * std::f64::consts::TAU;
+        assert!((gap - want).abs() < 1e-6 * tau_first, "task {id}: τ runs on by {gap}, not {want}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Starts a run and kills it with SIGKILL once `chunks` chunks are done; whether it was killed.
+fn run_and_kill(out: &Path, chunks: usize) -> bool {
+    let mut child = bin()
+        .args(["run", &job(JOB), "--out", s(out), "--quiet", "--no-plots"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let done = || {
+        std::fs::read_dir(out.join("chunks"))
+            .map(|rd| {
+                rd.filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().starts_with("tasks-")).count()
+            })
+            .unwrap_or(0)
+    };
+    let deadline = Instant::now() + Duration::from_secs(300);
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            assert!(status.success(), "the run failed on its own: {status:?}");
+            return false;
+        }
+        if done() >= chunks {
+            child.kill().unwrap();
+            child.wait().unwrap();
+            return true;
+        }
+        assert!(Instant::now() < deadline, "the run took too long");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+#[test]
+fn threads_shards_and_resume_give_the_same_bytes() {
+    let dir = scratch("follow-same");
+    let one = dir.join("one");
+    run(&one, &["--threads", "1"]);
+    let reference = all_tables(&one);
+    assert_eq!(reference.len(), 3 + 6 + 1, "tasks, attractors, windows, 6 strobe parts, hysteresis");
+
+    let two = dir.join("two");
+    run(&two, &["--threads", "2"]);
+    assert_eq!(all_tables(&two), reference, "1 and 2 threads differ");
+
+    // Three shards, one after the other into one directory, then merged: 2 starts each.
+    let sharded = dir.join("sharded");
+    for i in 0..3 {
+        run(&sharded, &["--shard", &format!("{i}/3")]);
+    }
+    ok(&gearbif(&["merge", s(&sharded), "--no-plots"]));
+    assert_eq!(all_tables(&sharded), reference, "merged shards differ from one run");
+
+    // Killed after two chunks (two starts), resumed.
+    let killed = dir.join("killed");
+    let mut was_killed = false;
+    for attempt in 0..5 {
+        let _ = std::fs::remove_dir_all(&killed);
+        if run_and_kill(&killed, 2) {
+            was_killed = true;
+            break;
+        }
+        eprintln!("attempt {attempt}: the run ended before it was killed");
+    }
+    assert!(was_killed, "the run always finished before it could be killed");
+    assert!(!killed.join("tasks.parquet").exists(), "killed before the end");
+    run(&killed, &["--resume"]);
+    assert_eq!(all_tables(&killed), reference, "a killed and resumed run differs");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A scratch job file from `text`.
+fn job_file(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(format!("{name}.toml"));
+    std::fs::write(&p, text).unwrap();
+    p
+}
