@@ -167,9 +167,133 @@ fn threads_shards_and_resume_give_the_same_bytes() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `(attractor_id, kind, born, dies)` of each row of `attractors.parquet`.
+fn attractor_rows(dir: &Path) -> Vec<(u32, String, bool, bool)> {
+    use arrow_array::{Array, BooleanArray, StringArray, UInt32Array};
+    let (batches, _) = read(&dir.join("attractors.parquet"));
+    let mut out = Vec::new();
+    for b in batches {
+        let col = |n: &str| b.column_by_name(n).unwrap().clone();
+        let (id, kind, born, dies) = (col("attractor_id"), col("kind"), col("born"), col("dies"));
+        let id = id.as_any().downcast_ref::<UInt32Array>().unwrap();
+        let kind = kind.as_any().downcast_ref::<StringArray>().unwrap();
+        let born = born.as_any().downcast_ref::<BooleanArray>().unwrap();
+        let dies = dies.as_any().downcast_ref::<BooleanArray>().unwrap();
+        for i in 0..b.num_rows() {
+            out.push((id.value(i), kind.value(i).to_string(), born.value(i), dies.value(i)));
+        }
+    }
+    out
+}
+
 /// A scratch job file from `text`.
 fn job_file(dir: &Path, name: &str, text: &str) -> PathBuf {
     let p = dir.join(format!("{name}.toml"));
     std::fs::write(&p, text).unwrap();
     p
+}
+
+const ANALYSIS: &str = "[analysis]\nlyapunov = true\nlabel_periods = 200\nwindow = 100\n";
+
+/// The ideal gear at ω = 1.5 with B1 from 3 to 6 and back, from [−9, −1]. Going up, the gear
+/// stays on the chaotic attractor until it dies past B1 = 5.5 and the gear falls onto the
+/// period-3 orbit; going down, it stays on that orbit down to B1 = 3.5 and falls back onto
+/// chaos at 3. So on [4, 5.5] (the paper's B1 = 4 included) the two coexist, and the up chain
+/// is on the chaotic one while the down chain is on the orbit.
+#[test]
+fn where_two_attractors_coexist_up_and_down_differ_and_hysteresis_holds_the_interval() {
+    let dir = scratch("follow-hysteresis");
+    let text = format!(
+        "name = \"hy\"\n[run]\ntransient = 200\nrecord = 0\n[sweep]\n\"model.b1\" = {{ linspace = [3.0, 6.0, 7] }}\ninitial = {{ list = [[-9.0, -1.0]] }}\nfollow = \"model.b1\"\n{ANALYSIS}"
+    );
+    let file = job_file(&dir, "hy", &text);
+    let out = dir.join("out");
+    ok(&gearbif(&["run", s(&file), "--out", s(&out), "--quiet", "--no-plots"]));
+    let tasks = table(&[out.join("tasks.parquet")]);
+    let at = |b1: f64, direction: &str| {
+        let i = (0..tasks.rows.len())
+            .find(|&i| {
+                tasks.column("model.b1")[i].f64() == b1 && tasks.column("direction")[i].str() == direction
+            })
+            .unwrap();
+        let r = &tasks.rows[i];
+        (
+            r[tasks.col("label")].str().to_string(),
+            r[tasks.col("period")].clone(),
+            r[tasks.col("attractor_id")].u64(),
+        )
+    };
+    let (up, down) = (at(4.0, "up"), at(4.0, "down"));
+    assert_eq!((up.0.as_str(), &up.1), ("chaotic", &Cell::Null), "up at B1 = 4: {up:?}");
+    assert_eq!((down.0.as_str(), &down.1), ("periodic", &Cell::U32(3)), "down at B1 = 4: {down:?}");
+    assert_ne!(up.2, down.2);
+    let h = table(&[out.join("hysteresis.parquet")]);
+    let row = h
+        .rows
+        .iter()
+        .find(|r| r[h.col("from")].f64() <= 4.0 && 4.0 <= r[h.col("to")].f64())
+        .unwrap_or_else(|| panic!("no interval holds B1 = 4: {h:?}"));
+    assert_eq!(row[h.col("path")].str(), "model.b1");
+    assert_eq!((row[h.col("up_label")].str(), row[h.col("down_label")].str()), ("chaotic", "periodic"));
+    assert_eq!((row[h.col("up_attractor_id")].u64(), row[h.col("down_attractor_id")].u64()), (up.2, down.2));
+    assert!(
+        row[h.col("to")].f64() >= 5.0,
+        "the chaotic attractor lives on to B1 = 5 at least going up: {row:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A heavily damped gear (ζ = 0.3) under weak forcing has one attractor, the period-1
+/// response: from three starts, up and down, every task is on one attractor id and there is
+/// no hysteresis.
+#[test]
+fn where_one_attractor_exists_up_and_down_agree() {
+    let dir = scratch("follow-unique");
+    let text = format!(
+        "name = \"uniq\"\n[model]\nzeta = 0.3\n[run]\ntransient = 200\nrecord = 0\n[sweep]\n\"model.b1\" = {{ linspace = [0.5, 1.5, 3] }}\ninitial = {{ list = [[-9.0, 1.0], [-9.0, -1.0], [2.0, 0.5]] }}\nfollow = \"model.b1\"\n{ANALYSIS}"
+    );
+    let file = job_file(&dir, "uniq", &text);
+    let out = dir.join("out");
+    ok(&gearbif(&["run", s(&file), "--out", s(&out), "--quiet", "--no-plots"]));
+    let tasks = table(&[out.join("tasks.parquet")]);
+    let ids: Vec<Cell> = tasks.column("attractor_id");
+    assert_eq!(ids.len(), 18);
+    assert!(ids.iter().all(|i| *i == Cell::U32(0)), "{ids:?}");
+    assert!(tasks.column("period").iter().all(|p| *p == Cell::U32(1)));
+    assert!(table(&[out.join("hysteresis.parquet")]).rows.is_empty());
+    // One attractor, matched along B1: a row per point, none born, none dying.
+    let a = attractor_rows(&out);
+    assert_eq!(a, vec![(0, "attractor".to_string(), false, false); 3]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Amplitude noise σ_k = 0 … 0.05 shakes the ideal gear's period-3 orbit (from [−9, 1]) into a
+/// small cloud around its three points, labelled unresolved (it contracts, λ_max < 0, but
+/// does not repeat): matched along σ_k, it keeps the orbit's one id at every point. A tolerance
+/// below the cells' growth parts it.
+#[test]
+fn the_period_3_orbit_keeps_one_id_along_sigma_k() {
+    let dir = scratch("follow-sigma-k");
+    let text = |extra: &str| {
+        format!(
+            "name = \"sk\"\nseed = 1\n[run]\ntransient = 300\nrecord = 0\n[sweep]\n\"model.stiffness.sigma_k\" = {{ linspace = [0.0, 0.05, 6] }}\ninitial = {{ list = [[-9.0, 1.0]] }}\n{ANALYSIS}{extra}"
+        )
+    };
+    let ids_of = |name: &str, extra: &str| {
+        let file = job_file(&dir, name, &text(extra));
+        let out = dir.join(name);
+        ok(&gearbif(&["run", s(&file), "--out", s(&out), "--quiet", "--no-plots"]));
+        let tasks = table(&[out.join("tasks.parquet")]);
+        assert_eq!(tasks.column("period")[0], Cell::U32(3), "σ_k = 0: the period-3 orbit");
+        (tasks.column("attractor_id"), attractor_rows(&out))
+    };
+    let (ids, attractors) = ids_of("matched", "");
+    assert!(ids.iter().all(|i| *i == ids[0] && *i != Cell::Null), "{ids:?}");
+    // Its rows in attractors.parquet: one per point, born nowhere, dying nowhere.
+    let own: Vec<_> = attractors.iter().filter(|a| Cell::U32(a.0) == ids[0]).collect();
+    assert_eq!(own.len(), 6, "{attractors:?}");
+    assert!(own.iter().all(|a| !a.2 && !a.3), "{own:?}");
+    let (parted, _) = ids_of("parted", "match_distance = 0.2\n");
+    assert!(parted.iter().any(|i| *i != parted[0]), "{parted:?}");
+    let _ = std::fs::remove_dir_all(&dir);
 }

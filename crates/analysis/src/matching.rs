@@ -30,7 +30,7 @@ pub struct Matching {
     /// Per catalogue attractor (by its index): its matched id.
     pub ids: Vec<u32>,
     /// Per catalogue attractor: no attractor of its id at the previous point along the axis
-    /// of births and deaths (and it is not at that axis's first point).
+    /// of births and deaths (and it is not at that axis's first point, nor a reference).
     pub born: Vec<bool>,
     /// Per catalogue attractor: none of its id at the next point (and it is not at the last).
     pub dies: Vec<bool>,
@@ -237,7 +237,8 @@ pub fn match_along_axes(
     if let Some(axis) = along.filter(|&a| a < lens.len()) {
         let step = strides[axis];
         let has = |point: u64, id: u32| by_point.get(&point).is_some_and(|v| v.iter().any(|&j| ids[j] == id));
-        for (i, a) in all.iter().enumerate() {
+        // Reference attractors are filed under one point of those that share them.
+        for (i, a) in all.iter().enumerate().filter(|(_, a)| !a.reference) {
             let k = digits(a.point, lens)[axis];
             born[i] = k > 0 && !has(a.point - step, ids[i]);
             dies[i] = k + 1 < lens[axis] && !has(a.point + step, ids[i]);

@@ -167,7 +167,7 @@ pub struct AnalysisSection {
 }
 
 /// The default `[analysis] match_distance`.
-pub const DEFAULT_MATCH_DISTANCE: f64 = 0.5;
+pub const DEFAULT_MATCH_DISTANCE: f64 = 1.0;
 
 fn is_default_match_distance(d: &f64) -> bool {
     *d == DEFAULT_MATCH_DISTANCE
