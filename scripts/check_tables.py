@@ -45,6 +45,30 @@ EXTRA_COLUMNS = {
     "mean_dwell_chaotic": pa.float64(),
     "clamped": pa.uint64(),
 }
+# A task's start (SPEC §8): its place in a quasi-static sweep's chain and the state it began at.
+START_COLUMNS = {
+    "direction": pa.string(),
+    "chain": pa.uint64(),
+    "step": pa.uint32(),
+    "x_start": pa.float64(),
+    "v_start": pa.float64(),
+}
+HYSTERESIS_COLUMNS = {
+    "path": pa.string(),
+    "from": pa.float64(),
+    "to": pa.float64(),
+    "points": pa.uint32(),
+    "group": pa.uint64(),
+    "chain_up": pa.uint64(),
+    "chain_down": pa.uint64(),
+    "x0": pa.float64(),
+    "v0": pa.float64(),
+    "realization": pa.uint32(),
+    "up_attractor_id": pa.uint32(),
+    "up_label": pa.string(),
+    "down_attractor_id": pa.uint32(),
+    "down_label": pa.string(),
+}
 WINDOW_COLUMNS = {
     "task_id": pa.uint64(),
     "window": pa.uint32(),
@@ -98,7 +122,15 @@ def main(out: str) -> None:
     expected.update(RESULT_COLUMNS)
     expected.update(LABEL_COLUMNS)
     expected.update(EXTRA_COLUMNS)
+    expected.update(START_COLUMNS)
     check_schema(tasks_path, tasks.schema, expected)
+    follow = job["sweep"].get("follow")
+    directions = set(tasks.column("direction").to_pylist())
+    if follow is None:
+        check(directions == {None}, f"{tasks_path}: direction set outside a follow job")
+        check(tasks.column("x_start").equals(tasks.column("x0")), f"{tasks_path}: x_start differs from x0")
+    else:
+        check(directions <= {"up", "down"} and None not in directions, f"{tasks_path}: directions {directions}")
     contract = list(TASK_COLUMNS) + axes + ["status", "label", "period", "attractor_id", "lyapunov_max", "lyapunov_min", "regular_fraction", "jumps", "rhs_evals", "events"]
     check(list(tasks.column_names[: len(contract)]) == contract, f"{tasks_path}: column order {tasks.column_names}")
     inputs = list(TASK_COLUMNS) + axes
@@ -170,13 +202,30 @@ def main(out: str) -> None:
     check(attractors.schema.field("attractor_id").type == pa.uint32(), f"{attractors_path}: attractor_id type")
     check(attractors.schema.field("x").type == pa.list_(pa.float64()), f"{attractors_path}: x is not a list of f64")
     known = set(attractors.column("attractor_id").to_pylist())
-    check(known == set(range(attractors.num_rows)), f"{attractors_path}: ids are not 0..n")
+    # Ids are matched along the axes: one row per (attractor, sweep point), ids 0..n each used.
+    check(known == set(range(len(known))), f"{attractors_path}: ids are not 0..n")
+    check(attractors.schema.field("born").type == pa.bool_(), f"{attractors_path}: born is not bool")
+    per_point = con.execute(
+        f"select attractor_id, {', '.join(chr(34) + a + chr(34) for a in axes) or '0'}, count(*) c from read_parquet('{attractors_path}') group by all having c > 1"
+    ).fetchall()
+    check(not per_point, f"{attractors_path}: an id holds two attractors of one point: {per_point[:3]}")
     used = {i for i in tasks.column("attractor_id").to_pylist() if i is not None}
     used |= {i for i in windows.column("attractor_id").to_pylist() if i is not None}
     check(used <= known, f"{out}: attractor ids {used - known} are not in the catalogue")
     for name, path in [("windows.parquet", windows_path), ("attractors.parquet", attractors_path)]:
         check(file_job(path) == job, f"{path}: gearbif.job differs from the manifest's job")
         extra.append(f"{name} {pq.read_metadata(path).num_rows} rows")
+    hysteresis_path = os.path.join(out, "hysteresis.parquet")
+    both = follow is not None and follow["direction"] == "both"
+    check(os.path.exists(hysteresis_path) == both, f"{out}: hysteresis.parquet with follow = {follow}")
+    if both:
+        h = pq.read_table(hysteresis_path)
+        others = {a: pa.float64() for a in axes if a != follow["path"]}
+        check_schema(hysteresis_path, h.schema, {**HYSTERESIS_COLUMNS, **others})
+        check(file_job(hysteresis_path) == job, f"{hysteresis_path}: gearbif.job differs from the manifest's job")
+        ids = set(h.column("up_attractor_id").to_pylist()) | set(h.column("down_attractor_id").to_pylist())
+        check(ids <= known, f"{hysteresis_path}: attractor ids {ids - known} are not in the catalogue")
+        extra.append(f"hysteresis.parquet {h.num_rows} intervals")
     labels = con.execute("select label, count(*) from tasks group by 1 order by 1").fetchall()
     extra.append("labels " + ", ".join(f"{l} {n}" for l, n in labels))
     if extra:

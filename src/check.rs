@@ -16,7 +16,22 @@ pub fn run(args: &CheckArgs) -> Result<(), Failure> {
         job.sweep.axes.iter().map(|a| format!("{} ({})", a.spec.len(), a.path)).collect();
     factors.push(format!("{} (initial)", e.initial));
     factors.push(format!("{} (realizations)", e.realizations));
+    if let Some(c) = tasks.chains().filter(|c| c.directions() == 2) {
+        factors.push(format!("{} (directions)", c.directions()));
+    }
     println!("tasks: {} = {}", e.tasks, factors.join(" × "));
+    if let Some(c) = tasks.chains() {
+        println!(
+            "chains: {} of {} tasks along {} ({}), each task from the previous one's final state; {} start{} of {} tasks run one after the other",
+            c.groups * c.directions(),
+            c.len,
+            job.sweep.axes[c.axis].path,
+            c.direction.as_str(),
+            c.groups,
+            if c.groups == 1 { "" } else { "s" },
+            c.group_len()
+        );
+    }
     println!("chunks: {} of up to {} tasks", e.chunks, tasks.chunk_size());
     println!(
         "periods to integrate: {} per task at most (transient {} + the longer of record {} and label_periods {}), {:.4e} trajectory-periods in all",
