@@ -364,7 +364,10 @@ mod tests {
             "{HEAD}[sweep]\n\"model.stiffness.sigma_k\" = {{ linspace = [0.0, 0.4, 5] }}\ninitial = {{ list = [[-9.0, 1.0], [-9.0, -1.0]] }}\nrealizations = 3\n"
         ))
         .unwrap();
-        assert_eq!(fig8.plot.figures, [Figure::Bifurcation, Figure::RegularFraction, Figure::Stiffness]);
+        assert_eq!(
+            fig8.plot.figures,
+            [Figure::Bifurcation, Figure::RegularFraction, Figure::BasinFraction, Figure::Stiffness]
+        );
         assert_eq!(fig8.plot.x_axis.as_deref(), Some("model.stiffness.sigma_k"));
         // Realization 0 of tasks spread over the list.
         assert_eq!(fig8.plot.timeseries_tasks, [0, 9, 18, 27]);
