@@ -37,12 +37,15 @@ fn all_tables(dir: &Path) -> Vec<(String, Vec<u8>)> {
     t
 }
 
-/// The last recorded strobe point `(n, τ, x, v)` and the first `τ` of every task.
-fn strobe_ends(dir: &Path) -> BTreeMap<u64, ((u64, f64, Cell, Cell), f64)> {
+/// A strobe row `(n, τ, x, v)`, `x` and `v` by their bits.
+type StrobeRow = (u64, f64, Cell, Cell);
+
+/// The last recorded strobe point and the first `τ` of every task.
+fn strobe_ends(dir: &Path) -> BTreeMap<u64, (StrobeRow, f64)> {
     let strobe = table(&strobe_parts(dir));
     let (id, n, tau, x, v) =
         (strobe.col("task_id"), strobe.col("n"), strobe.col("tau"), strobe.col("x"), strobe.col("v"));
-    let mut out: BTreeMap<u64, ((u64, f64, Cell, Cell), f64)> = BTreeMap::new();
+    let mut out: BTreeMap<u64, (StrobeRow, f64)> = BTreeMap::new();
     for r in &strobe.rows {
         let last = (r[n].u64(), r[tau].f64(), r[x].clone(), r[v].clone());
         out.entry(r[id].u64()).and_modify(|e| e.0 = last.clone()).or_insert((last, r[tau].f64()));
