@@ -1,16 +1,16 @@
 //! Basin fractions against a parameter: one curve per matched attractor id (the ids of
 //! `attractors.parquet`, matched along the axes), one panel per value of the other axes.
 
+use super::curve_panels::CurvePanels;
 use super::data::{RunData, batches, column, optional};
 use super::figures::{
     LegendGroup, axes_caption, chart, de, describe_attractor, figure, notes, panels, with_legend,
 };
 use super::style::*;
-use anyhow::anyhow;
 use arrow_array::{Array, Float64Array, StringArray, UInt32Array};
 use gearbif_sweep::tasks::digits;
 use plotters::prelude::*;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// One attractor at one sweep point: its id and its basin fraction.
@@ -59,15 +59,8 @@ fn read(run: &RunData, ax: usize, others: &[usize]) -> anyhow::Result<Vec<AtPoin
 /// Basin fraction against the `x_axis` parameter, one curve per attractor id.
 pub fn basin_fraction(run: &RunData, path: &Path) -> anyhow::Result<()> {
     let job = &run.job;
-    let plot = &job.plot;
-    let x_axis = plot.x_axis.as_deref().ok_or_else(|| anyhow!("the job has no model axis"))?;
+    let CurvePanels { x_axis, ax, lens, others, combos, chosen, slot } = CurvePanels::of(run)?;
     let axes = &job.sweep.axes;
-    let ax = axes.iter().position(|a| a.path == x_axis).ok_or_else(|| anyhow!("{x_axis}: not an axis"))?;
-    let lens: Vec<u64> = axes.iter().map(|a| a.spec.len()).collect();
-    let others: Vec<usize> = (0..axes.len()).filter(|&i| i != ax).collect();
-    let combos: u64 = others.iter().map(|&i| lens[i]).product();
-    let chosen = spread(combos as usize, plot.max_panels as usize);
-    let slot: HashMap<u64, usize> = chosen.iter().enumerate().map(|(i, &c)| (c as u64, i)).collect();
     let rows = read(run, ax, &others)?;
     // [panel] id → (x index, fraction), by x.
     let mut curves: Vec<BTreeMap<u32, Vec<(u64, f64)>>> = vec![BTreeMap::new(); chosen.len()];

@@ -1,6 +1,7 @@
 //! The figures, one function each. Every figure is a PNG of `[plot] width × height` pixels: a
 //! title naming the job, panels, and a legend strip on the right where colours mean something.
 
+use super::curve_panels::CurvePanels;
 use super::data::{RunData, StrobePoint, stride};
 use super::style::*;
 use anyhow::{Context, anyhow};
@@ -699,15 +700,8 @@ pub fn stiffness(run: &RunData, path: &Path) -> anyhow::Result<()> {
 /// value of the other axes.
 pub fn regular_fraction(run: &RunData, path: &Path) -> anyhow::Result<()> {
     let job = &run.job;
-    let plot = &job.plot;
-    let x_axis = plot.x_axis.as_deref().ok_or_else(|| anyhow!("the job has no model axis"))?;
+    let CurvePanels { x_axis, ax, lens, others, combos, chosen, slot } = CurvePanels::of(run)?;
     let axes = &job.sweep.axes;
-    let ax = axes.iter().position(|a| a.path == x_axis).ok_or_else(|| anyhow!("{x_axis}: not an axis"))?;
-    let lens: Vec<u64> = axes.iter().map(|a| a.spec.len()).collect();
-    let others: Vec<usize> = (0..axes.len()).filter(|&i| i != ax).collect();
-    let combos: u64 = others.iter().map(|&i| lens[i]).product();
-    let chosen = spread(combos as usize, plot.max_panels as usize);
-    let slot: HashMap<u64, usize> = chosen.iter().enumerate().map(|(i, &c)| (c as u64, i)).collect();
     let k = run.initial_count();
     let per_initial = k <= PALETTE.len() as u64;
     let curves = if per_initial { k as usize } else { 1 };

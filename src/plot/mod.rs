@@ -5,6 +5,7 @@
 //! one function of [`figures`]; the font is embedded ([`style`]), so no system font is needed.
 
 mod basin_fraction;
+mod curve_panels;
 mod data;
 mod figures;
 mod style;
