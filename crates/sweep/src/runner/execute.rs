@@ -19,8 +19,8 @@ use gearbif_store::{ParquetSink, StrobeRows, TaskRow, TaskRows, TaskStart, Windo
 use rayon::prelude::*;
 use serde_json::json;
 use std::path::Path;
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// How often, at most, the manifest is rewritten while a run goes on.
@@ -63,6 +63,17 @@ pub(super) struct Executor<'a> {
     pub started: Instant,
     /// The timings of earlier invocations.
     pub previous: Timings,
+    /// Set when the run is to stop (see `RunOptions::stop`).
+    pub stop: Option<Arc<AtomicBool>>,
+}
+
+/// How an execution ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Outcome {
+    /// Every chunk asked for is done.
+    Finished,
+    /// Stopped before that; the chunks done are marked in the state.
+    Stopped,
 }
 
 /// The manifest while the run goes on.
@@ -102,9 +113,29 @@ impl Handover {
 }
 
 impl Executor<'_> {
-    /// Runs chunks `todo` of `plan`, each on its own, in parallel on `pool`.
-    pub fn execute(&self, pool: &rayon::ThreadPool, plan: &Plan<'_>, todo: &[u64]) -> Result<(), SweepError> {
-        pool.install(|| todo.par_iter().with_max_len(1).try_for_each(|&c| self.run_chunk(&plan.chunk(c))))
+    /// Runs chunks `todo` of `plan`, each on its own, in parallel on `pool`, until they are
+    /// done or the stop flag is set.
+    pub fn execute(
+        &self,
+        pool: &rayon::ThreadPool,
+        plan: &Plan<'_>,
+        todo: &[u64],
+    ) -> Result<Outcome, SweepError> {
+        let result = pool
+            .install(|| todo.par_iter().with_max_len(1).try_for_each(|&c| self.run_chunk(&plan.chunk(c))));
+        match result {
+            Ok(()) => Ok(Outcome::Finished),
+            Err(SweepError::Interrupted { .. }) => Ok(Outcome::Stopped),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// `Err(Interrupted)` once the run is to stop.
+    fn check_stop(&self) -> Result<(), SweepError> {
+        match &self.stop {
+            Some(flag) if flag.load(Ordering::Relaxed) => Err(SweepError::Interrupted { done: 0, total: 0 }),
+            _ => Ok(()),
+        }
     }
 
     /// The timings of every invocation so far, this one included.
@@ -158,19 +189,26 @@ impl Executor<'_> {
         TaskOutput { task, start, mapped, strobe: rows }
     }
 
-    /// Runs a chain's tasks in order, each from where the one before it ended.
-    fn run_chain<'m>(&self, chain: &[u64], model_of: impl Fn(u64) -> &'m ModelParams) -> Vec<TaskOutput> {
+    /// Runs a chain's tasks in order, each from where the one before it ended; a stop request
+    /// is heard before each task.
+    fn run_chain<'m>(
+        &self,
+        chain: &[u64],
+        model_of: impl Fn(u64) -> &'m ModelParams,
+    ) -> Result<Vec<TaskOutput>, SweepError> {
         let mut from: Option<Handover> = None;
         let mut out = Vec::with_capacity(chain.len());
         for &id in chain {
+            self.check_stop()?;
             let o = self.run_task(id, model_of(self.tasks.task(id).point), from);
             from = Some(Handover::after(&o, from.map_or(0, |h| h.offset)));
             out.push(o);
         }
-        out
+        Ok(out)
     }
 
     fn run_chunk(&self, chunk: &ChunkPlan) -> Result<(), SweepError> {
+        self.check_stop()?;
         let (c, range) = (chunk.index, chunk.tasks.clone());
         // Tasks share their model points: build each model once per chunk.
         let mut points: Vec<u64> = range.clone().map(|id| self.tasks.task(id).point).collect();
@@ -193,11 +231,15 @@ impl Executor<'_> {
                 Ok((m, values))
             })
             .collect::<Result<_, SweepError>>()?;
-        // Chains in parallel, each chain's tasks in order; the rows go out in task order.
+        // Chains in parallel, each chain's tasks in order; the rows go out in task order. A stop
+        // drops the chunk before its files are begun; once its tasks are done, it is written.
         let mut outputs: Vec<TaskOutput> = chunk
             .chains
             .par_iter()
-            .flat_map_iter(|chain| self.run_chain(&chain.tasks, |point| &models[slot(point)].0))
+            .map(|chain| self.run_chain(&chain.tasks, |point| &models[slot(point)].0))
+            .collect::<Result<Vec<_>, SweepError>>()?
+            .into_iter()
+            .flatten()
             .collect();
         outputs.sort_by_key(|o| o.task.id);
 
@@ -309,8 +351,5 @@ impl Executor<'_> {
 }
 /// Writes an atomic JSON file.
 fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<(), SweepError> {
-    let tmp = gearbif_store::temporary_path(path);
-    let text = serde_json::to_vec(value).expect("plain data serializes");
-    std::fs::write(&tmp, text).map_err(SweepError::io(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(SweepError::io(path))
+    crate::layout::write_atomic(path, &serde_json::to_vec(value).expect("plain data serializes"))
 }
