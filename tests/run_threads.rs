@@ -59,6 +59,11 @@ fn tables_have_the_contract_columns_in_task_order() {
             "mean_dwell_regular",
             "mean_dwell_chaotic",
             "clamped",
+            "direction",
+            "chain",
+            "step",
+            "x_start",
+            "v_start",
             "regime",
             "contact_fraction",
             "gap_fraction",
@@ -77,8 +82,9 @@ fn tables_have_the_contract_columns_in_task_order() {
         [
             "UInt64", "UInt64", "Float64", "Float64", "UInt32", "Float64", "Utf8", "Utf8", "UInt32",
             "UInt32", "Float64", "Float64", "Float64", "UInt32", "UInt64", "UInt64", "UInt64", "Utf8",
-            "Float64", "Float64", "UInt64", "Utf8", "Float64", "Float64", "Float64", "Float64", "Float64",
-            "Float64", "Float64", "Float64", "Float64"
+            "Float64", "Float64", "UInt64", "Utf8", "UInt64", "UInt32", "Float64", "Float64", "Utf8",
+            "Float64", "Float64", "Float64", "Float64", "Float64", "Float64", "Float64", "Float64",
+            "Float64"
         ]
     );
     // The response block: a known regime and fractions that sum to 1 wherever it was measured.

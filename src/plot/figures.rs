@@ -1,6 +1,7 @@
 //! The figures, one function each. Every figure is a PNG of `[plot] width × height` pixels: a
 //! title naming the job, panels, and a legend strip on the right where colours mean something.
 
+use super::curve_panels::CurvePanels;
 use super::data::{RunData, StrobePoint, stride};
 use super::style::*;
 use anyhow::{Context, anyhow};
@@ -222,7 +223,7 @@ pub(super) fn initial_caption(x0: f64, v0: f64) -> String {
 }
 
 /// `"σ_k = 0.1, ω = 1.5"` for the axes at these indices.
-fn axes_caption(run: &RunData, values: &[f64], which: &[usize]) -> String {
+pub(super) fn axes_caption(run: &RunData, values: &[f64], which: &[usize]) -> String {
     which
         .iter()
         .map(|&i| format!("{} = {}", symbol(&run.job.sweep.axes[i].path), num(values[i])))
@@ -249,7 +250,7 @@ pub(super) fn notes(shown: usize, total: u64, what: &str, stride: u64) -> String
     s
 }
 
-fn describe_attractor(run: &RunData, id: Option<u32>) -> String {
+pub(super) fn describe_attractor(run: &RunData, id: Option<u32>) -> String {
     let Some(id) = id else { return "no attractor".to_string() };
     match run.attractors.get(&id) {
         Some(a) => {
@@ -279,7 +280,8 @@ fn attractor_colours(ids: &BTreeSet<Option<u32>>) -> HashMap<Option<u32>, RGBCol
 }
 
 /// Strobe `x` against the `x_axis` parameter, one panel per initial condition (and per value of
-/// the other axes), coloured by the task's label (Fig. 8).
+/// the other axes), coloured by the task's label (Fig. 8), or for a follow job by the sweep's
+/// direction (up, then down drawn over it: where they part, the branches differ).
 pub fn bifurcation(run: &RunData, path: &Path) -> anyhow::Result<()> {
     let job = &run.job;
     let plot = &job.plot;
@@ -329,19 +331,32 @@ pub fn bifurcation(run: &RunData, path: &Path) -> anyhow::Result<()> {
     let stride = stride(wanted * job.run.record, plot.max_points);
     let points = run.strobe(|id| panel_of[id as usize].is_some(), stride)?;
     let windows = run.windows(|id| panel_of[id as usize].is_some())?;
-    // Points are coloured by window (or task) label, or by the task's impact regime.
+    // The series: the task's impact regime (colour_by = "regime"), a follow job's directions
+    // (up, down), or else the labels.
     let by_regime = plot.colour_by == ColourBy::Regime;
-    let (classes, colour): (&[&str; 4], fn(&str) -> RGBColor) =
-        if by_regime { (&REGIMES, regime_colour) } else { (&LABELS, label_colour) };
-    let mut series: Vec<Vec<Vec<(f64, f64)>>> = vec![vec![Vec::new(); classes.len()]; chosen.len()];
+    let follow = !by_regime && run.tasks.chains().is_some();
+    let kinds: Vec<(RGBColor, &str)> = if by_regime {
+        REGIMES.iter().map(|&r| (regime_colour(r), r)).collect()
+    } else if follow {
+        DIRECTIONS.to_vec()
+    } else {
+        LABELS.iter().map(|&l| (label_colour(l), l)).collect()
+    };
+    let mut series: Vec<Vec<Vec<(f64, f64)>>> = vec![vec![Vec::new(); kinds.len()]; chosen.len()];
     let mut seen = BTreeSet::new();
     for p in &points {
         let s = panel_of[p.task as usize].expect("only wanted tasks are read");
-        let label = match by_regime {
-            true => run.results[p.task as usize].regime.as_deref().unwrap_or("unmeasured"),
-            false => run.point_label(&windows, p.task, p.n),
+        let li = match run.tasks.task(p.task).link {
+            _ if by_regime => {
+                let r = run.results[p.task as usize].regime.as_deref().unwrap_or("unmeasured");
+                REGIMES.iter().position(|g| *g == r).unwrap_or(REGIMES.len() - 1)
+            }
+            Some(l) => (l.direction != gearbif_sweep::Direction::Up) as usize,
+            None => {
+                let label = run.point_label(&windows, p.task, p.n);
+                LABELS.iter().position(|l| *l == label).unwrap_or(LABELS.len() - 1)
+            }
         };
-        let li = classes.iter().position(|l| *l == label).unwrap_or(classes.len() - 1);
         seen.insert(li);
         series[s][li].push((xval[p.task as usize], p.x));
     }
@@ -354,20 +369,21 @@ pub fn bifurcation(run: &RunData, path: &Path) -> anyhow::Result<()> {
         job.name,
         notes(chosen.len(), total, "panels", stride)
     );
-    let heading = match (by_regime, windows.is_empty()) {
-        (true, _) => "impact regime",
-        (false, true) => "task label",
-        (false, false) => "window label",
+    let heading = match (by_regime, follow, windows.is_empty()) {
+        (true, _, _) => "impact regime",
+        (false, true, _) => "sweep direction",
+        (false, false, true) => "task label",
+        (false, false, false) => "window label",
     };
     let legend = [LegendGroup {
         heading: Some(heading.into()),
-        entries: seen.iter().map(|&i| (colour(classes[i]), classes[i].to_string())).collect(),
+        entries: seen.iter().map(|&i| (kinds[i].0, kinds[i].1.to_string())).collect(),
     }];
     figure(run, path, &title, |area| {
         let plots = with_legend(area, &legend)?;
         for ((a, caption), s) in panels(&plots, chosen.len()).iter().zip(&captions).zip(series) {
             let coloured: Vec<(RGBColor, Vec<(f64, f64)>)> =
-                s.into_iter().enumerate().map(|(i, pts)| (colour(classes[i]), pts)).collect();
+                s.into_iter().enumerate().map(|(i, pts)| (kinds[i].0, pts)).collect();
             scatter(a, caption, padded(xlo, xhi, 0.03), padded(ylo, yhi, 0.05), (&sym, "x"), &coloured)?;
         }
         Ok(())
@@ -702,15 +718,8 @@ pub fn stiffness(run: &RunData, path: &Path) -> anyhow::Result<()> {
 /// value of the other axes.
 pub fn regular_fraction(run: &RunData, path: &Path) -> anyhow::Result<()> {
     let job = &run.job;
-    let plot = &job.plot;
-    let x_axis = plot.x_axis.as_deref().ok_or_else(|| anyhow!("the job has no model axis"))?;
+    let CurvePanels { x_axis, ax, lens, others, combos, chosen, slot } = CurvePanels::of(run)?;
     let axes = &job.sweep.axes;
-    let ax = axes.iter().position(|a| a.path == x_axis).ok_or_else(|| anyhow!("{x_axis}: not an axis"))?;
-    let lens: Vec<u64> = axes.iter().map(|a| a.spec.len()).collect();
-    let others: Vec<usize> = (0..axes.len()).filter(|&i| i != ax).collect();
-    let combos: u64 = others.iter().map(|&i| lens[i]).product();
-    let chosen = spread(combos as usize, plot.max_panels as usize);
-    let slot: HashMap<u64, usize> = chosen.iter().enumerate().map(|(i, &c)| (c as u64, i)).collect();
     let k = run.initial_count();
     let per_initial = k <= PALETTE.len() as u64;
     let curves = if per_initial { k as usize } else { 1 };

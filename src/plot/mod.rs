@@ -2,8 +2,12 @@
 //! what its sweep suggests), drawn with plotters into `DIR/figures/<figure>.png`.
 //!
 //! The tables are read back with the parquet crate's arrow reader ([`data`]); each figure is
-//! one function of [`figures`] (the frequency response has its own, [`response`]); the font is embedded ([`style`]), so no system font is needed.
+//! one function of [`figures`] (the basin fractions and the frequency response have their own
+//! modules, [`basin_fraction`] and [`response`]); the font is embedded ([`style`]), so no
+//! system font is needed.
 
+mod basin_fraction;
+mod curve_panels;
 mod data;
 mod figures;
 mod response;
@@ -93,6 +97,7 @@ pub fn draw_with(dir: &Path, plot_from: Option<(&Path, &Job)>) -> Result<Vec<Pat
             Figure::Timeseries => figures::timeseries(&run, &path),
             Figure::Stiffness => figures::stiffness(&run, &path),
             Figure::RegularFraction => figures::regular_fraction(&run, &path),
+            Figure::BasinFraction => basin_fraction::basin_fraction(&run, &path),
             Figure::Response => response::response(&run, &path),
         };
         match result {

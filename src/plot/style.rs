@@ -68,6 +68,10 @@ pub fn label_colour(label: &str) -> RGBColor {
     }
 }
 
+/// The colours of a quasi-static sweep's directions.
+pub const DIRECTIONS: [(RGBColor, &str); 2] =
+    [(RGBColor(31, 119, 180), "up"), (RGBColor(255, 127, 14), "down")];
+
 /// The impact regimes in the order of their legend, with `unmeasured` for a task without them.
 pub const REGIMES: [&str; 4] = ["no-impact", "single-sided", "double-sided", "unmeasured"];
 

@@ -11,6 +11,8 @@
 //! - [`features`] and [`catalogue`]: trajectories grouped into attractors per sweep point
 //!   (orbits up to a cyclic shift, other attractors by the overlap of their occupied cells),
 //!   with deterministic ids, and early stopping once a trajectory is certain of one;
+//! - [`matching`]: those attractors joined along the sweep axes by the distance between their
+//!   sets, so an attractor that moves with the parameters keeps one id;
 //! - [`windows`]: windows of noisy trajectories labelled against the ideal gear's attractors,
 //!   and their jumps;
 //! - [`response`]: the impact regime, contact fractions, impacts, RMS and range of `x` over the
@@ -39,6 +41,7 @@ pub mod catalogue;
 pub mod features;
 pub mod label;
 pub mod mapper;
+pub mod matching;
 pub mod periodic;
 pub mod response;
 pub mod tangent;
@@ -47,7 +50,8 @@ pub mod windows;
 pub use catalogue::{Attractor, Catalogue, EarlyStop, MatchSettings, Origin, StopReason};
 pub use features::Features;
 pub use label::{Label, Thresholds, exponents, label};
-pub use mapper::{Mapped, MapperSettings, Watch, map_trajectory};
+pub use mapper::{Mapped, MapperSettings, Watch, map_trajectory, map_trajectory_from};
+pub use matching::{Matching, match_along_axes, set_distance};
 pub use periodic::{Orbit, detect_period, refine_orbit};
 pub use response::{Response, ResponseMeter, ResponseWatch};
 pub use windows::{JumpStats, Window, jump_stats, label_window};

@@ -8,7 +8,7 @@ use crate::label::{Label, Thresholds, exponents, label};
 use crate::response::{Response, ResponseWatch};
 use crate::tangent::orthonormalize;
 use crate::windows::{JumpStats, Window, jump_stats, label_window};
-use gearbif_model::{ModelParams, RunSpec, TrajectoryEnd, simulate_landed_with_steps};
+use gearbif_model::{ModelParams, RunSpec, TrajectoryEnd, simulate_landed_from_with_steps};
 use gearbif_ode::{Options, Stats};
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
@@ -66,6 +66,10 @@ pub struct Mapped {
     /// The response features over the labelled periods that ran (for a run stopped early in its
     /// transient, over the periods that made it certain); `None` if no time was integrated.
     pub response: Option<Response>,
+    /// The state `(x, v)` where the run ended, at `τ = end_tau`: where the next link of a
+    /// quasi-static sweep's chain starts.
+    pub end_state: [f64; 2],
+    pub end_tau: f64,
 }
 
 /// What to watch for while mapping: catalogued attractors to stop on, and the reference
@@ -88,16 +92,35 @@ pub fn map_trajectory(
     watch: Watch<'_>,
     on_record: impl FnMut(u64, f64, [f64; 2]),
 ) -> Mapped {
+    map_trajectory_from(params, seed, 0, spec, opts, settings, watch, on_record)
+}
+
+/// [`map_trajectory`] for a run that continues its realization's clock after `offset` forcing
+/// periods (see [`gearbif_model::simulate_landed_from`]): the links of a quasi-static sweep's
+/// chain. Strobe indices `n` count from the run's own start; `τ` is the clock's.
+#[allow(clippy::too_many_arguments)]
+pub fn map_trajectory_from(
+    params: &ModelParams,
+    seed: u64,
+    offset: u64,
+    spec: &RunSpec,
+    opts: &Options,
+    settings: &MapperSettings,
+    watch: Watch<'_>,
+    on_record: impl FnMut(u64, f64, [f64; 2]),
+) -> Mapped {
     if settings.lyapunov {
-        drive::<6>(params, seed, spec, opts, settings, watch, on_record)
+        drive::<6>(params, seed, offset, spec, opts, settings, watch, on_record)
     } else {
-        drive::<2>(params, seed, spec, opts, settings, watch, on_record)
+        drive::<2>(params, seed, offset, spec, opts, settings, watch, on_record)
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn drive<const N: usize>(
     params: &ModelParams,
     seed: u64,
+    offset: u64,
     spec: &RunSpec,
     opts: &Options,
     settings: &MapperSettings,
@@ -120,12 +143,19 @@ fn drive<const N: usize>(
     } else {
         0
     };
-    let response =
-        RefCell::new(ResponseWatch::new(params.eta, spec.section_phase, transient + 1, last_label, keep));
+    let response = RefCell::new(ResponseWatch::new(
+        params.eta,
+        spec.section_phase,
+        offset,
+        transient + 1,
+        last_label,
+        keep,
+    ));
     let on_step = |dense: &gearbif_ode::Dense<N>| response.borrow_mut().step(dense);
-    let end: TrajectoryEnd<N> = simulate_landed_with_steps::<N, _, _>(
+    let end: TrajectoryEnd<N> = simulate_landed_from_with_steps::<N, _, _>(
         params,
         seed,
+        offset,
         &full,
         opts,
         |n, tau, y| {
@@ -219,5 +249,7 @@ fn drive<const N: usize>(
         jumps,
         clamped: end.clamped,
         response,
+        end_state: [end.y[0], end.y[1]],
+        end_tau: end.tau,
     }
 }

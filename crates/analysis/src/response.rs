@@ -164,6 +164,7 @@ impl ResponseMeter {
 pub struct ResponseWatch {
     eta: f64,
     section_phase: f64,
+    offset: u64,
     first: u64,
     last: u64,
     /// The period in progress, `(τ_{n−1}, τ_n]`.
@@ -174,13 +175,15 @@ pub struct ResponseWatch {
 }
 
 impl ResponseWatch {
-    /// Watches the periods ending at strobe points `first..=last` (`τ_n = 2πn + section_phase`),
+    /// Watches the periods ending at strobe points `first..=last` of a run whose strobe `n` is at
+    /// `τ_n = 2π(offset + n) + section_phase` (`offset` periods of its clock ran before it),
     /// keeping the last `keep` periods of any run for [`ResponseWatch::finish`].
-    pub fn new(eta: f64, section_phase: f64, first: u64, last: u64, keep: usize) -> Self {
-        let strobe = |n: u64| n as f64 * TAU + section_phase;
+    pub fn new(eta: f64, section_phase: f64, offset: u64, first: u64, last: u64, keep: usize) -> Self {
+        let strobe = |n: u64| (offset + n) as f64 * TAU + section_phase;
         ResponseWatch {
             eta,
             section_phase,
+            offset,
             first,
             last,
             current: ResponseMeter::new(eta, f64::NEG_INFINITY, strobe(1)),
@@ -197,7 +200,7 @@ impl ResponseWatch {
 
     /// The trajectory has reached strobe point `n`: period `n` is complete.
     pub fn strobe(&mut self, n: u64) {
-        let strobe = |n: u64| n as f64 * TAU + self.section_phase;
+        let strobe = |n: u64| (self.offset + n) as f64 * TAU + self.section_phase;
         let mut next = ResponseMeter::new(self.eta, strobe(n), strobe(n + 1));
         next.piece = self.current.piece;
         let done = std::mem::replace(&mut self.current, next);

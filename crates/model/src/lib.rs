@@ -42,5 +42,5 @@ pub use regime::Regime;
 pub use stiffness::{Segment, StiffnessStream};
 pub use trajectory::{
     Grid, RunSpec, Sample, TrajectoryEnd, TrajectoryObserver, TrajectoryStatus, simulate, simulate_landed,
-    simulate_landed_with_steps,
+    simulate_landed_from, simulate_landed_from_with_steps, start_time,
 };

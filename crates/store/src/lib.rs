@@ -21,6 +21,7 @@
 
 mod analysis_tables;
 mod encodings;
+mod hysteresis_table;
 mod read;
 mod response_columns;
 mod sink;
@@ -29,8 +30,9 @@ mod task_table;
 
 pub use analysis_tables::{AttractorRow, AttractorRows, WindowRows};
 pub use encodings::strobe_encodings;
+pub use hysteresis_table::{HysteresisRow, HysteresisRows};
 pub use read::{BatchIter, ParquetSource};
 pub use response_columns::ResponseCells;
 pub use sink::{ParquetSink, StoreError, partial_target, temporary_path};
 pub use tables::{SeriesRows, StrobeRows};
-pub use task_table::{TaskRow, TaskRows};
+pub use task_table::{TaskRow, TaskRows, TaskStart};

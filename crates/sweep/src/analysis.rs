@@ -9,8 +9,8 @@ use crate::error::SweepError;
 use crate::job::Job;
 use crate::tasks::{Task, TaskList};
 use gearbif_analysis::{
-    Attractor, Catalogue, EarlyStop, Features, Label, Mapped, MapperSettings, MatchSettings, Origin,
-    Thresholds, Watch, map_trajectory, refine_orbit,
+    Attractor, Catalogue, EarlyStop, Features, Label, Mapped, MapperSettings, MatchSettings, Matching,
+    Origin, Thresholds, Watch, map_trajectory, map_trajectory_from, match_along_axes, refine_orbit,
 };
 use gearbif_model::{FaultParams, ModelParams, RunSpec};
 use gearbif_ode::Options;
@@ -141,16 +141,13 @@ pub fn prior(tasks: &TaskList, opts: &Options) -> Result<Prior, SweepError> {
     // Pilot catalogues for early stopping, on the sweep points without noise.
     if job.analysis.early_stop {
         let initial = tasks.initial_count();
-        let per_point = initial * job.sweep.realizations as u64;
         for p in 0..points {
             if models[p as usize].stiffness.is_noisy() {
                 continue;
             }
             early_stop[p as usize] = true;
             let n = PILOT_TRAJECTORIES.min(initial);
-            let pilots: Vec<Task> = (0..n)
-                .map(|i| tasks.task(p * per_point + i * initial / n * job.sweep.realizations as u64))
-                .collect();
+            let pilots: Vec<Task> = (0..n).map(|i| tasks.task(tasks.id_at(p, i * initial / n, 0))).collect();
             let mapped: Vec<Mapped> = pilots
                 .par_iter()
                 .map(|t| {
@@ -189,14 +186,31 @@ impl Prior {
         settings: &MapperSettings,
         on_record: impl FnMut(u64, f64, [f64; 2]),
     ) -> Mapped {
+        self.map_from(task, 0, model, spec, opts, settings, on_record)
+    }
+
+    /// Maps one task of `point` that continues its realization's clock after `offset` periods
+    /// (a link of a chain; see [`gearbif_analysis::map_trajectory_from`]).
+    #[allow(clippy::too_many_arguments)]
+    pub fn map_from(
+        &self,
+        task: &Task,
+        offset: u64,
+        model: &ModelParams,
+        spec: &RunSpec,
+        opts: &Options,
+        settings: &MapperSettings,
+        on_record: impl FnMut(u64, f64, [f64; 2]),
+    ) -> Mapped {
         let p = task.point as usize;
         let refs: Vec<&Attractor> =
             self.references[p].iter().map(|&id| &self.catalogue.attractors[id as usize]).collect();
         let early_stop =
             self.early_stop[p].then(|| EarlyStop::new(&self.catalogue, task.point)).filter(|e| !e.is_empty());
-        map_trajectory(
+        map_trajectory_from(
             model,
             task.seed,
+            offset,
             spec,
             opts,
             settings,
@@ -226,14 +240,26 @@ pub struct Assigned {
     pub label: Label,
 }
 
-/// Adds a task to the catalogue, in task order.
+/// Whether features are of a bounded motion that contracts but does not repeat (a periodic
+/// orbit shaken by noise, or one not yet settled): unresolved, with `λ_max < −zero`.
+fn contracting(f: &Features) -> bool {
+    f.label == Label::Unresolved
+        && !f.cells.is_empty()
+        && f.lyapunov.is_some_and(|l| l[0] < -Thresholds::default().zero)
+}
+
+/// Adds a task to the catalogue, in task order. A contracting unresolved run that matches no
+/// attractor founds one of its own, so that it can be matched along the axes.
 pub fn assign(catalogue: &mut Catalogue, t: &TaskFeatures) -> Assigned {
+    let origin = Origin { seed: t.seed, n0: t.orbit_n0 };
     let id = match t.stopped {
         Some(id) => {
             catalogue.add_member(id);
             Some(id)
         }
-        None => catalogue.assign(t.point, &t.features, Origin { seed: t.seed, n0: t.orbit_n0 }),
+        None => catalogue
+            .assign(t.point, &t.features, origin)
+            .or_else(|| contracting(&t.features).then(|| catalogue.found(t.point, &t.features, origin))),
     };
     let label = match (t.features.label, id) {
         (Label::Unresolved, Some(id)) => catalogue.attractors[id as usize].label,
@@ -286,7 +312,7 @@ pub struct Basin {
 
 /// Basin fractions of the job's attractors, per sweep point.
 pub fn basins(catalogue: &Catalogue, tasks: &TaskList) -> Vec<Basin> {
-    let n = (tasks.initial_count() * tasks.job().sweep.realizations as u64) as f64;
+    let n = tasks.tasks_per_point() as f64;
     let names = tasks.job().axis_names();
     catalogue
         .attractors
@@ -311,4 +337,24 @@ pub fn basins(catalogue: &Catalogue, tasks: &TaskList) -> Vec<Basin> {
             }
         })
         .collect()
+}
+
+/// The axis along which births and deaths are read: the followed one, else the figures' x
+/// axis, else the first.
+pub fn births_axis(job: &Job) -> Option<usize> {
+    let names = job.axis_names();
+    let by_path = |p: &String| names.iter().position(|n| n == p);
+    job.sweep
+        .follow
+        .as_ref()
+        .and_then(|f| by_path(&f.path))
+        .or_else(|| job.plot.x_axis.as_ref().and_then(by_path))
+        .or((!names.is_empty()).then_some(0))
+}
+
+/// The catalogue's attractors matched along the job's axes (`[analysis] match_distance`).
+pub fn match_catalogue(catalogue: &Catalogue, tasks: &TaskList) -> Matching {
+    let job = tasks.job();
+    let lens: Vec<u64> = job.sweep.axes.iter().map(|a| a.spec.len()).collect();
+    match_along_axes(catalogue, &lens, job.analysis.match_distance, births_axis(job))
 }

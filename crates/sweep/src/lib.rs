@@ -49,8 +49,10 @@
 
 pub mod analysis;
 pub mod axis;
+pub mod chains;
 mod error;
 pub mod estimate;
+pub mod hysteresis;
 pub mod job;
 pub mod layout;
 mod locate;
@@ -62,9 +64,10 @@ pub mod shard;
 pub mod tasks;
 
 pub use axis::{AxisSpec, InitialSpec};
+pub use chains::{ChainLayout, Link};
 pub use error::{JobError, SweepError};
 pub use estimate::{Calibration, Estimate, estimate};
-pub use job::{Axis, Job, default_out_dir};
+pub use job::{Axis, Direction, Follow, Job, default_out_dir};
 pub use layout::{Layout, Manifest, RunState, StatusCounts};
 pub use plot_section::{ColourBy, Figure, PlotSection, TimeAxis};
 pub use runner::lock::DirLock;

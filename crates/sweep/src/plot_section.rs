@@ -25,19 +25,22 @@ pub enum Figure {
     Stiffness,
     /// Mean `regular_fraction` over realizations ± its standard error, per initial condition.
     RegularFraction,
+    /// Basin fraction against a swept parameter, one curve per attractor matched along the axes.
+    BasinFraction,
     /// The frequency response: `x_rms` and the range `[x_min, x_max]` of every task against
     /// the `x_axis` parameter, coloured by impact regime, one panel per initial condition.
     Response,
 }
 
 impl Figure {
-    pub const ALL: [Figure; 7] = [
+    pub const ALL: [Figure; 8] = [
         Figure::Bifurcation,
         Figure::Poincare,
         Figure::Basin,
         Figure::Timeseries,
         Figure::Stiffness,
         Figure::RegularFraction,
+        Figure::BasinFraction,
         Figure::Response,
     ];
 
@@ -50,6 +53,7 @@ impl Figure {
             Figure::Timeseries => "timeseries",
             Figure::Stiffness => "stiffness",
             Figure::RegularFraction => "regular-fraction",
+            Figure::BasinFraction => "basin-fraction",
             Figure::Response => "response",
         }
     }
@@ -152,6 +156,8 @@ impl Default for PlotSection {
 ///
 /// - a model axis (of at least two values) and `record > 0`: a bifurcation diagram;
 /// - a model axis and at least two realizations, or `record = 0`: regular-fraction curves;
+/// - a model axis and more than one task per sweep point (or a follow job): basin fractions
+///   against the parameter;
 /// - exactly one model axis of at least two values: the frequency response;
 /// - a grid or random initial conditions: a basin map;
 /// - no model axis and `record > 0`: a Poincaré map;
@@ -172,6 +178,12 @@ pub fn infer_figures(job: &Job) -> Vec<Figure> {
     }
     if axes && (job.sweep.realizations >= 2 || !record) {
         out.push(Figure::RegularFraction);
+    }
+    if axes
+        && (job.sweep.follow.is_some()
+            || crate::TaskList::checked_len(job).unwrap_or(0) > points.unwrap_or(1))
+    {
+        out.push(Figure::BasinFraction);
     }
     if job.sweep.axes.iter().filter(|a| a.spec.len() >= 2).count() == 1 {
         out.push(Figure::Response);
@@ -206,7 +218,7 @@ fn unfit(figure: Figure, job: &Job) -> Option<&'static str> {
         Figure::Basin if matches!(job.sweep.initial, InitialSpec::List(_)) => {
             Some("needs a grid or random initial conditions in [sweep] initial")
         }
-        Figure::RegularFraction if !axes => Some("needs a model axis in [sweep]"),
+        Figure::RegularFraction | Figure::BasinFraction if !axes => Some("needs a model axis in [sweep]"),
         Figure::Response if job.sweep.axes.iter().filter(|a| a.spec.len() >= 2).count() > 1 => {
             Some("needs a sweep of one model axis (the others of one value)")
         }
@@ -384,7 +396,13 @@ mod tests {
         .unwrap();
         assert_eq!(
             fig8.plot.figures,
-            [Figure::Bifurcation, Figure::RegularFraction, Figure::Response, Figure::Stiffness]
+            [
+                Figure::Bifurcation,
+                Figure::RegularFraction,
+                Figure::BasinFraction,
+                Figure::Response,
+                Figure::Stiffness
+            ]
         );
         assert_eq!(fig8.plot.x_axis.as_deref(), Some("model.stiffness.sigma_k"));
         // Realization 0 of tasks spread over the list.
