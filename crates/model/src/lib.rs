@@ -12,7 +12,8 @@
 //! - [`stiffness`]: `k(τ)` as a lazy stream of constant pieces, seeded per realization, with
 //!   pitch and amplitude noise (per cycle or per tooth) and broken teeth;
 //! - [`Gear`]: the vector field, its Jacobian and its modes, for [`gearbif_ode`];
-//! - [`simulate`]: one trajectory with its stroboscopic samples.
+//! - [`simulate`]: one trajectory with its stroboscopic samples;
+//! - [`regime`]: the contact regime (no-impact, single-sided, double-sided) of a response.
 //!
 //! ```
 //! use gearbif_model::{simulate, ModelParams, RunSpec, Sample};
@@ -31,11 +32,13 @@
 
 mod gear;
 pub mod params;
+pub mod regime;
 pub mod stiffness;
 mod trajectory;
 
 pub use gear::{Contact, Gear, backlash};
 pub use params::{FaultKind, FaultParams, ModelParams, NoiseMode, ParamError, StiffnessParams};
+pub use regime::{Regime, regime};
 pub use stiffness::{Segment, StiffnessStream};
 pub use trajectory::{
     Grid, RunSpec, Sample, TrajectoryEnd, TrajectoryObserver, TrajectoryStatus, simulate, simulate_landed,

@@ -160,14 +160,23 @@ struct RawJob {
 
 const AXIS_TAGS: [&str; 3] = ["list", "linspace", "logspace"];
 
-/// Reading one job file: its text, its spans, and how to blame a key.
-struct Reader<'a> {
+/// Reading one job file: its text, its spans, and how to blame a key. Other kinds of job file
+/// (`gearbif continue`'s) read their sections through it too, so their errors look the same.
+pub struct Reader<'a> {
     file: &'a Path,
     doc: Located<'a>,
 }
 
+impl<'a> Reader<'a> {
+    /// The reader of `text`, the contents of `file`.
+    pub fn new(file: &'a Path, text: &'a str) -> Self {
+        Reader { file, doc: Located::new(text) }
+    }
+}
+
 impl Reader<'_> {
-    fn error<S: AsRef<str>>(&self, path: &[S], message: impl Into<String>) -> JobError {
+    /// An error at the key `path` (its line, or its nearest ancestor's).
+    pub fn error<S: AsRef<str>>(&self, path: &[S], message: impl Into<String>) -> JobError {
         JobError {
             file: self.file.to_path_buf(),
             key: (!path.is_empty()).then(|| display_path(path)),
@@ -176,7 +185,8 @@ impl Reader<'_> {
         }
     }
 
-    fn toml_error(&self, e: &toml::de::Error) -> JobError {
+    /// A deserializer error, located at the key its span falls in.
+    pub fn toml_error(&self, e: &toml::de::Error) -> JobError {
         let span = e.span();
         let path = span.as_ref().map(|s| self.doc.path_at(s.start)).unwrap_or_default();
         JobError {
@@ -188,7 +198,7 @@ impl Reader<'_> {
     }
 
     /// A model parameter error (its path is `model.…`) located at that key.
-    fn param_error(&self, e: &gearbif_model::ParamError) -> JobError {
+    pub fn param_error(&self, e: &gearbif_model::ParamError) -> JobError {
         let path: Vec<&str> = e.path.split('.').collect();
         self.error(&path, e.message.clone())
     }
@@ -227,13 +237,7 @@ impl Job {
         model.validate().map_err(|e| r.param_error(&e))?;
 
         let integ = raw.integrator;
-        for (key, v) in [("rtol", integ.rtol), ("atol", integ.atol), ("escape", integ.escape)] {
-            if !(v > 0.0 && v.is_finite()) {
-                return Err(
-                    r.error(&["integrator", key], format!("must be a positive, finite number, got {v:?}"))
-                );
-            }
-        }
+        check_integrator(&r, &integ)?;
 
         let run = raw.run;
         if !(0.0..TAU).contains(&run.section_phase) {
@@ -309,6 +313,18 @@ impl Job {
         // The labeller sees `label_periods` after the transient, whatever `record` is.
         self.run.transient + self.run.record.max(self.analysis.label_periods)
     }
+}
+
+/// Checks `[integrator]`: positive, finite tolerances and escape bound.
+pub fn check_integrator(r: &Reader<'_>, integ: &IntegratorSection) -> Result<(), JobError> {
+    for (key, v) in [("rtol", integ.rtol), ("atol", integ.atol), ("escape", integ.escape)] {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(
+                r.error(&["integrator", key], format!("must be a positive, finite number, got {v:?}"))
+            );
+        }
+    }
+    Ok(())
 }
 
 /// 64-bit FNV-1a.
@@ -488,7 +504,7 @@ fn validate_axis(
 }
 
 /// What the parameter at `path` is, if it is in the model and not a number ("a string", …).
-fn non_numeric_kind(model: &ModelParams, path: &str) -> Option<String> {
+pub fn non_numeric_kind(model: &ModelParams, path: &str) -> Option<String> {
     let mut node = toml::Value::try_from(model).ok()?;
     for key in path.strip_prefix("model.").unwrap_or(path).split('.') {
         node = node.as_table_mut()?.remove(key)?;
