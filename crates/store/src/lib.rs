@@ -20,6 +20,7 @@
 //! ```
 
 mod analysis_tables;
+mod continuation_tables;
 mod encodings;
 mod read;
 mod sink;
@@ -27,6 +28,7 @@ mod tables;
 mod task_table;
 
 pub use analysis_tables::{AttractorRow, AttractorRows, WindowRows};
+pub use continuation_tables::{BranchRow, BranchRows, OrbitColumns, SpecialPointRows};
 pub use encodings::strobe_encodings;
 pub use read::{BatchIter, ParquetSource};
 pub use sink::{ParquetSink, StoreError, temporary_path};

@@ -332,7 +332,8 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
-fn validate_name(name: &str) -> Result<(), String> {
+/// Whether `name` can name a job (and its output directory `results/<name>/`).
+pub fn validate_name(name: &str) -> Result<(), String> {
     let ok = !name.is_empty()
         && name.len() <= 200
         && !name.starts_with('.')

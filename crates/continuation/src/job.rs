@@ -1,0 +1,382 @@
+//! `gearbif continue` job files: `[model]`, `[integrator]`, `[run]` and `[continuation]`
+//! (SPEC §9), read with the sweep's located errors (file, line, key).
+
+use crate::parameter::Parameter;
+use gearbif_model::ModelParams;
+use gearbif_sweep::JobError;
+use gearbif_sweep::job::{IntegratorSection, Reader, check_integrator, validate_name};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::TAU;
+use std::path::{Path, PathBuf};
+
+/// The default tolerances of a continuation: tighter than a sweep's, because the Newton
+/// corrector and the located special points are only as good as the map.
+pub const DEFAULT_TOLERANCE: f64 = 1e-10;
+
+/// A validated, normalised continuation job.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContinuationJob {
+    pub name: String,
+    pub model: ModelParams,
+    pub integrator: IntegratorSection,
+    pub run: RunSection,
+    pub continuation: ContinuationSection,
+    /// Where the job came from, for messages about it found later (not part of the job).
+    #[serde(skip)]
+    pub source: Source,
+}
+
+/// The job file and where its `continuation.start` key is.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Source {
+    pub file: PathBuf,
+    pub start_position: Option<(usize, usize)>,
+}
+
+/// `[run]` of a continuation: how long to settle a `{ x0, v0 }` start, and the section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunSection {
+    /// Forcing periods integrated from `(x0, v0)` before the orbit is looked for.
+    pub transient: u64,
+    /// The section is at `τ = 2πn + section_phase`.
+    pub section_phase: f64,
+}
+
+impl Default for RunSection {
+    fn default() -> Self {
+        RunSection { transient: 500, section_phase: 0.0 }
+    }
+}
+
+/// Where the first orbit comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Start {
+    /// Settle a trajectory from `(x0, v0)` for `run.transient` periods and take its orbit.
+    Settle { x0: f64, v0: f64 },
+    /// A point of the orbit (the first of `orbit`, at a strobe time `2πn`, `n` a multiple of
+    /// the gear's own period) and its period.
+    Orbit { orbit: Vec<[f64; 2]>, period: u32 },
+}
+
+/// `[continuation]`, normalised.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContinuationSection {
+    /// The parameter's normalised path, such as `model.omega`: also its column's name.
+    pub parameter: String,
+    /// A branch ends where it leaves `[range[0], range[1]]`.
+    pub range: [f64; 2],
+    pub start: Start,
+    /// At a period doubling, also follow the branch of period `2p`.
+    pub switch: bool,
+    /// The first arclength step, and its bounds (in the norm of `(x, v, parameter)`).
+    pub step: f64,
+    pub min_step: f64,
+    pub max_step: f64,
+    /// The most points per direction of one branch.
+    pub max_points: u32,
+    /// The longest period looked for at the start and followed after doublings.
+    pub max_period: u32,
+    /// The most branches (the first and those switched to).
+    pub max_branches: u32,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct RawContinuation {
+    parameter: Option<String>,
+    range: Option<Vec<f64>>,
+    start: Option<toml::Table>,
+    switch: bool,
+    step: f64,
+    min_step: f64,
+    max_step: f64,
+    max_points: u32,
+    max_period: u32,
+    max_branches: u32,
+}
+
+impl Default for RawContinuation {
+    fn default() -> Self {
+        RawContinuation {
+            parameter: None,
+            range: None,
+            start: None,
+            switch: true,
+            step: 0.01,
+            min_step: 1e-7,
+            max_step: 0.05,
+            max_points: 5000,
+            max_period: 64,
+            max_branches: 16,
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawJob {
+    name: String,
+    /// Accepted for symmetry with sweep jobs; a deterministic gear draws no random numbers.
+    #[serde(default)]
+    #[allow(dead_code)]
+    seed: u64,
+    #[serde(default)]
+    model: ModelParams,
+    #[serde(default)]
+    integrator: toml::Table,
+    #[serde(default)]
+    run: RunSection,
+    continuation: RawContinuation,
+}
+
+impl ContinuationJob {
+    /// Reads and validates a continuation job file.
+    pub fn load(path: &Path) -> Result<ContinuationJob, JobError> {
+        let text = std::fs::read_to_string(path).map_err(|e| JobError {
+            file: path.to_path_buf(),
+            key: None,
+            position: None,
+            message: format!("cannot read the job file: {e}"),
+        })?;
+        ContinuationJob::parse(&text, path)
+    }
+
+    /// Parses and validates the text of a continuation job; `file` names it in errors.
+    pub fn parse(text: &str, file: &Path) -> Result<ContinuationJob, JobError> {
+        let r = Reader::new(file, text);
+        let raw: RawJob = toml::from_str(text).map_err(|e| r.toml_error(&e))?;
+        validate_name(&raw.name).map_err(|m| r.error(&["name"], m))?;
+        let model = raw.model.normalized().map_err(|e| r.param_error(&e))?;
+        model.validate().map_err(|e| r.param_error(&e))?;
+        refuse_noise(&r, &model)?;
+
+        let mut integ = raw.integrator;
+        for key in ["rtol", "atol"] {
+            integ.entry(key).or_insert(toml::Value::Float(DEFAULT_TOLERANCE));
+        }
+        let integrator: IntegratorSection = toml::Value::Table(integ)
+            .try_into()
+            .map_err(|e: toml::de::Error| r.error(&["integrator"], e.message().trim().to_string()))?;
+        check_integrator(&r, &integrator)?;
+
+        if !(0.0..TAU).contains(&raw.run.section_phase) {
+            return Err(r.error(
+                &["run", "section_phase"],
+                format!("must be in [0, 2π), got {}", raw.run.section_phase),
+            ));
+        }
+        let continuation = parse_section(&r, raw.continuation, &model)?;
+        Ok(ContinuationJob {
+            name: raw.name,
+            model,
+            integrator,
+            run: raw.run,
+            continuation,
+            source: Source {
+                file: file.to_path_buf(),
+                start_position: position_of(&r, &["continuation", "start"]),
+            },
+        })
+    }
+
+    /// The normalised job as compact JSON: what `gearbif.job` holds in every output file.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("a job serializes")
+    }
+
+    /// The continued parameter.
+    pub fn parameter(&self) -> Parameter {
+        Parameter::new(&self.continuation.parameter).expect("validated when the job was read")
+    }
+
+    /// A problem found with the job after it was read (the start settles on no orbit, say),
+    /// named by its file and key.
+    pub fn error_at(&self, key: &[&str], message: impl Into<String>) -> JobError {
+        let start = key == ["continuation", "start"];
+        JobError {
+            file: self.source.file.clone(),
+            key: Some(key.join(".")),
+            position: if start { self.source.start_position } else { None },
+            message: message.into(),
+        }
+    }
+}
+
+/// The line of a key, through the reader's error (the only way it exposes positions).
+fn position_of(r: &Reader<'_>, path: &[&str]) -> Option<(usize, usize)> {
+    r.error(path, "").position
+}
+
+/// A noisy stiffness has no periodic orbits: name the key that makes it noisy.
+fn refuse_noise(r: &Reader<'_>, model: &ModelParams) -> Result<(), JobError> {
+    let s = &model.stiffness;
+    let noisy = [
+        ("sigma_k", Some(s.sigma_k)),
+        ("sigma_delta", s.sigma_delta),
+        ("sigma_delta_rel", s.sigma_delta_rel),
+    ];
+    for (key, value) in noisy {
+        if let Some(v) = value.filter(|&v| v > 0.0) {
+            return Err(r.error(
+                &["model", "stiffness", key],
+                format!(
+                    "is {v}: a noisy stiffness makes the strobe map random, and `gearbif continue` follows the periodic orbits of a deterministic gear (faults are allowed); set it to 0, or sweep the noise with `gearbif run`"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn parse_section(r: &Reader<'_>, c: RawContinuation, model: &ModelParams) -> Result<ContinuationSection, JobError> {
+    let at = |key: &str| vec!["continuation".to_string(), key.to_string()];
+    let path = c.parameter.ok_or_else(|| {
+        r.error(&["continuation"], "missing key `parameter`: the model path to continue in, such as \"model.omega\"")
+    })?;
+    let parameter = Parameter::new(&path).map_err(|m| r.error(&at("parameter"), m))?;
+    let range = c.range.ok_or_else(|| {
+        r.error(&["continuation"], "missing key `range`: [low, high] of the parameter, such as [1.3, 1.7]")
+    })?;
+    let [lo, hi] = range[..] else {
+        return Err(r.error(&at("range"), format!("must be [low, high], got {} numbers", range.len())));
+    };
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Err(r.error(&at("range"), "the ends must be finite numbers"));
+    }
+    if !(lo < hi) {
+        return Err(r.error(&at("range"), format!("empty range: [{lo}, {hi}] needs low < high")));
+    }
+    for v in [lo, hi] {
+        parameter.set(model, v).validate().map_err(|e| {
+            r.error(&at("range"), format!("{} = {v} gives an invalid model: {e}", parameter.path()))
+        })?;
+    }
+    let start_value = parameter.get(model);
+    if !(lo..=hi).contains(&start_value) {
+        return Err(r.error(
+            &at("range"),
+            format!(
+                "the model's {} = {start_value} (where the branch starts) is outside [{lo}, {hi}]",
+                parameter.path()
+            ),
+        ));
+    }
+    let start = c.start.ok_or_else(|| {
+        r.error(&["continuation"], "missing key `start`: { x0 = …, v0 = … } or { orbit = [[x, v], …], period = p }")
+    })?;
+    let start = parse_start(r, start)?;
+    for (key, v) in [("step", c.step), ("min_step", c.min_step), ("max_step", c.max_step)] {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(r.error(&at(key), format!("must be a positive, finite number, got {v}")));
+        }
+    }
+    if !(c.min_step <= c.step && c.step <= c.max_step) {
+        return Err(r.error(
+            &at("step"),
+            format!("must lie in [min_step, max_step] = [{}, {}], got {}", c.min_step, c.max_step, c.step),
+        ));
+    }
+    for (key, v) in [("max_points", c.max_points), ("max_period", c.max_period), ("max_branches", c.max_branches)] {
+        if v == 0 {
+            return Err(r.error(&at(key), "must be at least 1"));
+        }
+    }
+    if let Start::Orbit { period, .. } = &start
+        && *period > c.max_period
+    {
+        return Err(r.error(&at("start"), format!("period {period} is above max_period = {}", c.max_period)));
+    }
+    Ok(ContinuationSection {
+        parameter: parameter.path(),
+        range: [lo, hi],
+        start,
+        switch: c.switch,
+        step: c.step,
+        min_step: c.min_step,
+        max_step: c.max_step,
+        max_points: c.max_points,
+        max_period: c.max_period,
+        max_branches: c.max_branches,
+    })
+}
+
+fn parse_start(r: &Reader<'_>, t: toml::Table) -> Result<Start, JobError> {
+    let at = ["continuation", "start"];
+    let expected = "expected { x0 = …, v0 = … } or { orbit = [[x, v], …], period = p }";
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Settle {
+        x0: f64,
+        v0: f64,
+    }
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Orbit {
+        orbit: Vec<[f64; 2]>,
+        period: u32,
+    }
+    let bad = |e: toml::de::Error| r.error(&at, format!("{}; {expected}", e.message().trim()));
+    let start = if t.contains_key("orbit") || t.contains_key("period") {
+        let o: Orbit = toml::Value::Table(t).try_into().map_err(bad)?;
+        if o.orbit.is_empty() {
+            return Err(r.error(&at, "the orbit has no points"));
+        }
+        if o.period == 0 {
+            return Err(r.error(&at, "period must be at least 1"));
+        }
+        Start::Orbit { orbit: o.orbit, period: o.period }
+    } else {
+        let s: Settle = toml::Value::Table(t).try_into().map_err(bad)?;
+        Start::Settle { x0: s.x0, v0: s.v0 }
+    };
+    let finite = match &start {
+        Start::Settle { x0, v0 } => x0.is_finite() && v0.is_finite(),
+        Start::Orbit { orbit, .. } => orbit.iter().flatten().all(|v| v.is_finite()),
+    };
+    if !finite {
+        return Err(r.error(&at, "the start must be finite numbers"));
+    }
+    Ok(start)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BASE: &str = "name = \"c\"\n[model]\nomega = 1.5\n[continuation]\nparameter = \"model.omega\"\nrange = [1.3, 1.7]\nstart = { x0 = -9.0, v0 = 1.0 }\n";
+
+    fn parse(text: &str) -> Result<ContinuationJob, JobError> {
+        ContinuationJob::parse(text, Path::new("c.toml"))
+    }
+
+    #[test]
+    fn defaults_and_normalisation() {
+        let j = parse(BASE).unwrap();
+        assert_eq!((j.integrator.rtol, j.integrator.atol), (1e-10, 1e-10));
+        assert_eq!(j.run.transient, 500);
+        assert!(j.continuation.switch);
+        assert_eq!(j.continuation.start, Start::Settle { x0: -9.0, v0: 1.0 });
+        let j = parse(&BASE.replace("\"model.omega\"", "\"B1\"").replace("[1.3, 1.7]", "[3.0, 5.0]")).unwrap();
+        assert_eq!(j.continuation.parameter, "model.b1");
+        let j = parse(&BASE.replace("{ x0 = -9.0, v0 = 1.0 }", "{ orbit = [[3.2, 2.3]], period = 3 }")).unwrap();
+        assert_eq!(j.continuation.start, Start::Orbit { orbit: vec![[3.2, 2.3]], period: 3 });
+    }
+
+    #[test]
+    fn bad_input_names_the_key_and_line() {
+        let e = parse(&BASE.replace("[1.3, 1.7]", "[1.7, 1.3]")).unwrap_err();
+        assert_eq!((e.key.as_deref(), e.position.map(|p| p.0)), (Some("continuation.range"), Some(6)));
+        assert!(e.message.contains("empty range"), "{e}");
+        let e = parse(&BASE.replace("\"model.omega\"", "\"model.omegaa\"")).unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("continuation.parameter"));
+        let e = parse(&format!("{BASE}[model.stiffness]\nsigma_k = 0.1\n")).unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("model.stiffness.sigma_k"));
+        assert!(e.message.contains("noisy"), "{e}");
+        let e = parse(&BASE.replace("[1.3, 1.7]", "[1.6, 1.7]")).unwrap_err();
+        assert!(e.message.contains("outside"), "{e}");
+        let e = parse(&BASE.replace("v0 = 1.0", "w0 = 1.0")).unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("continuation.start"));
+    }
+}

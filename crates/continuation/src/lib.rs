@@ -1,0 +1,59 @@
+//! # gearbif-continuation
+//!
+//! Pseudo-arclength continuation of the periodic orbits of a deterministic gear (no noise;
+//! broken teeth allowed) across one model parameter, `gearbif continue` (SPEC §9):
+//!
+//! - [`job`]: the job file's `[continuation]` section, read with the sweep's located errors;
+//! - [`problem`]: the p-fold strobe map `F^p(y; λ)`, its monodromy matrix from the tangent
+//!   dynamics, `∂F^p/∂λ` by a central difference, and a survey of the continuous orbit (its
+//!   extremes, its crossings of each backlash edge, the extremum nearest each edge);
+//! - [`point`]: Newton's corrector on `F^p(y) − y = 0` with the arclength condition, the
+//!   multipliers, and the test functions `det(M − I)` (fold) and `det(M + I)` (period doubling);
+//! - [`walk`]: one direction of a branch, with an adaptive step; [`locate`]: its special points
+//!   (folds, period doublings, grazings, the ends of the range) to 1e-10 in the parameter;
+//! - [`branches`]: the first orbit, its branch both ways, and the doubled branches switched to;
+//! - [`output`]: `branches.parquet`, `special_points.parquet` and `manifest.json`.
+//!
+//! ```
+//! use gearbif_continuation::{ContinuationJob, continue_job};
+//! use std::path::Path;
+//!
+//! // The ideal gear's period-1 orbit under a large static load, which keeps the teeth in
+//! // contact: a linear oscillator with a rectangular stiffness, continued in B1.
+//! let job = ContinuationJob::parse(r#"
+//!     name = "doc"
+//!     [model]
+//!     b0 = 20.0
+//!     [continuation]
+//!     parameter = "model.b1"
+//!     range = [3.9, 4.1]
+//!     start = { x0 = 30.0, v0 = 0.0 }
+//!     step = 0.05
+//!     max_step = 0.1
+//! "#, Path::new("doc.toml")).unwrap();
+//! let c = continue_job(&job).unwrap();
+//! let branch = &c.branches[0];
+//! assert_eq!(branch.period, 1);
+//! assert!(branch.points.iter().all(|p| p.stable() && p.survey.x_min > 0.0));
+//! // Its only special points are its two ends, on the ends of the range.
+//! assert!(c.special.iter().all(|s| s.kind == "end"));
+//! assert!((branch.points[0].lambda - 3.9).abs() < 1e-8);
+//! ```
+
+pub mod branches;
+mod error;
+pub mod job;
+pub mod locate;
+pub mod output;
+pub mod parameter;
+pub mod point;
+pub mod problem;
+pub mod walk;
+
+pub use branches::{Branch, Continuation, SpecialPoint, continue_job};
+pub use error::ContinuationError;
+pub use job::{ContinuationJob, Start};
+pub use output::{Summary, run};
+pub use parameter::Parameter;
+pub use point::Point;
+pub use problem::{Problem, Survey};

@@ -1,0 +1,98 @@
+//! Special points between two points of a branch, located on the arclength by the Illinois
+//! variant of regula falsi on a test function, bracketed by which side of the point each
+//! iterate lies on, to `LAMBDA_TOL` in the parameter.
+
+use crate::point::Point;
+use crate::problem::Problem;
+use crate::walk::step_to;
+
+/// Location stops once the bracket is this narrow in the parameter (the issue asks for 1e-8).
+pub const LAMBDA_TOL: f64 = 1e-10;
+
+/// What changes between two points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A real multiplier through +1: test function `det(M − I)`.
+    Fold,
+    /// A real multiplier through −1: test function `det(M + I)`.
+    PeriodDoubling,
+    /// The crossings of edge 0 (`x = 0`) or 1 (`x = −η`) change: test function the signed
+    /// distance of the nearest extremum of `x` to the edge ([`crate::problem::Survey::margins`]).
+    Grazing(usize),
+    /// The parameter passes the low (0) or high (1) end of the range: test function `λ − bound`.
+    Range(usize),
+}
+
+impl Kind {
+    /// The `kind` column.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Kind::Fold => "fold",
+            Kind::PeriodDoubling => "period-doubling",
+            Kind::Grazing(_) => "grazing",
+            Kind::Range(_) => "end",
+        }
+    }
+}
+
+fn value(kind: Kind, p: &Point, range: [f64; 2]) -> f64 {
+    match kind {
+        Kind::Fold => p.fold_test(),
+        Kind::PeriodDoubling => p.flip_test(),
+        Kind::Grazing(e) => p.survey.margins[e],
+        Kind::Range(i) => p.lambda - range[i],
+    }
+}
+
+/// Which side of the special point `p` is on: `true` on `a`'s.
+fn same_side(kind: Kind, a: &Point, p: &Point, range: [f64; 2]) -> bool {
+    match kind {
+        Kind::Fold => (a.fold_test() > 0.0) == (p.fold_test() > 0.0),
+        Kind::PeriodDoubling => (a.flip_test() > 0.0) == (p.flip_test() > 0.0),
+        Kind::Grazing(e) => a.survey.crossings[e] == p.survey.crossings[e],
+        Kind::Range(i) => (a.lambda - range[i] > 0.0) == (p.lambda - range[i] > 0.0),
+    }
+}
+
+/// Locates the change of `kind` between `a` and `b` (at arclength `s` from `a` along `t`);
+/// `range` is the parameter range, for [`Kind::Range`].
+/// Returns the arclength and the point on `b`'s side (on `a`'s for the range, so a branch ends
+/// inside it), within [`LAMBDA_TOL`] of the special point in the parameter; `None` if the
+/// corrector fails inside the step.
+pub fn locate(
+    prob: &Problem,
+    (a, b): (&Point, &Point),
+    t: [f64; 3],
+    s: f64,
+    kind: Kind,
+    range: [f64; 2],
+) -> Option<(f64, Point)> {
+    let (mut lo, mut f_lo, mut p_lo) = (0.0, value(kind, a, range), a.clone());
+    let (mut hi, mut f_hi, mut p_hi) = (s, value(kind, b, range), b.clone());
+    let mut kept = 0i8;
+    for _ in 0..80 {
+        if (p_hi.lambda - p_lo.lambda).abs() < LAMBDA_TOL || hi - lo < 1e-15 * s.max(1.0) {
+            break;
+        }
+        let mid = 0.5 * (lo + hi);
+        let secant = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+        let opposite = (f_lo > 0.0) != (f_hi > 0.0);
+        let m = if opposite && secant > lo && secant < hi { secant } else { mid };
+        let p = step_to(prob, a, t, m).ok()?;
+        let f = value(kind, &p, range);
+        if same_side(kind, a, &p, range) {
+            (lo, f_lo, p_lo) = (m, f, p);
+            if kept == -1 {
+                f_hi *= 0.5;
+            }
+            kept = -1;
+        } else {
+            (hi, f_hi, p_hi) = (m, f, p);
+            if kept == 1 {
+                f_lo *= 0.5;
+            }
+            kept = 1;
+        }
+    }
+    Some(if matches!(kind, Kind::Range(_)) { (lo, p_lo) } else { (hi, p_hi) })
+}

@@ -1,0 +1,185 @@
+//! A point of a branch: a fixed point of the p-fold strobe map at one parameter value, with
+//! its monodromy matrix, multipliers, tangent and the survey of its orbit; and the Newton
+//! corrector that finds one.
+
+use crate::problem::{Problem, Survey};
+use faer::Mat;
+use faer::prelude::Solve;
+use gearbif_analysis::periodic::multipliers;
+use std::f64::consts::TAU;
+
+/// Newton iterations per correction at most.
+pub const MAX_NEWTON: u32 = 10;
+
+/// A point `(y, λ)` with `F^p(y; λ) = y`.
+#[derive(Debug, Clone)]
+pub struct Point {
+    pub lambda: f64,
+    /// The followed strobe point, at `τ = 2πn + section_phase`, `n` a multiple of the base period.
+    pub y: [f64; 2],
+    pub period: usize,
+    /// `M = ∂F^p/∂y` at the point.
+    pub monodromy: [[f64; 2]; 2],
+    /// `∂F^p/∂λ` (central difference, near the point).
+    pub dparam: [f64; 2],
+    pub multipliers: [(f64, f64); 2],
+    /// The unit tangent of the branch in `(x, v, λ)`.
+    pub tangent: [f64; 3],
+    pub newton_iterations: u32,
+    /// `|F^p(y) − y|∞` at the point.
+    pub residual: f64,
+    pub survey: Survey,
+}
+
+/// Why a correction failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Failure {
+    /// Newton's iteration did not converge.
+    Newton,
+    /// The trajectory escaped or the integration failed.
+    Integration,
+}
+
+impl Point {
+    pub fn u(&self) -> [f64; 3] {
+        [self.y[0], self.y[1], self.lambda]
+    }
+
+    /// `det(M − I) = (μ1 − 1)(μ2 − 1)`: changes sign where a real multiplier passes +1 (a fold).
+    pub fn fold_test(&self) -> f64 {
+        let m = &self.monodromy;
+        (m[0][0] - 1.0) * (m[1][1] - 1.0) - m[0][1] * m[1][0]
+    }
+
+    /// `det(M + I) = (μ1 + 1)(μ2 + 1)`: changes sign where a real multiplier passes −1.
+    pub fn flip_test(&self) -> f64 {
+        let m = &self.monodromy;
+        (m[0][0] + 1.0) * (m[1][1] + 1.0) - m[0][1] * m[1][0]
+    }
+
+    pub fn det(&self) -> f64 {
+        let m = &self.monodromy;
+        m[0][0] * m[1][1] - m[0][1] * m[1][0]
+    }
+
+    /// Every multiplier inside the unit circle.
+    pub fn stable(&self) -> bool {
+        self.multipliers.iter().all(|&(re, im)| re.hypot(im) < 1.0)
+    }
+
+    /// The eigenvector of `M` for its real multiplier nearest −1, normalised.
+    pub fn flip_vector(&self) -> [f64; 2] {
+        let m = &self.monodromy;
+        let mu = self.multipliers.iter().map(|&(re, _)| re).min_by(|a, b| (a + 1.0).abs().total_cmp(&(b + 1.0).abs()));
+        let mu = mu.unwrap_or(-1.0);
+        let a = [m[0][1], mu - m[0][0]];
+        let b = [mu - m[1][1], m[1][0]];
+        let e = if a[0].hypot(a[1]) >= b[0].hypot(b[1]) { a } else { b };
+        let n = e[0].hypot(e[1]).max(f64::MIN_POSITIVE);
+        [e[0] / n, e[1] / n]
+    }
+}
+
+/// Liouville: `det M = exp(−(2ζ/ω)·2πp)` for every orbit of period `p`.
+pub fn liouville_det(zeta: f64, omega: f64, p: usize) -> f64 {
+    (-(2.0 * zeta / omega) * TAU * p as f64).exp()
+}
+
+fn norm(a: [f64; 3]) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The null vector of `[M − I | ∂F/∂λ]` (the cross product of its rows), unit, oriented along
+/// `along` (or towards increasing λ when `along` is zero).
+fn tangent(m: &[[f64; 2]; 2], d: [f64; 2], along: [f64; 3]) -> [f64; 3] {
+    let r1 = [m[0][0] - 1.0, m[0][1], d[0]];
+    let r2 = [m[1][0], m[1][1] - 1.0, d[1]];
+    let t = [r1[1] * r2[2] - r1[2] * r2[1], r1[2] * r2[0] - r1[0] * r2[2], r1[0] * r2[1] - r1[1] * r2[0]];
+    let n = norm(t).max(f64::MIN_POSITIVE);
+    let mut t = [t[0] / n, t[1] / n, t[2] / n];
+    let reference = if norm(along) > 0.0 { dot(t, along) } else { t[2] };
+    if reference < 0.0 {
+        t = [-t[0], -t[1], -t[2]];
+    }
+    t
+}
+
+/// Newton's iteration on `F^p(y; λ) − y = 0` with the arclength condition
+/// `t · (u − u_pred) = 0`: from the predictor `pred = (x, v, λ)`, along the direction `t`.
+/// With `t = (0, 0, 1)` it refines an orbit at fixed λ. The tangent of the result is oriented
+/// along `t`.
+pub fn correct(prob: &Problem, p: usize, pred: [f64; 3], t: [f64; 3]) -> Result<Point, Failure> {
+    let mut u = pred;
+    let d = prob.param_derivative([u[0], u[1]], u[2], p).ok_or(Failure::Integration)?;
+    let mut last_res = f64::INFINITY;
+    let mut worse = 0;
+    for it in 0..=MAX_NEWTON {
+        let y = [u[0], u[1]];
+        let (fy, m) = prob.map(y, u[2], p).ok_or(Failure::Integration)?;
+        let r = [fy[0] - y[0], fy[1] - y[1]];
+        let res = r[0].abs().max(r[1].abs());
+        let tol = 1e-9 * (1.0 + y[0].abs().max(y[1].abs()));
+        if res < tol {
+            let survey = prob.survey(y, u[2], p).ok_or(Failure::Integration)?;
+            return Ok(Point {
+                lambda: u[2],
+                y,
+                period: p,
+                monodromy: m,
+                dparam: d,
+                multipliers: multipliers(m),
+                tangent: tangent(&m, d, t),
+                newton_iterations: it,
+                residual: res,
+                survey,
+            });
+        }
+        if it == MAX_NEWTON {
+            break;
+        }
+        if res >= last_res {
+            worse += 1;
+            if worse >= 2 {
+                break;
+            }
+        }
+        last_res = res;
+        let c = dot(t, [u[0] - pred[0], u[1] - pred[1], u[2] - pred[2]]);
+        let a = Mat::<f64>::from_fn(3, 3, |i, j| match (i, j) {
+            (2, j) => t[j],
+            (i, 2) => d[i],
+            (i, j) => m[i][j] - if i == j { 1.0 } else { 0.0 },
+        });
+        let b = Mat::<f64>::from_fn(3, 1, |i, _| if i < 2 { -r[i] } else { -c });
+        let delta = a.partial_piv_lu().solve(&b);
+        let delta = [delta[(0, 0)], delta[(1, 0)], delta[(2, 0)]];
+        if !delta.iter().all(|v| v.is_finite()) {
+            break;
+        }
+        for k in 0..3 {
+            u[k] += delta[k];
+        }
+    }
+    Err(Failure::Newton)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tangent_is_the_null_vector() {
+        let m = [[0.3, 0.2], [-0.4, 0.1]];
+        let d = [0.5, -1.5];
+        let t = tangent(&m, d, [0.0, 0.0, 0.0]);
+        assert!((norm(t) - 1.0).abs() < 1e-15 && t[2] > 0.0);
+        for row in [[m[0][0] - 1.0, m[0][1], d[0]], [m[1][0], m[1][1] - 1.0, d[1]]] {
+            assert!(dot(row, t).abs() < 1e-15);
+        }
+        assert!(tangent(&m, d, [-t[0], -t[1], -t[2]])[2] < 0.0);
+    }
+}

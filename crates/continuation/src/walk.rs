@@ -1,0 +1,188 @@
+//! Following a branch in one direction: predictor along the tangent, Newton corrector, an
+//! adaptive arclength step, and the special points between two points located on the way.
+
+use crate::locate::{Kind, locate};
+use crate::point::{Failure, Point, correct};
+use crate::problem::Problem;
+use serde::Serialize;
+
+/// How a walk is stepped.
+#[derive(Debug, Clone, Copy)]
+pub struct Steps {
+    pub step: f64,
+    pub min_step: f64,
+    pub max_step: f64,
+    pub max_points: usize,
+    pub range: [f64; 2],
+}
+
+/// Why a walk ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EndReason {
+    /// It left the parameter range (its last point is on the bound).
+    Range,
+    /// Newton's corrector failed down to the smallest step.
+    NewtonFailed,
+    /// The orbit escaped, or its integration failed.
+    Escaped,
+    /// It reached `max_points`.
+    MaxPoints,
+    /// It came back to where it started: the branch is a closed curve.
+    Closed,
+}
+
+impl EndReason {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EndReason::Range => "range",
+            EndReason::NewtonFailed => "newton-failed",
+            EndReason::Escaped => "escaped",
+            EndReason::MaxPoints => "max-points",
+            EndReason::Closed => "closed",
+        }
+    }
+}
+
+/// A special point met on a walk, at `points[at]`.
+#[derive(Debug, Clone)]
+pub struct Found {
+    pub at: usize,
+    pub kind: Kind,
+}
+
+/// The points of one direction, the first being the start.
+#[derive(Debug, Clone)]
+pub struct Walk {
+    pub points: Vec<Point>,
+    pub found: Vec<Found>,
+    pub end: EndReason,
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+pub fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = sub(a, b);
+    (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+}
+
+fn cosine(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The point at arclength `s` from `from` along `t`.
+pub fn step_to(prob: &Problem, from: &Point, t: [f64; 3], s: f64) -> Result<Point, Failure> {
+    let u = from.u();
+    let pred = [u[0] + s * t[0], u[1] + s * t[1], u[2] + s * t[2]];
+    correct(prob, from.period, pred, t)
+}
+
+/// The special points that lie between two neighbouring points.
+fn changes(a: &Point, b: &Point, range: [f64; 2]) -> Vec<Kind> {
+    let mut kinds = Vec::new();
+    if (a.fold_test() > 0.0) != (b.fold_test() > 0.0) {
+        kinds.push(Kind::Fold);
+    }
+    if (a.flip_test() > 0.0) != (b.flip_test() > 0.0) {
+        kinds.push(Kind::PeriodDoubling);
+    }
+    for edge in 0..2 {
+        if a.survey.crossings[edge] != b.survey.crossings[edge] {
+            kinds.push(Kind::Grazing(edge));
+        }
+    }
+    for (i, bound) in range.into_iter().enumerate() {
+        let outside = |l: f64| if i == 0 { l < bound } else { l > bound };
+        if !outside(a.lambda) && outside(b.lambda) {
+            kinds.push(Kind::Range(i));
+        }
+    }
+    kinds
+}
+
+/// Whether `p` is back at `start` (at one of its orbit's points, a cyclic shift by a multiple
+/// of the base period), within `tol`.
+fn closes(prob: &Problem, start: &Point, p: &Point, tol: f64) -> bool {
+    let m = prob.base_period.max(1);
+    (0..start.period).step_by(m).any(|k| {
+        let q = start.survey.points[k];
+        dist([q[0], q[1], start.lambda], p.u()) < tol
+    })
+}
+
+/// Follows the branch from `start` along `direction · start.tangent`.
+pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk {
+    let mut t = start.tangent.map(|c| c * direction);
+    let mut points = vec![start];
+    let mut found = Vec::new();
+    let mut s = steps.step;
+    let mut travelled = 0.0;
+    let mut last_failure = Failure::Newton;
+    let end = loop {
+        if points.len() >= steps.max_points {
+            break EndReason::MaxPoints;
+        }
+        let cur = points.last().expect("a walk has its start");
+        let next = match step_to(prob, cur, t, s) {
+            // Refuse a step that turns the branch sharply or skips a whole crossing pattern:
+            // it may have jumped to another branch, or hide two special points in one step.
+            Ok(p) if cosine(p.tangent, t) > 0.9 && (s_ok(cur, &p) || s < 4.0 * steps.min_step) => Some(p),
+            Ok(_) => None,
+            Err(f) => {
+                last_failure = f;
+                None
+            }
+        };
+        let Some(next) = next else {
+            s *= 0.5;
+            if s < steps.min_step {
+                break match last_failure {
+                    Failure::Newton => EndReason::NewtonFailed,
+                    Failure::Integration => EndReason::Escaped,
+                };
+            }
+            continue;
+        };
+        let kinds = changes(cur, &next, steps.range);
+        if kinds.is_empty() {
+            travelled += dist(cur.u(), next.u());
+            let iterations = next.newton_iterations.max(1) as f64;
+            t = next.tangent;
+            points.push(next);
+            s = (s * (3.0 / iterations).clamp(0.5, 1.5)).clamp(steps.min_step, steps.max_step);
+            let p = points.last().expect("just pushed");
+            if travelled > 20.0 * s && closes(prob, &points[0], p, s) {
+                break EndReason::Closed;
+            }
+            continue;
+        }
+        // Locate each change in the step, keep the first, and go on from it.
+        let located = kinds
+            .iter()
+            .filter_map(|&k| locate(prob, (cur, &next), t, s, k, steps.range).map(|(sigma, p)| (sigma, k, p)))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        let Some((sigma, kind, point)) = located else {
+            // Could not be located (the corrector failed inside the step): take a smaller one.
+            s *= 0.5;
+            if s < steps.min_step {
+                break EndReason::NewtonFailed;
+            }
+            continue;
+        };
+        travelled += sigma;
+        t = point.tangent;
+        points.push(point);
+        found.push(Found { at: points.len() - 1, kind });
+        if let Kind::Range(_) = kind {
+            break EndReason::Range;
+        }
+    };
+    Walk { points, found, end }
+}
+
+/// A step keeps each edge's crossing count or changes it by one grazing (two crossings).
+fn s_ok(a: &Point, b: &Point) -> bool {
+    (0..2).all(|e| a.survey.crossings[e].abs_diff(b.survey.crossings[e]) <= 2)
+}
