@@ -26,6 +26,25 @@ pub enum Command {
     Plot(PlotArgs),
     /// Join the shards of a sharded run in DIR into the tables of a single run.
     Merge(MergeArgs),
+    /// Continue a periodic orbit across a parameter: its branches, stability, folds, period
+    /// doublings and grazings, into DIR.
+    Continue(ContinueArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct ContinueArgs {
+    /// The continuation job file (TOML with a [continuation] section, see docs/continuation.md).
+    #[arg(value_name = "JOB.toml")]
+    pub job: PathBuf,
+    /// The output directory [default: results/<job name>/].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// No summary lines.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Do not draw figures/branches.png.
+    #[arg(long)]
+    pub no_plots: bool,
 }
 
 #[derive(Args, Debug, Clone)]

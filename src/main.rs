@@ -5,13 +5,15 @@
 //!
 //! The binary is only the command line; the work is done by the crates in `crates/`:
 //! `gearbif-model` (the gear), `gearbif-ode` (the integrator), `gearbif-sweep` (jobs, tasks,
-//! the parallel runner) and `gearbif-store` (Parquet).
+//! the parallel runner), `gearbif-continuation` (periodic orbits across a parameter) and
+//! `gearbif-store` (Parquet).
 //!
 //! Exit codes: 0 on success, 2 for bad arguments or input files (with a message naming the file
 //! and key), 1 for any other failure.
 
 mod check;
 mod cli;
+mod continuation;
 mod failure;
 mod model_input;
 mod plot;
@@ -36,6 +38,7 @@ fn main() -> ExitCode {
         cli::Command::Check(args) => check::run(&args),
         cli::Command::Plot(args) => plot::run(&args),
         cli::Command::Merge(args) => run::merge(&args),
+        cli::Command::Continue(args) => continuation::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -259,7 +259,7 @@ pub fn stride(rows: u64, max: u64) -> u64 {
     rows.div_ceil(max.max(1)).max(1)
 }
 
-fn batches(
+pub(super) fn batches(
     path: &Path,
     columns: Option<&[&str]>,
 ) -> anyhow::Result<parquet::arrow::arrow_reader::ParquetRecordBatchReader> {
@@ -278,7 +278,7 @@ fn batches(
     builder.with_batch_size(BATCH).build().with_context(|| format!("{}", path.display()))
 }
 
-fn column<'a, T: 'static>(batch: &'a RecordBatch, name: &str, path: &Path) -> anyhow::Result<&'a T> {
+pub(super) fn column<'a, T: 'static>(batch: &'a RecordBatch, name: &str, path: &Path) -> anyhow::Result<&'a T> {
     batch
         .column_by_name(name)
         .and_then(|a| a.as_any().downcast_ref::<T>())

@@ -13,7 +13,7 @@ use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::ops::Range;
 use std::path::Path;
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+pub(super) type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
 /// Points of one colour.
 type Points = Vec<(f64, f64)>;
@@ -21,7 +21,7 @@ type Points = Vec<(f64, f64)>;
 /// Width of the legend strip, in pixels.
 const LEGEND_WIDTH: u32 = 270;
 
-fn de<E: std::fmt::Display>(e: E) -> anyhow::Error {
+pub(super) fn de<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e}")
 }
 
@@ -118,7 +118,7 @@ fn panels<'a>(area: &Area<'a>, n: usize) -> Vec<Area<'a>> {
 }
 
 /// Axes, labels and mesh of one panel.
-fn chart<'a, 'b>(
+pub(super) fn chart<'a, 'b>(
     area: &'b Area<'a>,
     caption: &str,
     x: Range<f64>,

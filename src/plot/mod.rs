@@ -4,6 +4,7 @@
 //! The tables are read back with the parquet crate's arrow reader ([`data`]); each figure is
 //! one function of [`figures`]; the font is embedded ([`style`]), so no system font is needed.
 
+pub mod branches;
 mod data;
 mod figures;
 mod style;
