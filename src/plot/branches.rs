@@ -151,19 +151,16 @@ fn draw_special<DB: DrawingBackend>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
     pts: &[(f64, f64, &str)],
 ) -> anyhow::Result<()> {
+    let of = |kind: &'static str| pts.iter().filter(move |p| p.2 == kind).map(|&(l, x, _)| (l, x));
+    let colour = |kind| marker(kind).1;
+    chart.draw_series(of("fold").map(|c| TriangleMarker::new(c, 7, colour("fold").filled()))).map_err(de)?;
     chart
-        .draw_series(pts.iter().map(|&(l, x, kind)| {
-            let (_, c) = marker(kind);
-            let st = c.filled();
-            let e: DynElement<DB, (f64, f64)> = match kind {
-                "fold" => TriangleMarker::new((l, x), 7, st).into_dyn(),
-                "period-doubling" => Rectangle::new([(l, x), (l, x)], st.stroke_width(10)).into_dyn(),
-                "grazing" => Circle::new((l, x), 5, st).into_dyn(),
-                _ => Cross::new((l, x), 6, c.stroke_width(2)).into_dyn(),
-            };
-            e
+        .draw_series(of("period-doubling").map(|c| {
+            EmptyElement::at(c) + Rectangle::new([(-5, -5), (5, 5)], colour("period-doubling").filled())
         }))
         .map_err(de)?;
+    chart.draw_series(of("grazing").map(|c| Circle::new(c, 5, colour("grazing").filled()))).map_err(de)?;
+    chart.draw_series(of("end").map(|c| Cross::new(c, 6, colour("end").stroke_width(2)))).map_err(de)?;
     Ok(())
 }
 

@@ -132,6 +132,7 @@ fn steps(job: &ContinuationJob) -> Steps {
         max_step: c.max_step,
         max_points: c.max_points as usize,
         range: c.range,
+        half: None,
     }
 }
 
@@ -164,7 +165,8 @@ pub fn continue_job(job: &ContinuationJob) -> Result<Continuation, ContinuationE
             format!("the doubled orbit is branch {} (switched to at another doubling)", b.id)
         } else if let Some(child) = doubled_start(&out.problem, &pd, &steps) {
             let id = out.branches.len() as u32;
-            follow(&mut out, child, Some(sp.branch), &steps, false);
+            let child_steps = Steps { half: Some(pd.period), ..steps };
+            follow(&mut out, child, Some(sp.branch), &child_steps, false);
             format!("switched to branch {id}, period {}", 2 * pd.period)
         } else {
             "not switched: no orbit of doubled period found near it".to_string()
@@ -231,7 +233,11 @@ fn follow(out: &mut Continuation, start: Point, parent: Option<u32>, steps: &Ste
         if let Some(reason) = end
             && !matches!(reason, EndReason::Range | EndReason::Closed)
         {
-            out.special.push(SpecialPoint { branch: id, point: at, kind: "end", detail: reason.as_str().to_string() });
+            let detail = match (reason, parent) {
+                (EndReason::Rejoined, Some(b)) => format!("rejoins branch {b} at a period doubling"),
+                _ => reason.as_str().to_string(),
+            };
+            out.special.push(SpecialPoint { branch: id, point: at, kind: "end", detail });
         }
     }
     out.branches.push(Branch { id, parent, period, points, start: start_index, ends });

@@ -14,6 +14,10 @@ pub struct Steps {
     pub max_step: f64,
     pub max_points: usize,
     pub range: [f64; 2],
+    /// For a branch switched to at a period doubling: half its period. Such a branch that
+    /// comes back to an orbit of half its period (another doubling of its parent) ends there,
+    /// since beyond it lies the same orbits shifted by half a period.
+    pub half: Option<usize>,
 }
 
 /// Why a walk ended.
@@ -30,6 +34,8 @@ pub enum EndReason {
     MaxPoints,
     /// It came back to where it started: the branch is a closed curve.
     Closed,
+    /// A switched branch came back to its parent, at another period doubling.
+    Rejoined,
 }
 
 impl EndReason {
@@ -40,6 +46,7 @@ impl EndReason {
             EndReason::Escaped => "escaped",
             EndReason::MaxPoints => "max-points",
             EndReason::Closed => "closed",
+            EndReason::Rejoined => "rejoined",
         }
     }
 }
@@ -156,6 +163,12 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
             if travelled > 20.0 * s && closes(prob, &points[0], p, s) {
                 break EndReason::Closed;
             }
+            if let Some(h) = steps.half
+                && rejoins(&points, h, s)
+            {
+                points.pop();
+                break EndReason::Rejoined;
+            }
             continue;
         }
         // Locate each change in the step, keep the first, and go on from it.
@@ -180,6 +193,18 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
         }
     };
     Walk { points, found, end }
+}
+
+/// Whether the last three points pass an orbit of half their period: the distance between
+/// strobe points half a period apart has a minimum at the middle one, within a step of zero.
+fn rejoins(points: &[Point], half: usize, s: f64) -> bool {
+    let n = points.len();
+    if n < 3 {
+        return false;
+    }
+    let split = |p: &Point| gearbif_analysis::periodic::distance(p.survey.points[0], p.survey.points[half]);
+    let (a, b, c) = (split(&points[n - 3]), split(&points[n - 2]), split(&points[n - 1]));
+    b < a && b < c && b < 2.0 * s
 }
 
 /// A step keeps each edge's crossing count or changes it by one grazing (two crossings).
