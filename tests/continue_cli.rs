@@ -9,6 +9,7 @@ use std::path::Path;
 const LINEAR: &str = r#"name = "continue-linear"
 [model]
 b0 = 20.0
+omega = 1.2
 [continuation]
 parameter = "model.b1"
 range = [3.8, 4.2]
@@ -73,14 +74,14 @@ fn refused(name: &str, text: &str, key: &str, message: &str) {
 fn bad_input_exits_2_naming_file_and_key() {
     refused(
         "continue-noisy",
-        &format!("{LINEAR}[model.stiffness]\nsigma_k = 0.1\n").replace("[model]\nb0 = 20.0\n", ""),
+        &format!("{LINEAR}[model.stiffness]\nsigma_k = 0.1\n").replace("[model]\nb0 = 20.0\nomega = 1.2\n", ""),
         "model.stiffness.sigma_k",
         "noisy stiffness",
     );
     refused(
         "continue-chaos",
         &LINEAR
-            .replace("b0 = 20.0", "b0 = 1.0")
+            .replace("b0 = 20.0\nomega = 1.2", "b0 = 1.0\nomega = 1.5")
             .replace("{ x0 = 30.0, v0 = 0.0 }", "{ x0 = -9.0, v0 = -1.0 }")
             .replace("max_step = 0.1", "max_step = 0.1\nmax_period = 16"),
         "continuation.start",

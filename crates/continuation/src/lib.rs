@@ -24,6 +24,7 @@
 //!     name = "doc"
 //!     [model]
 //!     b0 = 20.0
+//!     omega = 1.2
 //!     [continuation]
 //!     parameter = "model.b1"
 //!     range = [3.9, 4.1]

@@ -112,6 +112,7 @@ pub fn write(
             let lo = b.points.iter().map(|p| p.lambda).fold(f64::INFINITY, f64::min);
             let hi = b.points.iter().map(|p| p.lambda).fold(f64::NEG_INFINITY, f64::max);
             serde_json::json!({
+                "stable_segments": stable_segments(&b.points),
                 "branch_id": b.id,
                 "parent_branch": b.parent,
                 "period": b.period,
@@ -152,6 +153,21 @@ pub fn write(
     std::fs::write(&tmp, text + "\n").map_err(io(&tmp))?;
     std::fs::rename(&tmp, &path).map_err(io(&path))?;
     Ok(summary)
+}
+
+/// The parameter intervals `[first, last]` of the runs of stable points along a branch.
+pub fn stable_segments(points: &[Point]) -> Vec<[f64; 2]> {
+    let mut out: Vec<[f64; 2]> = Vec::new();
+    let mut open = false;
+    for p in points {
+        match (p.stable(), open) {
+            (true, true) => out.last_mut().expect("a segment is open")[1] = p.lambda,
+            (true, false) => out.push([p.lambda, p.lambda]),
+            _ => {}
+        }
+        open = p.stable();
+    }
+    out
 }
 
 fn orbit_columns<'a>(branch: u32, point: usize, p: &Point, x: &'a [f64], v: &'a [f64]) -> OrbitColumns<'a> {

@@ -1,7 +1,10 @@
 //! A linear case: with a static load B0 large enough that the teeth never separate, the gear
 //! is a damped oscillator with a rectangular stiffness, and its period-1 orbit is the sum of
 //! closed-form pieces. The continued branch must match it in the orbit, in `x_min` and
-//! `x_max`, and in the multipliers, and report no special point but its two ends.
+//! `x_max`, and in the multipliers, and report no special point but its two ends. The range of
+//! ω keeps the natural frequencies `√k/ω` (k from 0.5 to 1) between 1/2 and 1, away from the
+//! parametric resonances of the rectangular stiffness, whose real multipliers below −1 would be
+//! period doublings of the linear gear.
 
 use gearbif_continuation::{ContinuationJob, continue_job};
 use std::f64::consts::TAU;
@@ -87,13 +90,13 @@ fn the_linear_branch_is_the_closed_form_orbit() {
         name = "linear"
         [model]
         b0 = 20.0
-        omega = 1.8
+        omega = 1.2
         [continuation]
         parameter = "model.omega"
-        range = [1.6, 2.0]
+        range = [1.15, 1.3]
         start = { x0 = 30.0, v0 = 0.0 }
-        step = 0.02
-        max_step = 0.05
+        step = 0.01
+        max_step = 0.02
         "#,
         Path::new("linear.toml"),
     )
@@ -102,7 +105,7 @@ fn the_linear_branch_is_the_closed_form_orbit() {
     assert_eq!(c.branches.len(), 1);
     let b = &c.branches[0];
     assert!(b.points.len() >= 8, "{} points", b.points.len());
-    assert!((b.points[0].lambda - 1.6).abs() < 1e-8 && (b.points.last().unwrap().lambda - 2.0).abs() < 1e-8);
+    assert!((b.points[0].lambda - 1.15).abs() < 1e-8 && (b.points.last().unwrap().lambda - 1.3).abs() < 1e-8);
     for p in &b.points {
         let (y0, m, x_min, x_max) = closed_form(p.lambda);
         assert!((p.y[0] - y0[0]).abs() < 1e-7 && (p.y[1] - y0[1]).abs() < 1e-7, "{} vs {y0:?} at ω = {}", p.y[0], p.lambda);
