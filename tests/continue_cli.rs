@@ -44,7 +44,7 @@ fn a_continuation_writes_its_tables_manifest_and_figure() {
     assert!(kv.iter().any(|(k, v)| k == "gearbif.job" && v.contains("\"continuation\"")));
     let regime = batches[0].column_by_name("regime").unwrap();
     let regime = regime.as_any().downcast_ref::<arrow_array::StringArray>().unwrap();
-    assert!((0..regime.len()).all(|i| regime.value(i) == "no-impact"));
+    assert!((0..arrow_array::Array::len(regime)).all(|i| regime.value(i) == "no-impact"));
     let (batches, _) = read(&out.join("special_points.parquet"));
     let names: Vec<String> = batches[0].schema().fields().iter().map(|f| f.name().clone()).collect();
     for c in ["branch_id", "point", "kind", "model.b1", "period", "x", "v", "multiplier_re", "multiplier_im"] {
