@@ -4,6 +4,7 @@ against the contract of SPEC §5 (column names and types, the job in every file'
 metadata, zstd, statistics, task order, no NaN) and the manifest; print a summary.
 
     python scripts/check_tables.py results/ci-small
+    python scripts/check_tables.py results/continue-period3-omega   # a `gearbif continue` directory
 
 Exits non-zero with a message on the first broken rule.
 """
@@ -191,7 +192,42 @@ def main(out: str) -> None:
     )
 
 
+def check_continuation(out: str, manifest: dict) -> None:
+    """A `gearbif continue` directory (SPEC §9): branches.parquet and special_points.parquet."""
+    job = manifest["job"]
+    param = job["continuation"]["parameter"]
+    f64s = pa.list_(pa.float64())
+    orbit = {param: pa.float64(), "period": pa.uint32(), "x": f64s, "v": f64s,
+             "multiplier_re": f64s, "multiplier_im": f64s}
+    branches = {"branch_id": pa.uint32(), "point": pa.uint32(), "parent_branch": pa.uint32(), **orbit,
+                "stable": pa.bool_(), "x_min": pa.float64(), "x_max": pa.float64(), "regime": pa.string(),
+                "crossings_drive": pa.uint32(), "crossings_back": pa.uint32(),
+                "newton_iterations": pa.uint32(), "residual": pa.float64(), "det_m": pa.float64()}
+    special = {"branch_id": pa.uint32(), "point": pa.uint32(), "kind": pa.string(), **orbit, "detail": pa.string()}
+    counts = {}
+    for name, expected in [("branches", branches), ("special_points", special)]:
+        path = os.path.join(out, f"{name}.parquet")
+        table = pq.read_table(path)
+        check_schema(path, table.schema, expected)
+        check(list(table.column_names) == list(expected), f"{path}: column order {table.column_names}")
+        check(file_job(path) == job, f"{path}: gearbif.job differs from the manifest's job")
+        counts[name] = pl.read_parquet(path).height
+    b = pl.read_parquet(os.path.join(out, "branches.parquet"))
+    check(set(b["regime"].unique()) <= {"no-impact", "single-sided", "double-sided"}, "branches: unknown regime")
+    k = pl.read_parquet(os.path.join(out, "special_points.parquet"))
+    check(set(k["kind"].unique()) <= {"fold", "period-doubling", "grazing", "end"}, "special_points: unknown kind")
+    joined = duckdb.sql(f"""select count(*) from '{out}/special_points.parquet' s
+                            join '{out}/branches.parquet' b using (branch_id, point)""").fetchone()[0]
+    check(joined == counts["special_points"], "special_points: a row names no point of branches.parquet")
+    check(manifest["counts"]["points"] == counts["branches"], "manifest: point count differs")
+    print(f"{out}: continuation, {counts['branches']} points, {counts['special_points']} special points: OK")
+
+
 if __name__ == "__main__":
     if len(sys.argv) != 2:
         sys.exit(__doc__)
-    main(sys.argv[1])
+    m = json.load(open(os.path.join(sys.argv[1], "manifest.json")))
+    if m.get("kind") == "continuation":
+        check_continuation(sys.argv[1], m)
+    else:
+        main(sys.argv[1])
