@@ -34,9 +34,23 @@ fn a_continuation_writes_its_tables_manifest_and_figure() {
     let (batches, kv) = read(&out.join("branches.parquet"));
     let names: Vec<String> = batches[0].schema().fields().iter().map(|f| f.name().clone()).collect();
     let spec = [
-        "branch_id", "point", "parent_branch", "model.b1", "period", "x", "v", "multiplier_re",
-        "multiplier_im", "stable", "x_min", "x_max", "regime", "crossings_drive", "crossings_back",
-        "newton_iterations", "residual",
+        "branch_id",
+        "point",
+        "parent_branch",
+        "model.b1",
+        "period",
+        "x",
+        "v",
+        "multiplier_re",
+        "multiplier_im",
+        "stable",
+        "x_min",
+        "x_max",
+        "regime",
+        "crossings_drive",
+        "crossings_back",
+        "newton_iterations",
+        "residual",
     ];
     for c in spec {
         assert!(names.iter().any(|n| n == c), "branches.parquet lacks {c}: {names:?}");
@@ -47,7 +61,8 @@ fn a_continuation_writes_its_tables_manifest_and_figure() {
     assert!((0..arrow_array::Array::len(regime)).all(|i| regime.value(i) == "no-impact"));
     let (batches, _) = read(&out.join("special_points.parquet"));
     let names: Vec<String> = batches[0].schema().fields().iter().map(|f| f.name().clone()).collect();
-    for c in ["branch_id", "point", "kind", "model.b1", "period", "x", "v", "multiplier_re", "multiplier_im"] {
+    for c in ["branch_id", "point", "kind", "model.b1", "period", "x", "v", "multiplier_re", "multiplier_im"]
+    {
         assert!(names.iter().any(|n| n == c), "special_points.parquet lacks {c}: {names:?}");
     }
     let manifest: serde_json::Value =
@@ -74,7 +89,8 @@ fn refused(name: &str, text: &str, key: &str, message: &str) {
 fn bad_input_exits_2_naming_file_and_key() {
     refused(
         "continue-noisy",
-        &format!("{LINEAR}[model.stiffness]\nsigma_k = 0.1\n").replace("[model]\nb0 = 20.0\nomega = 1.2\n", ""),
+        &format!("{LINEAR}[model.stiffness]\nsigma_k = 0.1\n")
+            .replace("[model]\nb0 = 20.0\nomega = 1.2\n", ""),
         "model.stiffness.sigma_k",
         "noisy stiffness",
     );
@@ -87,6 +103,16 @@ fn bad_input_exits_2_naming_file_and_key() {
         "continuation.start",
         "does not settle on a periodic orbit",
     );
-    refused("continue-no-param", &LINEAR.replace("model.b1", "model.b2"), "continuation.parameter", "not a numeric parameter");
-    refused("continue-empty", &LINEAR.replace("[3.8, 4.2]", "[4.2, 3.8]"), "continuation.range", "empty range");
+    refused(
+        "continue-no-param",
+        &LINEAR.replace("model.b1", "model.b2"),
+        "continuation.parameter",
+        "not a numeric parameter",
+    );
+    refused(
+        "continue-empty",
+        &LINEAR.replace("[3.8, 4.2]", "[4.2, 3.8]"),
+        "continuation.range",
+        "empty range",
+    );
 }

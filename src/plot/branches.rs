@@ -148,7 +148,11 @@ fn marker(kind: &str) -> (&'static str, RGBColor) {
 }
 
 fn draw_special<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
     pts: &[(f64, f64, &str)],
 ) -> anyhow::Result<()> {
     let of = |kind: &'static str| pts.iter().filter(move |p| p.2 == kind).map(|&(l, x, _)| (l, x));
@@ -165,7 +169,11 @@ fn draw_special<DB: DrawingBackend>(
 }
 
 fn draw_lines<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
     lines: &Lines,
 ) -> anyhow::Result<()> {
     for (stable, branch, pts) in lines {
@@ -185,7 +193,8 @@ pub fn draw(dir: &Path) -> anyhow::Result<PathBuf> {
         &std::fs::read_to_string(dir.join("manifest.json")).with_context(|| format!("{}", dir.display()))?,
     )?;
     let job = &manifest["job"];
-    let parameter = job["continuation"]["parameter"].as_str().ok_or_else(|| anyhow!("manifest without a parameter"))?;
+    let parameter =
+        job["continuation"]["parameter"].as_str().ok_or_else(|| anyhow!("manifest without a parameter"))?;
     let eta = job["model"]["eta"].as_f64().unwrap_or(10.0);
     let rows = read(&dir.join("branches.parquet"), parameter, false)?;
     let special = read(&dir.join("special_points.parquet"), parameter, true)?;
@@ -202,22 +211,41 @@ pub fn draw(dir: &Path) -> anyhow::Result<PathBuf> {
     {
         let root = BitMapBackend::with_buffer(&mut buf, (WIDTH, HEIGHT)).into_drawing_area();
         root.fill(&WHITE).map_err(de)?;
-        let title = format!("{}: periodic orbits continued in {}", job["name"].as_str().unwrap_or(""), symbol(parameter));
+        let title = format!(
+            "{}: periodic orbits continued in {}",
+            job["name"].as_str().unwrap_or(""),
+            symbol(parameter)
+        );
         root.draw(&Text::new(title, (12, 8), text(TITLE_SIZE))).map_err(de)?;
         let (_, body) = root.split_vertically(TITLE_SIZE + 18);
         let (panels, legend) = body.split_horizontally(WIDTH - LEGEND);
         let (top, bottom) = panels.split_vertically((HEIGHT - TITLE_SIZE - 18) / 2);
         let lam = padded_extent(rows.iter().map(|r| r.lambda));
         let strobe_y = padded_extent(rows.iter().flat_map(|r| r.x.iter().copied()));
-        let mut c = chart(&top, "strobe points of the orbit", lam.clone(), strobe_y, &symbol(parameter), "x at τ = 2πn")?;
+        let mut c = chart(
+            &top,
+            "strobe points of the orbit",
+            lam.clone(),
+            strobe_y,
+            &symbol(parameter),
+            "x at τ = 2πn",
+        )?;
         draw_lines(&mut c, &strobe_lines(&rows))?;
         let pts: Vec<(f64, f64, &str)> =
             special.iter().flat_map(|s| s.x.iter().map(move |&x| (s.lambda, x, s.kind.as_str()))).collect();
         draw_special(&mut c, &pts)?;
         let ext_y = padded_extent(rows.iter().flat_map(|r| [r.x_min, r.x_max]).chain([0.0, -eta]));
-        let mut c = chart(&bottom, "x_max and x_min over the orbit; grey: the backlash edges x = 0, x = -η", lam.clone(), ext_y, &symbol(parameter), "x")?;
+        let mut c = chart(
+            &bottom,
+            "x_max and x_min over the orbit; grey: the backlash edges x = 0, x = -η",
+            lam.clone(),
+            ext_y,
+            &symbol(parameter),
+            "x",
+        )?;
         for edge in [0.0, -eta] {
-            c.draw_series(LineSeries::new([(lam.start, edge), (lam.end, edge)], GREY.stroke_width(1))).map_err(de)?;
+            c.draw_series(LineSeries::new([(lam.start, edge), (lam.end, edge)], GREY.stroke_width(1)))
+                .map_err(de)?;
         }
         draw_lines(&mut c, &value_lines(&rows, |r| r.x_max))?;
         draw_lines(&mut c, &value_lines(&rows, |r| r.x_min))?;
@@ -235,7 +263,8 @@ fn padded_extent(values: impl IntoIterator<Item = f64>) -> std::ops::Range<f64> 
 
 fn draw_legend(area: &Area, periods: &[(u32, usize)]) -> anyhow::Result<()> {
     let mut y = 40;
-    let line = |area: &Area, y: i32, s: String| area.draw(&Text::new(s, (40, y - 8), text(LEGEND_SIZE))).map_err(de);
+    let line =
+        |area: &Area, y: i32, s: String| area.draw(&Text::new(s, (40, y - 8), text(LEGEND_SIZE))).map_err(de);
     for &(b, p) in periods.iter().take(20) {
         let c = palette(b as usize);
         area.draw(&PathElement::new([(4, y), (32, y)], c.stroke_width(3))).map_err(de)?;
@@ -246,7 +275,8 @@ fn draw_legend(area: &Area, periods: &[(u32, usize)]) -> anyhow::Result<()> {
     area.draw(&PathElement::new([(4, y), (32, y)], BLACK.stroke_width(2))).map_err(de)?;
     line(area, y, "stable".into())?;
     y += 24;
-    area.draw(&plotters::element::DashedPathElement::new([(4, y), (32, y)], 7, 5, BLACK.stroke_width(2))).map_err(de)?;
+    area.draw(&plotters::element::DashedPathElement::new([(4, y), (32, y)], 7, 5, BLACK.stroke_width(2)))
+        .map_err(de)?;
     line(area, y, "unstable".into())?;
     y += 36;
     for kind in ["fold", "period-doubling", "grazing", "end"] {

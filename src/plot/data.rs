@@ -278,7 +278,11 @@ pub(super) fn batches(
     builder.with_batch_size(BATCH).build().with_context(|| format!("{}", path.display()))
 }
 
-pub(super) fn column<'a, T: 'static>(batch: &'a RecordBatch, name: &str, path: &Path) -> anyhow::Result<&'a T> {
+pub(super) fn column<'a, T: 'static>(
+    batch: &'a RecordBatch,
+    name: &str,
+    path: &Path,
+) -> anyhow::Result<&'a T> {
     batch
         .column_by_name(name)
         .and_then(|a| a.as_any().downcast_ref::<T>())

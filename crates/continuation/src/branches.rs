@@ -72,7 +72,7 @@ pub fn start_point(job: &ContinuationJob, prob: &Problem) -> Result<Point, Conti
     let (y, p) = match &c.start {
         Start::Orbit { orbit, period } => {
             let p = *period as usize;
-            if p % m != 0 {
+            if !p.is_multiple_of(m) {
                 return Err(refuse(format!(
                     "period {p} is not a multiple of the gear's own period, {m} forcing periods (the broken teeth come round every {m})"
                 )));
@@ -93,7 +93,7 @@ pub fn start_point(job: &ContinuationJob, prob: &Problem) -> Result<Point, Conti
             let mut points = Vec::new();
             // Only strobe points at multiples of the base period see the same gear.
             let end = simulate::<2, _>(&prob.base, 0, &spec, &prob.opts, &mut |s: Sample<2>| {
-                if s.index % m as u64 == 0 {
+                if s.index.is_multiple_of(m as u64) {
                     points.push(s.y);
                 }
                 ControlFlow::Continue(())

@@ -230,10 +230,17 @@ fn refuse_noise(r: &Reader<'_>, model: &ModelParams) -> Result<(), JobError> {
     Ok(())
 }
 
-fn parse_section(r: &Reader<'_>, c: RawContinuation, model: &ModelParams) -> Result<ContinuationSection, JobError> {
+fn parse_section(
+    r: &Reader<'_>,
+    c: RawContinuation,
+    model: &ModelParams,
+) -> Result<ContinuationSection, JobError> {
     let at = |key: &str| vec!["continuation".to_string(), key.to_string()];
     let path = c.parameter.ok_or_else(|| {
-        r.error(&["continuation"], "missing key `parameter`: the model path to continue in, such as \"model.omega\"")
+        r.error(
+            &["continuation"],
+            "missing key `parameter`: the model path to continue in, such as \"model.omega\"",
+        )
     })?;
     let parameter = Parameter::new(&path).map_err(|m| r.error(&at("parameter"), m))?;
     let range = c.range.ok_or_else(|| {
@@ -245,7 +252,7 @@ fn parse_section(r: &Reader<'_>, c: RawContinuation, model: &ModelParams) -> Res
     if !(lo.is_finite() && hi.is_finite()) {
         return Err(r.error(&at("range"), "the ends must be finite numbers"));
     }
-    if !(lo < hi) {
+    if lo >= hi {
         return Err(r.error(&at("range"), format!("empty range: [{lo}, {hi}] needs low < high")));
     }
     for v in [lo, hi] {
@@ -264,7 +271,10 @@ fn parse_section(r: &Reader<'_>, c: RawContinuation, model: &ModelParams) -> Res
         ));
     }
     let start = c.start.ok_or_else(|| {
-        r.error(&["continuation"], "missing key `start`: { x0 = …, v0 = … } or { orbit = [[x, v], …], period = p }")
+        r.error(
+            &["continuation"],
+            "missing key `start`: { x0 = …, v0 = … } or { orbit = [[x, v], …], period = p }",
+        )
     })?;
     let start = parse_start(r, start)?;
     for (key, v) in [("step", c.step), ("min_step", c.min_step), ("max_step", c.max_step)] {
@@ -278,7 +288,9 @@ fn parse_section(r: &Reader<'_>, c: RawContinuation, model: &ModelParams) -> Res
             format!("must lie in [min_step, max_step] = [{}, {}], got {}", c.min_step, c.max_step, c.step),
         ));
     }
-    for (key, v) in [("max_points", c.max_points), ("max_period", c.max_period), ("max_branches", c.max_branches)] {
+    for (key, v) in
+        [("max_points", c.max_points), ("max_period", c.max_period), ("max_branches", c.max_branches)]
+    {
         if v == 0 {
             return Err(r.error(&at(key), "must be at least 1"));
         }
@@ -358,9 +370,11 @@ mod tests {
         assert_eq!(j.run.transient, 500);
         assert!(j.continuation.switch);
         assert_eq!(j.continuation.start, Start::Settle { x0: -9.0, v0: 1.0 });
-        let j = parse(&BASE.replace("\"model.omega\"", "\"B1\"").replace("[1.3, 1.7]", "[3.0, 5.0]")).unwrap();
+        let j =
+            parse(&BASE.replace("\"model.omega\"", "\"B1\"").replace("[1.3, 1.7]", "[3.0, 5.0]")).unwrap();
         assert_eq!(j.continuation.parameter, "model.b1");
-        let j = parse(&BASE.replace("{ x0 = -9.0, v0 = 1.0 }", "{ orbit = [[3.2, 2.3]], period = 3 }")).unwrap();
+        let j =
+            parse(&BASE.replace("{ x0 = -9.0, v0 = 1.0 }", "{ orbit = [[3.2, 2.3]], period = 3 }")).unwrap();
         assert_eq!(j.continuation.start, Start::Orbit { orbit: vec![[3.2, 2.3]], period: 3 });
     }
 

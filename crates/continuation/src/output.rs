@@ -53,7 +53,8 @@ pub fn write(
     job_file: &Path,
     seconds: f64,
 ) -> Result<Summary, ContinuationError> {
-    std::fs::create_dir_all(out).map_err(|source| ContinuationError::Io { path: out.to_path_buf(), source })?;
+    std::fs::create_dir_all(out)
+        .map_err(|source| ContinuationError::Io { path: out.to_path_buf(), source })?;
     let column = job.continuation.parameter.clone();
     let meta = [("gearbif.job".to_string(), job.to_json())];
 

@@ -24,7 +24,9 @@ fn refused(rel: &str) -> Option<&'static str> {
         "stiffness.sigma_k" | "stiffness.sigma_delta" | "stiffness.sigma_delta_rel" => Some(
             "is a noise parameter: any value above 0 makes the strobe map random, and only a deterministic gear has periodic orbits to continue",
         ),
-        "stiffness.wheel_teeth" | "stiffness.z" => Some("is a whole number (the teeth on the wheel); a continuation needs a real parameter"),
+        "stiffness.wheel_teeth" | "stiffness.z" => {
+            Some("is a whole number (the teeth on the wheel); a continuation needs a real parameter")
+        }
         _ => None,
     }
 }

@@ -70,7 +70,11 @@ impl Point {
     /// The eigenvector of `M` for its real multiplier nearest −1, normalised.
     pub fn flip_vector(&self) -> [f64; 2] {
         let m = &self.monodromy;
-        let mu = self.multipliers.iter().map(|&(re, _)| re).min_by(|a, b| (a + 1.0).abs().total_cmp(&(b + 1.0).abs()));
+        let mu = self
+            .multipliers
+            .iter()
+            .map(|&(re, _)| re)
+            .min_by(|a, b| (a + 1.0).abs().total_cmp(&(b + 1.0).abs()));
         let mu = mu.unwrap_or(-1.0);
         let a = [m[0][1], mu - m[0][0]];
         let b = [mu - m[1][1], m[1][0]];

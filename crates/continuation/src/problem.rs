@@ -73,7 +73,8 @@ impl Problem {
         let params = self.params(lambda);
         let mut gear = Gear::<2>::new(&params, 0, self.t0(), y[0]);
         let out = integrate(&mut gear, self.t0(), y, self.t1(p), &self.opts, &mut NoObserver);
-        let ok = out.status == Status::Finished && out.y.iter().all(|v| v.is_finite() && v.abs() <= self.escape);
+        let ok =
+            out.status == Status::Finished && out.y.iter().all(|v| v.is_finite() && v.abs() <= self.escape);
         ok.then_some(out.y)
     }
 
@@ -103,8 +104,9 @@ impl Problem {
 /// [`MAX_BASE_PERIOD`].
 pub fn base_period(model: &ModelParams) -> Option<usize> {
     let s = &model.stiffness;
-    let faulty = !s.fault.teeth.is_empty()
-        && !(s.fault.kind == gearbif_model::FaultKind::MissingPulse && s.fault.severity == 0.0);
+    // A missing pulse of severity 0 changes nothing.
+    let harmless = s.fault.kind == gearbif_model::FaultKind::MissingPulse && s.fault.severity == 0.0;
+    let faulty = !s.fault.teeth.is_empty() && !harmless;
     let repeat = if faulty { s.period * s.wheel_teeth as f64 } else { s.period };
     (1..=MAX_BASE_PERIOD).find(|&m| {
         let q = m as f64 * TAU / repeat;
@@ -184,7 +186,8 @@ impl Observer<2> for SurveyObserver {
             if (v_a < 0.0 && v_b >= 0.0) || (v_a > 0.0 && v_b <= 0.0) {
                 let minimum = v_a < 0.0;
                 let s = if minimum { -1.0 } else { 1.0 };
-                let (lo, hi) = illinois(|th| s * v(th), th_a, th_b, s * v_a, s * v_b - f64::MIN_POSITIVE, 1e-15);
+                let (lo, hi) =
+                    illinois(|th| s * v(th), th_a, th_b, s * v_a, s * v_b - f64::MIN_POSITIVE, 1e-15);
                 let x = dense.component_at_theta(0, 0.5 * (lo + hi));
                 self.extremum(x, minimum);
             }
@@ -195,9 +198,9 @@ impl Observer<2> for SurveyObserver {
         self.x_min = self.x_min.min(x1);
         self.x_max = self.x_max.max(x1);
         let now = sides(x1, self.eta);
-        for i in 0..2 {
-            if now[i] != self.side[i] {
-                self.crossings[i] += 1;
+        for (count, (now, before)) in self.crossings.iter_mut().zip(now.iter().zip(self.side)) {
+            if *now != before {
+                *count += 1;
             }
         }
         self.side = now;

@@ -108,7 +108,12 @@ fn the_linear_branch_is_the_closed_form_orbit() {
     assert!((b.points[0].lambda - 1.15).abs() < 1e-8 && (b.points.last().unwrap().lambda - 1.3).abs() < 1e-8);
     for p in &b.points {
         let (y0, m, x_min, x_max) = closed_form(p.lambda);
-        assert!((p.y[0] - y0[0]).abs() < 1e-7 && (p.y[1] - y0[1]).abs() < 1e-7, "{} vs {y0:?} at ω = {}", p.y[0], p.lambda);
+        assert!(
+            (p.y[0] - y0[0]).abs() < 1e-7 && (p.y[1] - y0[1]).abs() < 1e-7,
+            "{} vs {y0:?} at ω = {}",
+            p.y[0],
+            p.lambda
+        );
         assert!((p.survey.x_min - x_min).abs() < 1e-6 && (p.survey.x_max - x_max).abs() < 1e-6);
         assert!(x_min > 0.0 && p.survey.crossings == [0, 0]);
         for i in 0..2 {

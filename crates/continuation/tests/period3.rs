@@ -144,10 +144,22 @@ fn the_start_is_the_mappers_orbit() {
     let spec = RunSpec { x0: -9.0, v0: 1.0, transient: 500, record: 0, section_phase: 0.0, escape: 1e6 };
     let opts = Options::with_tolerances(1e-10, 1e-10);
     let settings = MapperSettings { label_periods: 200, ..Default::default() };
-    let mapped =
-        map_trajectory(&job.model, 0, &spec, &opts, &settings, Watch { early_stop: None, references: &[] }, |_, _, _| {});
+    let mapped = map_trajectory(
+        &job.model,
+        0,
+        &spec,
+        &opts,
+        &settings,
+        Watch { early_stop: None, references: &[] },
+        |_, _, _| {},
+    );
     assert_eq!(mapped.period, Some(3));
-    assert!(same_orbit(&mapped.features.orbit, &start.survey.points, 1e-6), "{:?} vs {:?}", mapped.features.orbit, start.survey.points);
+    assert!(
+        same_orbit(&mapped.features.orbit, &start.survey.points, 1e-6),
+        "{:?} vs {:?}",
+        mapped.features.orbit,
+        start.survey.points
+    );
     let n0 = mapped.orbit_n0.unwrap();
     let orbit = refine_orbit(&job.model, 0, 0.0, n0, 3, mapped.features.orbit[0], &opts).unwrap();
     for (a, b) in orbit.multipliers.iter().zip(&start.multipliers) {

@@ -38,7 +38,8 @@ fn beyond_a_period_doubling_the_gear_has_period_two() {
     assert!(above && below);
     let settle = |omega: f64| {
         let params = c.problem.params(omega);
-        let spec = RunSpec { x0: p.y[0], v0: p.y[1], transient: 3000, record: 40, section_phase: 0.0, escape: 1e6 };
+        let spec =
+            RunSpec { x0: p.y[0], v0: p.y[1], transient: 3000, record: 40, section_phase: 0.0, escape: 1e6 };
         let mut pts = Vec::new();
         simulate::<2, _>(&params, 0, &spec, &Options::with_tolerances(1e-10, 1e-10), &mut |s: Sample<2>| {
             pts.push(s.y);
@@ -52,7 +53,15 @@ fn beyond_a_period_doubling_the_gear_has_period_two() {
     // The doubled branch passes through that orbit.
     let child = &c.branches[1];
     assert_eq!((child.period, child.parent), (2, Some(0)));
-    let at = child.points.iter().min_by(|a, b| (a.lambda - p.lambda + 5e-3).abs().total_cmp(&(b.lambda - p.lambda + 5e-3).abs())).unwrap();
-    assert!((at.lambda - (p.lambda - 5e-3)).abs() < 2e-3, "the doubled branch reaches ω = {}", p.lambda - 5e-3);
+    let at = child
+        .points
+        .iter()
+        .min_by(|a, b| (a.lambda - p.lambda + 5e-3).abs().total_cmp(&(b.lambda - p.lambda + 5e-3).abs()))
+        .unwrap();
+    assert!(
+        (at.lambda - (p.lambda - 5e-3)).abs() < 2e-3,
+        "the doubled branch reaches ω = {}",
+        p.lambda - 5e-3
+    );
     assert!(same_orbit(&at.survey.points, &pts[pts.len() - 2..], 0.05));
 }
