@@ -1,4 +1,4 @@
-//! The two kinds of failure and their exit codes.
+//! The kinds of failure and their exit codes.
 
 use std::fmt;
 
@@ -9,6 +9,8 @@ pub enum Failure {
     Input(String),
     /// Any other failure (I/O, an internal error).
     Other(anyhow::Error),
+    /// Stopped by a signal: 130 for SIGINT, 143 for SIGTERM (128 + the signal's number).
+    Interrupted { code: u8, message: String },
 }
 
 impl Failure {
@@ -20,6 +22,7 @@ impl Failure {
         match self {
             Failure::Input(_) => 2,
             Failure::Other(_) => 1,
+            Failure::Interrupted { code, .. } => *code,
         }
     }
 }
@@ -27,8 +30,19 @@ impl Failure {
 impl fmt::Display for Failure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Failure::Input(m) => f.write_str(m),
-            Failure::Other(e) => write!(f, "{e:#}"),
+            Failure::Input(m) | Failure::Interrupted { message: m, .. } => f.write_str(m),
+            // The error and its causes, each once: an error that already shows its cause (`path:
+            // No space left on device`) is not followed by that cause again.
+            Failure::Other(e) => {
+                let mut text = e.to_string();
+                for cause in e.chain().skip(1) {
+                    let cause = cause.to_string();
+                    if !text.contains(&cause) {
+                        text = format!("{text}: {cause}");
+                    }
+                }
+                f.write_str(&text)
+            }
         }
     }
 }

@@ -9,9 +9,11 @@
 //!   each task seeded by [`seed::task_seed`]`(master, task_id)`;
 //! - [`run`]: chunks of tasks on a local rayon pool, one strobe part and one task-rows file per
 //!   chunk, `tasks.parquet` and `manifest.json` at the end, resume after a kill; with a
-//!   [`Shard`], only that shard's chunks and its own manifest;
-//! - [`merge`]: the shards of a job, checked and assembled into the tables of a single run;
-//! - [`estimate`]: the task count and a calibrated cost, for `gearbif check`.
+//!   [`Shard`], only that shard's chunks and its own manifest. The output directory is locked while a run, merge or plot uses it ([`DirLock`]); a resume
+//!   by another build is refused unless asked for; a stop flag ends a run cleanly, every
+//!   finished chunk kept;
+//! - [`merge()`]: the shards of a job, checked and assembled into the tables of a single run;
+//! - [`estimate()`]: the task count and a calibrated cost, for `gearbif check`.
 //!
 //! ```
 //! use gearbif_sweep::{Job, NoProgress, RunOptions, TaskList, run};
@@ -30,7 +32,15 @@
 //! assert_eq!(TaskList::new(&job).len(), 4);
 //!
 //! let out = std::env::temp_dir().join(format!("gearbif-sweep-doc-{}", std::process::id()));
-//! let opts = RunOptions { out: out.clone(), job_file: "doc.toml".into(), threads: Some(1), resume: false, shard: None };
+//! let opts = RunOptions {
+//!     out: out.clone(),
+//!     job_file: "doc.toml".into(),
+//!     threads: Some(1),
+//!     resume: false,
+//!     shard: None,
+//!     allow_engine_change: false,
+//!     stop: None,
+//! };
 //! let summary = run(&job, &opts, &NoProgress).unwrap();
 //! assert_eq!((summary.tasks, summary.strobe_rows), (4, 12));
 //! assert!(out.join("tasks.parquet").is_file() && out.join("strobe/part-000000.parquet").is_file());
@@ -56,6 +66,7 @@ pub use estimate::{Calibration, Estimate, estimate};
 pub use job::{Axis, Job, default_out_dir};
 pub use layout::{Layout, Manifest, RunState, StatusCounts};
 pub use plot_section::{Figure, PlotSection, TimeAxis};
+pub use runner::lock::DirLock;
 pub use runner::{MergeOptions, MergeSummary, NoProgress, Progress, RunOptions, RunSummary, merge, run};
 pub use shard::Shard;
 pub use tasks::{Task, TaskList};
