@@ -70,6 +70,10 @@ fn a_continuation_writes_its_tables_manifest_and_figure() {
     assert_eq!(manifest["counts"]["branches"], 1);
     assert!(manifest["max_det_error"].as_f64().unwrap() < 1e-10);
     assert!(out.join("figures/branches.png").is_file());
+    // `gearbif plot DIR` redraws it.
+    std::fs::remove_file(out.join("figures/branches.png")).unwrap();
+    let err = ok(&gearbif(&["plot", out.to_str().unwrap()]));
+    assert!(err.contains("branches.png") && out.join("figures/branches.png").is_file(), "{err}");
     assert!(!out.join("branches.parquet.partial").exists());
 }
 

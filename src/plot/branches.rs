@@ -187,6 +187,14 @@ fn draw_lines<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Whether `dir` holds the output of `gearbif continue` (its manifest says so).
+pub fn is_continuation(dir: &Path) -> bool {
+    std::fs::read_to_string(dir.join("manifest.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .is_some_and(|m| m["kind"] == "continuation")
+}
+
 /// Draws `dir/figures/branches.png` from the continuation's tables; returns its path.
 pub fn draw(dir: &Path) -> anyhow::Result<PathBuf> {
     let manifest: serde_json::Value = serde_json::from_str(

@@ -19,6 +19,20 @@ use std::path::{Path, PathBuf};
 pub use data::check_finished;
 
 pub fn run(args: &PlotArgs) -> Result<(), Failure> {
+    if branches::is_continuation(&args.dir) {
+        // A `gearbif continue` directory has one figure, and no [plot] section to take.
+        if args.job.is_some() {
+            return Err(Failure::input(format!(
+                "{}: a continuation directory has no [plot] section to replace; drop --job",
+                args.dir.display()
+            )));
+        }
+        let written = vec![branches::draw(&args.dir)?];
+        if !args.quiet {
+            eprintln!("{}", summary(&args.dir, &written));
+        }
+        return Ok(());
+    }
     let plot_from = args.job.as_deref().map(crate::run::load_job).transpose()?;
     let written =
         draw_with(&args.dir, plot_from.as_ref().map(|j| (args.job.as_deref().unwrap_or(Path::new("")), j)))?;
