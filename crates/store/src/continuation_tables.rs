@@ -26,6 +26,18 @@ pub struct OrbitColumns<'a> {
     pub multipliers: [(f64, f64); 2],
 }
 
+/// The fields from the parameter's column to `multiplier_im`, shared by both tables.
+fn orbit_fields(parameter: &str) -> [Field; 6] {
+    [
+        Field::new(parameter, DataType::Float64, false),
+        Field::new("period", DataType::UInt32, false),
+        list("x"),
+        list("v"),
+        list("multiplier_re"),
+        list("multiplier_im"),
+    ]
+}
+
 /// The columns both tables share, in their order.
 struct OrbitBuilders {
     branch_id: UInt32Builder,
@@ -50,6 +62,18 @@ impl OrbitBuilders {
             multiplier_re: ListBuilder::new(Float64Builder::new()),
             multiplier_im: ListBuilder::new(Float64Builder::new()),
         }
+    }
+
+    /// The columns from the parameter to `multiplier_im`, in their order.
+    fn finish_orbit(&mut self) -> [ArrayRef; 6] {
+        [
+            Arc::new(self.parameter.finish()),
+            Arc::new(self.period.finish()),
+            Arc::new(self.x.finish()),
+            Arc::new(self.v.finish()),
+            Arc::new(self.multiplier_re.finish()),
+            Arc::new(self.multiplier_im.finish()),
+        ]
     }
 
     fn push(&mut self, o: &OrbitColumns<'_>) {
@@ -130,16 +154,13 @@ impl BranchRows {
     }
 
     pub fn schema(parameter: &str) -> SchemaRef {
-        Arc::new(Schema::new(vec![
+        let mut fields = vec![
             Field::new("branch_id", DataType::UInt32, false),
             Field::new("point", DataType::UInt32, false),
             Field::new("parent_branch", DataType::UInt32, true),
-            Field::new(parameter, DataType::Float64, false),
-            Field::new("period", DataType::UInt32, false),
-            list("x"),
-            list("v"),
-            list("multiplier_re"),
-            list("multiplier_im"),
+        ];
+        fields.extend(orbit_fields(parameter));
+        fields.extend([
             Field::new("stable", DataType::Boolean, false),
             Field::new("x_min", DataType::Float64, true),
             Field::new("x_max", DataType::Float64, true),
@@ -149,7 +170,8 @@ impl BranchRows {
             Field::new("newton_iterations", DataType::UInt32, false),
             Field::new("residual", DataType::Float64, true),
             Field::new("det_m", DataType::Float64, true),
-        ]))
+        ]);
+        Arc::new(Schema::new(fields))
     }
 
     pub fn push(&mut self, r: &BranchRow<'_>) {
@@ -168,16 +190,13 @@ impl BranchRows {
 
     pub fn take_batch(&mut self) -> RecordBatch {
         let o = &mut self.orbit;
-        let cols: Vec<ArrayRef> = vec![
+        let mut cols: Vec<ArrayRef> = vec![
             Arc::new(o.branch_id.finish()),
             Arc::new(o.point.finish()),
             Arc::new(self.parent_branch.finish()),
-            Arc::new(o.parameter.finish()),
-            Arc::new(o.period.finish()),
-            Arc::new(o.x.finish()),
-            Arc::new(o.v.finish()),
-            Arc::new(o.multiplier_re.finish()),
-            Arc::new(o.multiplier_im.finish()),
+        ];
+        cols.extend(o.finish_orbit());
+        cols.extend::<[ArrayRef; 9]>([
             Arc::new(self.stable.finish()),
             Arc::new(self.x_min.finish()),
             Arc::new(self.x_max.finish()),
@@ -187,7 +206,7 @@ impl BranchRows {
             Arc::new(self.newton_iterations.finish()),
             Arc::new(self.residual.finish()),
             Arc::new(self.det_m.finish()),
-        ];
+        ]);
         RecordBatch::try_new(self.schema.clone(), cols).expect("columns match the schema")
     }
 }
@@ -212,18 +231,14 @@ impl SpecialPointRows {
     }
 
     pub fn schema(parameter: &str) -> SchemaRef {
-        Arc::new(Schema::new(vec![
+        let mut fields = vec![
             Field::new("branch_id", DataType::UInt32, false),
             Field::new("point", DataType::UInt32, false),
             Field::new("kind", DataType::Utf8, false),
-            Field::new(parameter, DataType::Float64, false),
-            Field::new("period", DataType::UInt32, false),
-            list("x"),
-            list("v"),
-            list("multiplier_re"),
-            list("multiplier_im"),
-            Field::new("detail", DataType::Utf8, false),
-        ]))
+        ];
+        fields.extend(orbit_fields(parameter));
+        fields.push(Field::new("detail", DataType::Utf8, false));
+        Arc::new(Schema::new(fields))
     }
 
     pub fn push(&mut self, orbit: &OrbitColumns<'_>, kind: &str, detail: &str) {
@@ -234,18 +249,10 @@ impl SpecialPointRows {
 
     pub fn take_batch(&mut self) -> RecordBatch {
         let o = &mut self.orbit;
-        let cols: Vec<ArrayRef> = vec![
-            Arc::new(o.branch_id.finish()),
-            Arc::new(o.point.finish()),
-            Arc::new(self.kind.finish()),
-            Arc::new(o.parameter.finish()),
-            Arc::new(o.period.finish()),
-            Arc::new(o.x.finish()),
-            Arc::new(o.v.finish()),
-            Arc::new(o.multiplier_re.finish()),
-            Arc::new(o.multiplier_im.finish()),
-            Arc::new(self.detail.finish()),
-        ];
+        let mut cols: Vec<ArrayRef> =
+            vec![Arc::new(o.branch_id.finish()), Arc::new(o.point.finish()), Arc::new(self.kind.finish())];
+        cols.extend(o.finish_orbit());
+        cols.push(Arc::new(self.detail.finish()));
         RecordBatch::try_new(self.schema.clone(), cols).expect("columns match the schema")
     }
 }
