@@ -133,12 +133,12 @@ impl RunData {
 
     /// The index of task `id`'s initial condition.
     pub fn initial_index(&self, id: u64) -> u64 {
-        (id / self.realizations()) % self.initial_count()
+        self.tasks.initial_index(id)
     }
 
     /// The first task of model point `p`.
     pub fn first_task(&self, point: u64) -> u64 {
-        point * self.initial_count() * self.realizations()
+        self.tasks.id_at(point, 0, 0)
     }
 
     /// The window labels of the tasks `want` accepts, from `windows.parquet`: task → the label
@@ -289,7 +289,7 @@ pub(super) fn column<'a, T: 'static>(
         .ok_or_else(|| anyhow!("{}: no column {name} of the expected type", path.display()))
 }
 
-fn optional<'a, T: 'static>(batch: &'a RecordBatch, name: &str) -> Option<&'a T> {
+pub(super) fn optional<'a, T: 'static>(batch: &'a RecordBatch, name: &str) -> Option<&'a T> {
     batch.column_by_name(name).and_then(|a| a.as_any().downcast_ref::<T>())
 }
 

@@ -1,6 +1,7 @@
 //! The figures, one function each. Every figure is a PNG of `[plot] width × height` pixels: a
 //! title naming the job, panels, and a legend strip on the right where colours mean something.
 
+use super::curve_panels::CurvePanels;
 use super::data::{RunData, StrobePoint, stride};
 use super::style::*;
 use anyhow::{Context, anyhow};
@@ -26,13 +27,13 @@ pub(super) fn de<E: std::fmt::Display>(e: E) -> anyhow::Error {
 }
 
 /// A heading (or none) and coloured entries.
-struct LegendGroup {
-    heading: Option<String>,
-    entries: Vec<(RGBColor, String)>,
+pub(super) struct LegendGroup {
+    pub heading: Option<String>,
+    pub entries: Vec<(RGBColor, String)>,
 }
 
 /// Draws a figure into `path`: a white page, the title, then `body` on the area below it.
-fn figure(
+pub(super) fn figure(
     run: &RunData,
     path: &Path,
     title: &str,
@@ -74,7 +75,7 @@ fn fit(area: &Area, line: &str, size: u32, width: u32) -> (String, TextStyle<'st
 }
 
 /// Splits off the legend strip on the right and draws the legend into it.
-fn with_legend<'a>(area: &Area<'a>, groups: &[LegendGroup]) -> anyhow::Result<Area<'a>> {
+pub(super) fn with_legend<'a>(area: &Area<'a>, groups: &[LegendGroup]) -> anyhow::Result<Area<'a>> {
     if groups.iter().all(|g| g.entries.is_empty()) {
         return Ok(area.clone());
     }
@@ -112,7 +113,7 @@ fn with_legend<'a>(area: &Area<'a>, groups: &[LegendGroup]) -> anyhow::Result<Ar
 }
 
 /// The panel areas for `n` panels.
-fn panels<'a>(area: &Area<'a>, n: usize) -> Vec<Area<'a>> {
+pub(super) fn panels<'a>(area: &Area<'a>, n: usize) -> Vec<Area<'a>> {
     let (rows, cols) = grid(n);
     area.split_evenly((rows, cols)).into_iter().take(n).collect()
 }
@@ -222,7 +223,7 @@ fn initial_caption(x0: f64, v0: f64) -> String {
 }
 
 /// `"σ_k = 0.1, ω = 1.5"` for the axes at these indices.
-fn axes_caption(run: &RunData, values: &[f64], which: &[usize]) -> String {
+pub(super) fn axes_caption(run: &RunData, values: &[f64], which: &[usize]) -> String {
     which
         .iter()
         .map(|&i| format!("{} = {}", symbol(&run.job.sweep.axes[i].path), num(values[i])))
@@ -238,7 +239,7 @@ fn point_caption(run: &RunData, p: u64) -> String {
 }
 
 /// What a title says of panels left out and points thinned.
-fn notes(shown: usize, total: u64, what: &str, stride: u64) -> String {
+pub(super) fn notes(shown: usize, total: u64, what: &str, stride: u64) -> String {
     let mut s = String::new();
     if (shown as u64) < total {
         s += &format!(" ({shown} of {total} {what})");
@@ -249,7 +250,7 @@ fn notes(shown: usize, total: u64, what: &str, stride: u64) -> String {
     s
 }
 
-fn describe_attractor(run: &RunData, id: Option<u32>) -> String {
+pub(super) fn describe_attractor(run: &RunData, id: Option<u32>) -> String {
     let Some(id) = id else { return "no attractor".to_string() };
     match run.attractors.get(&id) {
         Some(a) => {
@@ -279,7 +280,8 @@ fn attractor_colours(ids: &BTreeSet<Option<u32>>) -> HashMap<Option<u32>, RGBCol
 }
 
 /// Strobe `x` against the `x_axis` parameter, one panel per initial condition (and per value of
-/// the other axes), coloured by the task's label (Fig. 8).
+/// the other axes), coloured by the task's label (Fig. 8), or for a follow job by the sweep's
+/// direction (up, then down drawn over it: where they part, the branches differ).
 pub fn bifurcation(run: &RunData, path: &Path) -> anyhow::Result<()> {
     let job = &run.job;
     let plot = &job.plot;
@@ -329,12 +331,21 @@ pub fn bifurcation(run: &RunData, path: &Path) -> anyhow::Result<()> {
     let stride = stride(wanted * job.run.record, plot.max_points);
     let points = run.strobe(|id| panel_of[id as usize].is_some(), stride)?;
     let windows = run.windows(|id| panel_of[id as usize].is_some())?;
-    let mut series: Vec<Vec<Vec<(f64, f64)>>> = vec![vec![Vec::new(); LABELS.len()]; chosen.len()];
+    // A follow job's series are its directions (up, down), any other job's the labels.
+    let follow = run.tasks.chains().is_some();
+    let kinds: Vec<(RGBColor, &str)> =
+        if follow { DIRECTIONS.to_vec() } else { LABELS.iter().map(|&l| (label_colour(l), l)).collect() };
+    let mut series: Vec<Vec<Vec<(f64, f64)>>> = vec![vec![Vec::new(); kinds.len()]; chosen.len()];
     let mut seen = BTreeSet::new();
     for p in &points {
         let s = panel_of[p.task as usize].expect("only wanted tasks are read");
-        let label = run.point_label(&windows, p.task, p.n);
-        let li = LABELS.iter().position(|l| *l == label).unwrap_or(LABELS.len() - 1);
+        let li = match run.tasks.task(p.task).link {
+            Some(l) => (l.direction != gearbif_sweep::Direction::Up) as usize,
+            None => {
+                let label = run.point_label(&windows, p.task, p.n);
+                LABELS.iter().position(|l| *l == label).unwrap_or(LABELS.len() - 1)
+            }
+        };
         seen.insert(li);
         series[s][li].push((xval[p.task as usize], p.x));
     }
@@ -347,15 +358,20 @@ pub fn bifurcation(run: &RunData, path: &Path) -> anyhow::Result<()> {
         job.name,
         notes(chosen.len(), total, "panels", stride)
     );
+    let heading = match (follow, windows.is_empty()) {
+        (true, _) => "sweep direction",
+        (false, true) => "task label",
+        (false, false) => "window label",
+    };
     let legend = [LegendGroup {
-        heading: Some(if windows.is_empty() { "task label" } else { "window label" }.into()),
-        entries: seen.iter().map(|&i| (label_colour(LABELS[i]), LABELS[i].to_string())).collect(),
+        heading: Some(heading.into()),
+        entries: seen.iter().map(|&i| (kinds[i].0, kinds[i].1.to_string())).collect(),
     }];
     figure(run, path, &title, |area| {
         let plots = with_legend(area, &legend)?;
         for ((a, caption), s) in panels(&plots, chosen.len()).iter().zip(&captions).zip(series) {
             let coloured: Vec<(RGBColor, Vec<(f64, f64)>)> =
-                s.into_iter().enumerate().map(|(i, pts)| (label_colour(LABELS[i]), pts)).collect();
+                s.into_iter().enumerate().map(|(i, pts)| (kinds[i].0, pts)).collect();
             scatter(a, caption, padded(xlo, xhi, 0.03), padded(ylo, yhi, 0.05), (&sym, "x"), &coloured)?;
         }
         Ok(())
@@ -684,15 +700,8 @@ pub fn stiffness(run: &RunData, path: &Path) -> anyhow::Result<()> {
 /// value of the other axes.
 pub fn regular_fraction(run: &RunData, path: &Path) -> anyhow::Result<()> {
     let job = &run.job;
-    let plot = &job.plot;
-    let x_axis = plot.x_axis.as_deref().ok_or_else(|| anyhow!("the job has no model axis"))?;
+    let CurvePanels { x_axis, ax, lens, others, combos, chosen, slot } = CurvePanels::of(run)?;
     let axes = &job.sweep.axes;
-    let ax = axes.iter().position(|a| a.path == x_axis).ok_or_else(|| anyhow!("{x_axis}: not an axis"))?;
-    let lens: Vec<u64> = axes.iter().map(|a| a.spec.len()).collect();
-    let others: Vec<usize> = (0..axes.len()).filter(|&i| i != ax).collect();
-    let combos: u64 = others.iter().map(|&i| lens[i]).product();
-    let chosen = spread(combos as usize, plot.max_panels as usize);
-    let slot: HashMap<u64, usize> = chosen.iter().enumerate().map(|(i, &c)| (c as u64, i)).collect();
     let k = run.initial_count();
     let per_initial = k <= PALETTE.len() as u64;
     let curves = if per_initial { k as usize } else { 1 };

@@ -42,4 +42,5 @@ pub use regime::{Regime, regime};
 pub use stiffness::{Segment, StiffnessStream};
 pub use trajectory::{
     Grid, RunSpec, Sample, TrajectoryEnd, TrajectoryObserver, TrajectoryStatus, simulate, simulate_landed,
+    simulate_landed_from, start_time,
 };

@@ -22,6 +22,7 @@
 mod analysis_tables;
 mod continuation_tables;
 mod encodings;
+mod hysteresis_table;
 mod read;
 mod sink;
 mod tables;
@@ -30,7 +31,8 @@ mod task_table;
 pub use analysis_tables::{AttractorRow, AttractorRows, WindowRows};
 pub use continuation_tables::{BranchRow, BranchRows, OrbitColumns, SpecialPointRows};
 pub use encodings::strobe_encodings;
+pub use hysteresis_table::{HysteresisRow, HysteresisRows};
 pub use read::{BatchIter, ParquetSource};
 pub use sink::{ParquetSink, StoreError, partial_target, temporary_path};
 pub use tables::{SeriesRows, StrobeRows};
-pub use task_table::{TaskRow, TaskRows};
+pub use task_table::{TaskRow, TaskRows, TaskStart};

@@ -15,7 +15,7 @@ use crate::tasks::{Task, TaskList};
 use gearbif_analysis::{Label, Mapped, MapperSettings};
 use gearbif_model::{ModelParams, RunSpec};
 use gearbif_ode::Options;
-use gearbif_store::{ParquetSink, StrobeRows, TaskRow, TaskRows, WindowRows, strobe_encodings};
+use gearbif_store::{ParquetSink, StrobeRows, TaskRow, TaskRows, TaskStart, WindowRows, strobe_encodings};
 use rayon::prelude::*;
 use serde_json::json;
 use std::path::Path;
@@ -86,8 +86,30 @@ pub(super) struct Live {
 /// One task's results.
 struct TaskOutput {
     task: Task,
+    /// The state it started from.
+    start: [f64; 2],
     mapped: Mapped,
     strobe: StrobeRows,
+}
+
+/// Where the next task of a chain starts: the state and the clock (periods of the chain's
+/// realization run so far).
+#[derive(Debug, Clone, Copy)]
+struct Handover {
+    state: [f64; 2],
+    offset: u64,
+}
+
+impl Handover {
+    /// The next task starts where `out` ended, on the clock after its periods; after a failed
+    /// task (escaped, step underflow, chattering) it starts again from the chain's initial
+    /// condition, the clock still running.
+    fn after(out: &TaskOutput, offset: u64) -> Handover {
+        let m = &out.mapped;
+        let ok = m.status == gearbif_model::TrajectoryStatus::Ok && m.end_state.iter().all(|v| v.is_finite());
+        let state = if ok { m.end_state } else { [out.task.x0, out.task.v0] };
+        Handover { state, offset: offset + m.periods }
+    }
 }
 
 impl Executor<'_> {
@@ -137,12 +159,16 @@ impl Executor<'_> {
         ]
     }
 
-    fn run_task(&self, id: u64, model: &ModelParams) -> TaskOutput {
+    /// Runs task `id` from `from` (the chain's handover; `None` for a chain's first task,
+    /// which starts from its initial condition at `τ = 0`).
+    fn run_task(&self, id: u64, model: &ModelParams, from: Option<Handover>) -> TaskOutput {
         let task = self.tasks.task(id);
         let job = self.tasks.job();
+        let Handover { state: start, offset } =
+            from.unwrap_or(Handover { state: [task.x0, task.v0], offset: 0 });
         let spec = RunSpec {
-            x0: task.x0,
-            v0: task.v0,
+            x0: start[0],
+            v0: start[1],
             transient: job.run.transient,
             record: job.run.record,
             section_phase: job.run.section_phase,
@@ -150,26 +176,48 @@ impl Executor<'_> {
         };
         let mut rows = StrobeRows::default();
         let t0 = Instant::now();
-        let mapped = self.prior.map(&task, model, &spec, &self.options, &self.settings, |n, tau, p| {
-            // A non-finite point is skipped, never written.
-            if tau.is_finite() && p.iter().all(|v| v.is_finite()) {
-                rows.push(id, n as u32, tau, p[0], p[1]);
-            }
-        });
+        let mapped =
+            self.prior.map_from(&task, offset, model, &spec, &self.options, &self.settings, |n, tau, p| {
+                // A non-finite point is skipped, never written.
+                if tau.is_finite() && p.iter().all(|v| v.is_finite()) {
+                    rows.push(id, n as u32, tau, p[0], p[1]);
+                }
+            });
         self.task_nanos.fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
         self.computed.fetch_add(1, Ordering::Relaxed);
         self.progress.advance(1);
-        TaskOutput { task, mapped, strobe: rows }
+        TaskOutput { task, start, mapped, strobe: rows }
+    }
+
+    /// Runs a chain's tasks in order, each from where the one before it ended; a stop request
+    /// is heard before each task.
+    fn run_chain<'m>(
+        &self,
+        chain: &[u64],
+        model_of: impl Fn(u64) -> &'m ModelParams,
+    ) -> Result<Vec<TaskOutput>, SweepError> {
+        let mut from: Option<Handover> = None;
+        let mut out = Vec::with_capacity(chain.len());
+        for &id in chain {
+            self.check_stop()?;
+            let o = self.run_task(id, model_of(self.tasks.task(id).point), from);
+            from = Some(Handover::after(&o, from.map_or(0, |h| h.offset)));
+            out.push(o);
+        }
+        Ok(out)
     }
 
     fn run_chunk(&self, chunk: &ChunkPlan) -> Result<(), SweepError> {
         self.check_stop()?;
         let (c, range) = (chunk.index, chunk.tasks.clone());
-        let first_point = self.tasks.task(range.start).point;
-        let last_point = self.tasks.task(range.end - 1).point;
-        // Consecutive tasks share their model point: build each model once per chunk.
-        let models: Vec<(ModelParams, Vec<f64>)> = (first_point..=last_point)
-            .into_par_iter()
+        // Tasks share their model points: build each model once per chunk.
+        let mut points: Vec<u64> = range.clone().map(|id| self.tasks.task(id).point).collect();
+        points.sort_unstable();
+        points.dedup();
+        let slot = |point: u64| points.binary_search(&point).expect("a point of the chunk");
+        let models: Vec<(ModelParams, Vec<f64>)> = points
+            .par_iter()
+            .map(|&p| p)
             .map(|p| {
                 let values = self.tasks.point_values(p);
                 let m = self.tasks.model(p).map_err(|e| {
@@ -188,14 +236,11 @@ impl Executor<'_> {
         let mut outputs: Vec<TaskOutput> = chunk
             .chains
             .par_iter()
-            .flat_map_iter(|chain| {
-                chain.tasks.iter().map(|&id| {
-                    self.check_stop()?;
-                    let point = self.tasks.task(id).point;
-                    Ok(self.run_task(id, &models[(point - first_point) as usize].0))
-                })
-            })
-            .collect::<Result<_, SweepError>>()?;
+            .map(|chain| self.run_chain(&chain.tasks, |point| &models[slot(point)].0))
+            .collect::<Result<Vec<_>, SweepError>>()?
+            .into_iter()
+            .flatten()
+            .collect();
         outputs.sort_by_key(|o| o.task.id);
 
         let strobe_rows: u64 = outputs.iter().map(|o| o.strobe.len() as u64).sum();
@@ -258,7 +303,7 @@ impl Executor<'_> {
                 x0: t.x0,
                 v0: t.v0,
                 realization: t.realization,
-                axes: &models[(t.point - first_point) as usize].1,
+                axes: &models[slot(t.point)].1,
                 status: m.status.as_str(),
                 label: m.label.as_str(),
                 period: m.period,
@@ -274,6 +319,13 @@ impl Executor<'_> {
                 mean_dwell_regular: m.jumps.and_then(|j| j.mean_dwell_regular),
                 mean_dwell_chaotic: m.jumps.and_then(|j| j.mean_dwell_chaotic),
                 clamped: m.clamped,
+                start: TaskStart {
+                    direction: t.link.map(|l| l.direction.as_str()),
+                    chain: t.link.map(|l| l.chain),
+                    step: t.link.map(|l| l.step),
+                    x_start: o.start[0],
+                    v_start: o.start[1],
+                },
             });
         }
         let mut sink = ParquetSink::create(
