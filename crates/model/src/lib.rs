@@ -32,7 +32,7 @@
 
 mod gear;
 pub mod params;
-mod regime;
+pub mod regime;
 pub mod stiffness;
 mod trajectory;
 

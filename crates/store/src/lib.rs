@@ -20,6 +20,7 @@
 //! ```
 
 mod analysis_tables;
+mod continuation_tables;
 mod encodings;
 mod hysteresis_table;
 mod read;
@@ -29,6 +30,7 @@ mod tables;
 mod task_table;
 
 pub use analysis_tables::{AttractorRow, AttractorRows, WindowRows};
+pub use continuation_tables::{BranchRow, BranchRows, OrbitColumns, SpecialPointRows};
 pub use encodings::strobe_encodings;
 pub use hysteresis_table::{HysteresisRow, HysteresisRows};
 pub use read::{BatchIter, ParquetSource};
