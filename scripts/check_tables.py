@@ -4,6 +4,7 @@ against the contract of SPEC §5 (column names and types, the job in every file'
 metadata, zstd, statistics, task order, no NaN) and the manifest; print a summary.
 
     python scripts/check_tables.py results/ci-small
+    python scripts/check_tables.py results/continue-period3-omega   # a `gearbif continue` directory
 
 Exits non-zero with a message on the first broken rule.
 """
@@ -45,6 +46,44 @@ EXTRA_COLUMNS = {
     "mean_dwell_chaotic": pa.float64(),
     "clamped": pa.uint64(),
 }
+# A task's start (SPEC §8): its place in a quasi-static sweep's chain and the state it began at.
+START_COLUMNS = {
+    "direction": pa.string(),
+    "chain": pa.uint64(),
+    "step": pa.uint32(),
+    "x_start": pa.float64(),
+    "v_start": pa.float64(),
+}
+HYSTERESIS_COLUMNS = {
+    "path": pa.string(),
+    "from": pa.float64(),
+    "to": pa.float64(),
+    "points": pa.uint32(),
+    "group": pa.uint64(),
+    "chain_up": pa.uint64(),
+    "chain_down": pa.uint64(),
+    "x0": pa.float64(),
+    "v0": pa.float64(),
+    "realization": pa.uint32(),
+    "up_attractor_id": pa.uint32(),
+    "up_label": pa.string(),
+    "down_attractor_id": pa.uint32(),
+    "down_label": pa.string(),
+}
+# The response block (SPEC §10), documented in docs/jobs.md.
+RESPONSE_COLUMNS = {
+    "regime": pa.string(),
+    "contact_fraction": pa.float64(),
+    "gap_fraction": pa.float64(),
+    "back_fraction": pa.float64(),
+    "impacts_drive": pa.float64(),
+    "impacts_back": pa.float64(),
+    "x_rms": pa.float64(),
+    "x_mean": pa.float64(),
+    "x_min": pa.float64(),
+    "x_max": pa.float64(),
+}
+REGIMES = {"no-impact", "single-sided", "double-sided"}
 WINDOW_COLUMNS = {
     "task_id": pa.uint64(),
     "window": pa.uint32(),
@@ -84,6 +123,29 @@ def check_schema(path: str, schema: pa.Schema, expected: dict) -> None:
     check(got == expected, f"{path}: columns {got} != {expected}")
 
 
+def check_response(path: str, tasks: pa.Table, job: dict, axes: list) -> None:
+    """The response block: known regimes that agree with x_min and η, fractions that sum to 1,
+    x_min ≤ x_mean ≤ x_max and |x_mean| ≤ x_rms, and no NaN."""
+    for name in RESPONSE_COLUMNS:
+        if name != "regime":
+            check(not pc.any(pc.is_nan(tasks.column(name))).as_py(), f"{path}: NaN in {name} (write null)")
+    check(set(tasks.column("regime").drop_null().to_pylist()) <= REGIMES, f"{path}: unknown regime")
+    rows = tasks.select(["task_id", *RESPONSE_COLUMNS, *(["model.eta"] if "model.eta" in axes else [])]).to_pylist()
+    for r in rows:
+        if r["regime"] is None:
+            check(all(r[n] is None for n in RESPONSE_COLUMNS), f"{path}: task {r['task_id']}: a partial response")
+            continue
+        eta = r.get("model.eta", job["model"]["eta"])
+        total = r["contact_fraction"] + r["gap_fraction"] + r["back_fraction"]
+        check(abs(total - 1.0) < 1e-9, f"{path}: task {r['task_id']}: fractions sum to {total}")
+        want = "no-impact" if r["x_min"] > 0 else "double-sided" if r["x_min"] < -eta else "single-sided"
+        check(r["regime"] == want, f"{path}: task {r['task_id']}: regime {r['regime']} with x_min {r['x_min']}")
+        eps = 1e-9 * (1.0 + abs(r["x_min"]) + abs(r["x_max"]))
+        check(r["x_min"] - eps <= r["x_mean"] <= r["x_max"] + eps, f"{path}: task {r['task_id']}: x_mean outside [x_min, x_max]")
+        check(abs(r["x_mean"]) <= r["x_rms"] + eps, f"{path}: task {r['task_id']}: |x_mean| > x_rms")
+        check(r["impacts_drive"] >= 0 and r["impacts_back"] >= 0, f"{path}: task {r['task_id']}: negative impacts")
+
+
 def main(out: str) -> None:
     manifest = json.load(open(os.path.join(out, "manifest.json")))
     check(manifest["state"] == "complete", f"{out}: the run is not complete ({manifest['state']})")
@@ -98,7 +160,16 @@ def main(out: str) -> None:
     expected.update(RESULT_COLUMNS)
     expected.update(LABEL_COLUMNS)
     expected.update(EXTRA_COLUMNS)
+    expected.update(START_COLUMNS)
+    expected.update(RESPONSE_COLUMNS)
     check_schema(tasks_path, tasks.schema, expected)
+    follow = job["sweep"].get("follow")
+    directions = set(tasks.column("direction").to_pylist())
+    if follow is None:
+        check(directions == {None}, f"{tasks_path}: direction set outside a follow job")
+        check(tasks.column("x_start").equals(tasks.column("x0")), f"{tasks_path}: x_start differs from x0")
+    else:
+        check(directions <= {"up", "down"} and None not in directions, f"{tasks_path}: directions {directions}")
     contract = list(TASK_COLUMNS) + axes + ["status", "label", "period", "attractor_id", "lyapunov_max", "lyapunov_min", "regular_fraction", "jumps", "rhs_evals", "events"]
     check(list(tasks.column_names[: len(contract)]) == contract, f"{tasks_path}: column order {tasks.column_names}")
     inputs = list(TASK_COLUMNS) + axes
@@ -116,6 +187,8 @@ def main(out: str) -> None:
     for name in ["x0", "v0", *axes]:
         col = tasks.column(name)
         check(col.null_count == 0 and not pc.any(pc.is_nan(col)).as_py(), f"{tasks_path}: {name} has NaN or null")
+
+    check_response(tasks_path, tasks, job, axes)
 
     # strobe parts with pyarrow
     parts = sorted(glob.glob(os.path.join(out, "strobe", "*.parquet")))
@@ -170,13 +243,30 @@ def main(out: str) -> None:
     check(attractors.schema.field("attractor_id").type == pa.uint32(), f"{attractors_path}: attractor_id type")
     check(attractors.schema.field("x").type == pa.list_(pa.float64()), f"{attractors_path}: x is not a list of f64")
     known = set(attractors.column("attractor_id").to_pylist())
-    check(known == set(range(attractors.num_rows)), f"{attractors_path}: ids are not 0..n")
+    # Ids are matched along the axes: one row per (attractor, sweep point), ids 0..n each used.
+    check(known == set(range(len(known))), f"{attractors_path}: ids are not 0..n")
+    check(attractors.schema.field("born").type == pa.bool_(), f"{attractors_path}: born is not bool")
+    per_point = con.execute(
+        f"select attractor_id, {', '.join(chr(34) + a + chr(34) for a in axes) or '0'}, count(*) c from read_parquet('{attractors_path}') group by all having c > 1"
+    ).fetchall()
+    check(not per_point, f"{attractors_path}: an id holds two attractors of one point: {per_point[:3]}")
     used = {i for i in tasks.column("attractor_id").to_pylist() if i is not None}
     used |= {i for i in windows.column("attractor_id").to_pylist() if i is not None}
     check(used <= known, f"{out}: attractor ids {used - known} are not in the catalogue")
     for name, path in [("windows.parquet", windows_path), ("attractors.parquet", attractors_path)]:
         check(file_job(path) == job, f"{path}: gearbif.job differs from the manifest's job")
         extra.append(f"{name} {pq.read_metadata(path).num_rows} rows")
+    hysteresis_path = os.path.join(out, "hysteresis.parquet")
+    both = follow is not None and follow["direction"] == "both"
+    check(os.path.exists(hysteresis_path) == both, f"{out}: hysteresis.parquet with follow = {follow}")
+    if both:
+        h = pq.read_table(hysteresis_path)
+        others = {a: pa.float64() for a in axes if a != follow["path"]}
+        check_schema(hysteresis_path, h.schema, {**HYSTERESIS_COLUMNS, **others})
+        check(file_job(hysteresis_path) == job, f"{hysteresis_path}: gearbif.job differs from the manifest's job")
+        ids = set(h.column("up_attractor_id").to_pylist()) | set(h.column("down_attractor_id").to_pylist())
+        check(ids <= known, f"{hysteresis_path}: attractor ids {ids - known} are not in the catalogue")
+        extra.append(f"hysteresis.parquet {h.num_rows} intervals")
     labels = con.execute("select label, count(*) from tasks group by 1 order by 1").fetchall()
     extra.append("labels " + ", ".join(f"{l} {n}" for l, n in labels))
     if extra:
@@ -191,7 +281,42 @@ def main(out: str) -> None:
     )
 
 
+def check_continuation(out: str, manifest: dict) -> None:
+    """A `gearbif continue` directory (SPEC §9): branches.parquet and special_points.parquet."""
+    job = manifest["job"]
+    param = job["continuation"]["parameter"]
+    f64s = pa.list_(pa.float64())
+    orbit = {param: pa.float64(), "period": pa.uint32(), "x": f64s, "v": f64s,
+             "multiplier_re": f64s, "multiplier_im": f64s}
+    branches = {"branch_id": pa.uint32(), "point": pa.uint32(), "parent_branch": pa.uint32(), **orbit,
+                "stable": pa.bool_(), "x_min": pa.float64(), "x_max": pa.float64(), "regime": pa.string(),
+                "crossings_drive": pa.uint32(), "crossings_back": pa.uint32(),
+                "newton_iterations": pa.uint32(), "residual": pa.float64(), "det_m": pa.float64()}
+    special = {"branch_id": pa.uint32(), "point": pa.uint32(), "kind": pa.string(), **orbit, "detail": pa.string()}
+    counts = {}
+    for name, expected in [("branches", branches), ("special_points", special)]:
+        path = os.path.join(out, f"{name}.parquet")
+        table = pq.read_table(path)
+        check_schema(path, table.schema, expected)
+        check(list(table.column_names) == list(expected), f"{path}: column order {table.column_names}")
+        check(file_job(path) == job, f"{path}: gearbif.job differs from the manifest's job")
+        counts[name] = pl.read_parquet(path).height
+    b = pl.read_parquet(os.path.join(out, "branches.parquet"))
+    check(set(b["regime"].unique()) <= {"no-impact", "single-sided", "double-sided"}, "branches: unknown regime")
+    k = pl.read_parquet(os.path.join(out, "special_points.parquet"))
+    check(set(k["kind"].unique()) <= {"fold", "period-doubling", "grazing", "end"}, "special_points: unknown kind")
+    joined = duckdb.sql(f"""select count(*) from '{out}/special_points.parquet' s
+                            join '{out}/branches.parquet' b using (branch_id, point)""").fetchone()[0]
+    check(joined == counts["special_points"], "special_points: a row names no point of branches.parquet")
+    check(manifest["counts"]["points"] == counts["branches"], "manifest: point count differs")
+    print(f"{out}: continuation, {counts['branches']} points, {counts['special_points']} special points: OK")
+
+
 if __name__ == "__main__":
     if len(sys.argv) != 2:
         sys.exit(__doc__)
-    main(sys.argv[1])
+    m = json.load(open(os.path.join(sys.argv[1], "manifest.json")))
+    if m.get("kind") == "continuation":
+        check_continuation(sys.argv[1], m)
+    else:
+        main(sys.argv[1])

@@ -68,6 +68,23 @@ pub fn label_colour(label: &str) -> RGBColor {
     }
 }
 
+/// The colours of a quasi-static sweep's directions.
+pub const DIRECTIONS: [(RGBColor, &str); 2] =
+    [(RGBColor(31, 119, 180), "up"), (RGBColor(255, 127, 14), "down")];
+
+/// The impact regimes in the order of their legend, with `unmeasured` for a task without them.
+pub const REGIMES: [&str; 4] = ["no-impact", "single-sided", "double-sided", "unmeasured"];
+
+/// The colour of an impact regime: calm to violent, grey where nothing was measured.
+pub fn regime_colour(regime: &str) -> RGBColor {
+    match regime {
+        "no-impact" => RGBColor(44, 160, 44),
+        "single-sided" => RGBColor(31, 119, 180),
+        "double-sided" => RGBColor(255, 127, 14),
+        _ => GREY,
+    }
+}
+
 /// The labels in legend order.
 pub const LABELS: [&str; 4] = ["periodic", "quasiperiodic", "chaotic", "unresolved"];
 
@@ -82,6 +99,7 @@ pub fn symbol(path: &str) -> String {
         "eta" => "η",
         "theta" => "Θ",
         "stiffness.sigma_k" => "σ_k",
+        "stiffness.sigma_k_rel" => "σ_k / (k_max − k_min)",
         "stiffness.sigma_delta" => "σ_δ",
         "stiffness.sigma_delta_rel" => "σ_δ / δ",
         "stiffness.duty" => "d",

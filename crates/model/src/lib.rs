@@ -15,7 +15,8 @@
 //! - [`Integrator`]: the method ([`Method::Dopri5`] or [`Method::Exact`], closed-form
 //!   propagation between kinks, in [`exact`]) and its settings; either hands the observers a
 //!   [`Step`] they can evaluate anywhere;
-//! - [`simulate`]: one trajectory with its stroboscopic samples.
+//! - [`simulate`]: one trajectory with its stroboscopic samples;
+//! - [`Regime`]: no-impact, single-sided or double-sided, from a response's smallest `x`.
 //!
 //! ```
 //! use gearbif_model::{simulate, ModelParams, RunSpec, Sample};
@@ -36,13 +37,16 @@ pub mod exact;
 mod gear;
 mod method;
 pub mod params;
+pub mod regime;
 pub mod stiffness;
 mod trajectory;
 
 pub use gear::{Contact, Gear, backlash};
 pub use method::{GearSystem, Integrator, Method, Step, StepObserver, flow, integrate_gear};
 pub use params::{FaultKind, FaultParams, ModelParams, NoiseMode, ParamError, StiffnessParams};
+pub use regime::Regime;
 pub use stiffness::{Segment, StiffnessStream};
 pub use trajectory::{
     Grid, RunSpec, Sample, TrajectoryEnd, TrajectoryObserver, TrajectoryStatus, simulate, simulate_landed,
+    simulate_landed_from, simulate_landed_from_with_steps, start_time,
 };
