@@ -47,6 +47,17 @@ fn a_basin_map_and_a_noise_sweep_get_the_same_labels_with_both_methods() {
         assert_eq!(a, b, "{name}: labels by method");
         let kinds: Vec<&str> = a.iter().map(|l| l.0.as_str()).collect();
         assert!(kinds.contains(&"periodic") && kinds.contains(&"chaotic"), "{name}: {kinds:?}");
+        // The response features of the periodic tasks, measured on each method's own steps
+        // (the exact pieces by quadrature, Dormand–Prince's by its quartic), agree.
+        let (te, td) = (table(&[exact.join("tasks.parquet")]), table(&[dopri.join("tasks.parquet")]));
+        for col in ["x_min", "x_max", "contact_fraction", "x_rms"] {
+            for ((row, e), d) in a.iter().zip(te.column(col)).zip(td.column(col)) {
+                if let (("periodic", _), Cell::F64(e), Cell::F64(d)) = ((row.0.as_str(), row.1), e, d) {
+                    let (e, d) = (f64::from_bits(e), f64::from_bits(d));
+                    assert!((e - d).abs() < 1e-6 * e.abs().max(1.0), "{name}: {col} {e} vs {d}");
+                }
+            }
+        }
         let m = manifest(&exact);
         assert_eq!(m["job"]["integrator"]["method"], "exact", "the method is part of the job");
     }

@@ -84,7 +84,7 @@ impl ResponseMeter {
     /// the state is `x`.
     pub fn step<const N: usize>(&mut self, step: &Step<'_, N>) {
         let (t0, t1) = (step.t0(), step.t1());
-        if !(t1 > t0) || t0 >= self.to {
+        if t1 <= t0 || t1.is_nan() || t0 >= self.to {
             return;
         }
         let x_mid = match step {
