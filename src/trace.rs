@@ -97,7 +97,7 @@ pub fn run(args: &TraceArgs) -> Result<(), Failure> {
     let method = Method::parse(&args.method).map_err(|e| Failure::input(format!("--method: {e}")))?;
     let opts = Options::with_tolerances(args.rtol, args.atol);
     opts.validate().map_err(|e| Failure::input(format!("--rtol/--atol: {e}")))?;
-    let integrator = Integrator { method, options: opts };
+    let integrator = Integrator::new(method, args.rtol, args.atol);
     let spec = RunSpec {
         x0: args.x0,
         v0: args.v0,

@@ -61,9 +61,9 @@ pub struct Integrator {
 }
 
 impl Integrator {
-    /// Dormand–Prince with these tolerances.
+    /// Dormand–Prince with these tolerances, stepping to each located edge crossing.
     pub fn dopri5(rtol: f64, atol: f64) -> Self {
-        Integrator { method: Method::Dopri5, options: Options::with_tolerances(rtol, atol) }
+        Integrator::new(Method::Dopri5, rtol, atol)
     }
 
     /// The exact method.
@@ -71,9 +71,12 @@ impl Integrator {
         Integrator { method: Method::Exact, options: Options::default() }
     }
 
-    /// `method` with these tolerances (which the exact method does not need).
+    /// `method` with these tolerances (which the exact method does not need). Dormand–Prince
+    /// takes a real step to each located edge crossing (`Options::real_step_events`), so its
+    /// error follows the tolerance down to 1e-12.
     pub fn new(method: Method, rtol: f64, atol: f64) -> Self {
-        Integrator { method, options: Options::with_tolerances(rtol, atol) }
+        let options = Options { real_step_events: true, ..Options::with_tolerances(rtol, atol) };
+        Integrator { method, options }
     }
 }
 

@@ -34,6 +34,11 @@ pub struct Options {
     pub chatter_events: usize,
     /// See `chatter_events`.
     pub chatter_span: f64,
+    /// Take a real step to each located state event (its time corrected by one Newton step)
+    /// instead of reading the state there off the fourth-order dense output, whose error
+    /// otherwise floors the accuracy near 1e-11. Off by default, which keeps the dense
+    /// output's state; `gearbif_model::Integrator` turns it on.
+    pub real_step_events: bool,
 }
 
 impl Default for Options {
@@ -52,6 +57,7 @@ impl Default for Options {
             event_samples: 4,
             chatter_events: 64,
             chatter_span: 1e-6,
+            real_step_events: false,
         }
     }
 }

@@ -249,7 +249,7 @@ impl<'a, const N: usize, S: System<N>> Integrator<'a, N, S> {
                 Some((i, theta)) if theta < 1.0 => {
                     let mut t_ev = dense.time(theta);
                     let mut h_ev = t_ev - self.t;
-                    if h_ev > 0.0 {
+                    if h_ev > 0.0 && self.opts.real_step_events {
                         // A real step to the event: the fourth-order dense output's error would
                         // otherwise floor the accuracy at tight tolerances. One Newton step on
                         // that real step then moves the event time onto the boundary.
@@ -261,6 +261,19 @@ impl<'a, const N: usize, S: System<N>> Integrator<'a, N, S> {
                             && e != 0.0
                         {
                             h_ev -= e / rate;
+                            t_ev = self.t + h_ev;
+                            (y_ev, f_ev, _) = self.stage(h_ev, t_ev);
+                        }
+                        // The state handed on must be just past the boundary, as the system and
+                        // the observers expect: nudge the time forward if it is not.
+                        for _ in 0..4 {
+                            let e = self.sys.event(i, t_ev, &y_ev);
+                            if e < 0.0 || h_ev >= h {
+                                break;
+                            }
+                            let rate = self.sys.event_rate(i, t_ev, &y_ev, &f_ev).unwrap_or(0.0);
+                            let push = if rate < 0.0 { e / -rate } else { 0.0 };
+                            h_ev = (h_ev + push + 4.0 * f64::EPSILON * t_ev.abs().max(1.0)).min(h);
                             t_ev = self.t + h_ev;
                             (y_ev, f_ev, _) = self.stage(h_ev, t_ev);
                         }
