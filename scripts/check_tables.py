@@ -306,7 +306,7 @@ def check_continuation(out: str, manifest: dict) -> None:
     k = pl.read_parquet(os.path.join(out, "special_points.parquet"))
     check(set(k["kind"].unique()) <= {"fold", "period-doubling", "grazing", "end"}, "special_points: unknown kind")
     joined = duckdb.sql(f"""select count(*) from '{out}/special_points.parquet' s
-                            join '{out}/branches.parquet' b using (branch_id, point)""").fetchone()[0]
+                            join '{out}/branches.parquet' b using (branch_id, point)""").fetchall()[0][0]
     check(joined == counts["special_points"], "special_points: a row names no point of branches.parquet")
     check(manifest["counts"]["points"] == counts["branches"], "manifest: point count differs")
     print(f"{out}: continuation, {counts['branches']} points, {counts['special_points']} special points: OK")
