@@ -223,9 +223,12 @@ impl<'a> EarlyStop<'a> {
         self.candidates.is_empty()
     }
 
-    /// The next strobe point. Returns the attractor and the reason once it is certain.
+    /// The next strobe point. Returns the attractor and the reason while the trajectory is
+    /// certain of it (the streak holds), `None` while it is not: a streak that breaks takes the
+    /// certainty back. Every candidate sees every point.
     pub fn push(&mut self, p: [f64; 2]) -> Option<(u32, StopReason)> {
         let s = self.settings;
+        let mut certain = None;
         for (a, streak) in &mut self.candidates {
             if a.label == Label::Periodic {
                 let n = a.orbit.len();
@@ -239,7 +242,7 @@ impl<'a> EarlyStop<'a> {
                     streak.count = 0;
                 }
                 if streak.count >= s.stop_periodic {
-                    return Some((a.id, StopReason::OnOrbit));
+                    certain = certain.or(Some((a.id, StopReason::OnOrbit)));
                 }
             } else {
                 if a.cells.binary_search(&cell_of(p, s.cell)).is_ok() {
@@ -248,11 +251,11 @@ impl<'a> EarlyStop<'a> {
                     streak.count = 0;
                 }
                 if streak.count >= s.stop_chaotic {
-                    return Some((a.id, StopReason::InCells));
+                    certain = certain.or(Some((a.id, StopReason::InCells)));
                 }
             }
         }
-        None
+        certain
     }
 }
 

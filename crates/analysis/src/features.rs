@@ -83,6 +83,18 @@ pub struct Features {
 }
 
 impl Features {
+    /// The features of a trajectory that has none to compare (it failed): unresolved, with no
+    /// orbit and no cells, so it matches no attractor and founds none.
+    pub fn none() -> Self {
+        Features {
+            label: Label::Unresolved,
+            period: None,
+            orbit: Vec::new(),
+            cells: Vec::new(),
+            lyapunov: None,
+        }
+    }
+
     /// The features of a labelled trajectory from its post-transient strobe points.
     pub fn new(
         label: Label,

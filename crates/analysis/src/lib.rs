@@ -6,8 +6,9 @@
 //!   giving the Lyapunov spectrum; `λ_max + λ_min = −2ζ/ω` holds for every trajectory;
 //! - [`periodic`]: the smallest period of the strobe sequence, Newton shooting on the p-fold
 //!   stroboscopic map with the monodromy matrix, and the Floquet multipliers;
-//! - [`label`]: `periodic`, `quasiperiodic`, `chaotic` or `unresolved`, with documented
-//!   thresholds (`docs/analysis.md`);
+//! - [`label`]: `periodic`, `quasiperiodic`, `chaotic` or `unresolved` (with a [`Reason`]),
+//!   with documented thresholds (`docs/analysis.md`); [`circle`]: the invariant-circle test that
+//!   `quasiperiodic` needs;
 //! - [`features`] and [`catalogue`]: trajectories grouped into attractors per sweep point
 //!   (orbits up to a cyclic shift, other attractors by the overlap of their occupied cells),
 //!   with deterministic ids, and early stopping once a trajectory is certain of one;
@@ -34,6 +35,7 @@
 //! ```
 
 pub mod catalogue;
+pub mod circle;
 pub mod features;
 pub mod label;
 pub mod mapper;
@@ -43,7 +45,7 @@ pub mod windows;
 
 pub use catalogue::{Attractor, Catalogue, EarlyStop, MatchSettings, Origin, StopReason};
 pub use features::Features;
-pub use label::{Label, Thresholds, exponents, label};
+pub use label::{Label, Reason, Thresholds, Verdict, classify, exponents, label, lyapunov_stderr};
 pub use mapper::{Mapped, MapperSettings, Watch, map_trajectory};
-pub use periodic::{Orbit, detect_period, refine_orbit};
-pub use windows::{JumpStats, Window, jump_stats, label_window};
+pub use periodic::{Orbit, detect_period, detect_revolution_period, refine_orbit};
+pub use windows::{JumpStats, Window, WindowKind, WindowMatch, jump_stats, label_window};

@@ -4,10 +4,10 @@
 
 use crate::catalogue::{Attractor, EarlyStop, MatchSettings, StopReason};
 use crate::features::Features;
-use crate::label::{Label, Thresholds, exponents, label};
+use crate::label::{Label, Reason, Thresholds, Verdict, classify, exponents};
 use crate::tangent::orthonormalize;
-use crate::windows::{JumpStats, Window, jump_stats, label_window};
-use gearbif_model::{ModelParams, RunSpec, TrajectoryEnd, simulate_landed};
+use crate::windows::{JumpStats, Window, WindowMatch, jump_stats, label_window};
+use gearbif_model::{ModelParams, RunSpec, TrajectoryEnd, TrajectoryStatus, simulate_landed};
 use gearbif_ode::{Options, Stats};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
@@ -26,6 +26,9 @@ pub struct MapperSettings {
     pub matching: MatchSettings,
     /// A regular window lies within this mean distance of a reference orbit to be assigned it.
     pub near: f64,
+    /// A chaotic window has at least this share of its points in a reference attractor's cells
+    /// (or their neighbours) to be assigned it.
+    pub share: f64,
 }
 
 impl Default for MapperSettings {
@@ -37,6 +40,7 @@ impl Default for MapperSettings {
             thresholds: Thresholds::default(),
             matching: MatchSettings::default(),
             near: 1.0,
+            share: 0.5,
         }
     }
 }
@@ -48,6 +52,8 @@ pub struct Mapped {
     pub stats: Stats,
     pub label: Label,
     pub period: Option<u32>,
+    /// Why the label is `unresolved`: a failed trajectory's status, or the labeller's reason.
+    pub reason: Option<Reason>,
     /// `[λ_max, λ_min]` per unit τ over the labelled periods (not for early-stopped runs).
     pub lyapunov: Option<[f64; 2]>,
     pub features: Features,
@@ -73,7 +79,11 @@ pub struct Watch<'a> {
 /// Maps one trajectory. `on_record(n, τ, [x, v])` receives the `spec.record` strobe points after
 /// the transient; the labeller sees `settings.label_periods` of them, whatever `record` is. With
 /// early stopping the run ends once its attractor is certain, but never before the recorded
-/// points are all written.
+/// points are all written: certainty is looked for only after the transient, and it must still
+/// hold when the run may stop (a streak that breaks meanwhile takes it back).
+///
+/// A trajectory that fails (escapes, chatters, underflows) is `unresolved` with its status as
+/// the reason, and has no exponents and no features: it joins no attractor.
 pub fn map_trajectory(
     params: &ModelParams,
     seed: u64,
@@ -105,6 +115,9 @@ fn drive<const N: usize>(
     // The recorded points are written in full; with none to write, a run may stop at once.
     let stop_from = if spec.record == 0 { 0 } else { last_record };
     let last_label = transient + settings.label_periods;
+    let thresholds = settings.thresholds.for_tolerance(opts.rtol, opts.atol);
+    let revolution = params.stiffness.revolution_periods().map(|m| m as usize);
+    let mut certain = None;
     let mut points: Vec<[f64; 2]> = Vec::with_capacity(settings.label_periods.min(1 << 16) as usize);
     let mut logs: Vec<[f64; 2]> = Vec::new();
     let mut first_label_n = None;
@@ -127,25 +140,38 @@ fn drive<const N: usize>(
                 logs.push(s);
             }
         }
-        if let Some(es) = &mut watch.early_stop
-            && let Some(hit) = es.push(p)
+        if n > transient
+            && let Some(es) = &mut watch.early_stop
         {
-            stopped.get_or_insert(hit);
+            certain = es.push(p);
         }
-        if stopped.is_some() && n >= stop_from { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+        if n >= stop_from
+            && let Some(hit) = certain
+        {
+            stopped = Some(hit);
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
     });
+    if let Some(reason) = failure(end.status) {
+        return failed(&end, reason, periods);
+    }
 
     let logs_opt = (N == 6 && !logs.is_empty()).then_some(&logs[..]);
-    let (label, period, lyapunov) = match stopped {
+    let (verdict, lyapunov) = match stopped {
         Some((id, _)) => {
             let a = watch.early_stop.as_ref().and_then(|es| es.attractor(id));
-            (a.map_or(Label::Unresolved, |a| a.label), a.and_then(|a| a.period), None)
+            let verdict = Verdict {
+                label: a.map_or(Label::Unresolved, |a| a.label),
+                period: a.and_then(|a| a.period).map(|p| p as usize),
+                reason: None,
+            };
+            (verdict, None)
         }
-        None => {
-            let (l, p) = label(&points, logs_opt, &settings.thresholds);
-            (l, p.map(|p| p as u32), logs_opt.and_then(exponents))
-        }
+        None => (classify(&points, logs_opt, &thresholds, revolution), logs_opt.and_then(exponents)),
     };
+    let (label, period) = (verdict.label, verdict.period.map(|p| p as u32));
     let features =
         Features::new(label, period.map(|p| p as usize), &points, lyapunov, settings.matching.cell);
     let orbit_n0 = match (period, first_label_n) {
@@ -160,13 +186,14 @@ fn drive<const N: usize>(
     let (windows, jumps) =
         if settings.window > 0 && !watch.references.is_empty() && N == 6 && stopped.is_none() {
             let w = settings.window as usize;
+            let by = WindowMatch { near: settings.near, share: settings.share, cell: settings.matching.cell };
             let windows: Vec<Window> = points
                 .chunks_exact(w)
                 .zip(logs.chunks_exact(w))
                 .enumerate()
                 .map(|(i, (pts, ls))| {
                     let ftle = ls.iter().map(|l| l[0]).sum::<f64>() / (w as f64 * TAU);
-                    label_window(i as u32, pts, ftle, watch.references, settings.near, settings.matching.cell)
+                    label_window(i as u32, pts, ftle, watch.references, &by)
                 })
                 .collect();
             let stats = jump_stats(&windows, settings.window);
@@ -180,6 +207,7 @@ fn drive<const N: usize>(
         stats: end.stats,
         label,
         period,
+        reason: verdict.reason,
         lyapunov,
         features,
         orbit_n0,
@@ -187,6 +215,35 @@ fn drive<const N: usize>(
         periods,
         windows,
         jumps,
+        clamped: end.clamped,
+    }
+}
+
+/// The reason a trajectory with this status failed, if it did.
+fn failure(status: TrajectoryStatus) -> Option<Reason> {
+    match status {
+        TrajectoryStatus::Ok => None,
+        TrajectoryStatus::Escaped => Some(Reason::Escaped),
+        TrajectoryStatus::Chattering => Some(Reason::Chattering),
+        TrajectoryStatus::StepUnderflow => Some(Reason::StepUnderflow),
+    }
+}
+
+/// What is reported of a failed trajectory: its status and work, nothing to catalogue.
+fn failed<const N: usize>(end: &TrajectoryEnd<N>, reason: Reason, periods: u64) -> Mapped {
+    Mapped {
+        status: end.status,
+        stats: end.stats,
+        label: Label::Unresolved,
+        period: None,
+        reason: Some(reason),
+        lyapunov: None,
+        features: Features::none(),
+        orbit_n0: None,
+        stopped: None,
+        periods,
+        windows: Vec::new(),
+        jumps: None,
         clamped: end.clamped,
     }
 }

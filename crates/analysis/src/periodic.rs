@@ -26,6 +26,20 @@ pub fn detect_period(points: &[[f64; 2]], max_period: usize, tol: f64) -> Option
     })
 }
 
+/// The smallest period `p = q·m` (`q = 1, 2, …`) of a strobe sequence whose gear repeats
+/// every `m` strobe periods (a revolution of a faulty wheel): every point of the last `3p` lies
+/// within `tol` of the point `p` later, so three repetitions are seen. The bound is the record:
+/// `3p ≤ points.len()`, that is `p ≤ label_periods / 3`.
+pub fn detect_revolution_period(points: &[[f64; 2]], m: usize, tol: f64) -> Option<usize> {
+    if m == 0 {
+        return None;
+    }
+    (1..)
+        .map(|q| q * m)
+        .take_while(|&p| 3 * p <= points.len())
+        .find(|&p| points[points.len() - 3 * p..].windows(p + 1).all(|w| distance(w[0], w[p]) < tol))
+}
+
 /// A periodic orbit refined by shooting.
 #[derive(Debug, Clone, Serialize)]
 pub struct Orbit {

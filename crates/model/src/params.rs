@@ -169,6 +169,24 @@ impl StiffnessParams {
     pub fn is_noisy(&self) -> bool {
         self.sigma_delta_abs() > 0.0 || self.sigma_k > 0.0
     }
+
+    /// Whether `k(τ)` repeats only once per revolution of the wheel (broken teeth, or noise
+    /// drawn per tooth), not once per mesh cycle.
+    pub fn repeats_per_revolution(&self) -> bool {
+        !self.fault.teeth.is_empty() || (self.noise == NoiseMode::Tooth && self.is_noisy())
+    }
+
+    /// For a stiffness that repeats once per revolution, the revolution `Z·P` in forcing periods
+    /// `2π`, when it is a whole number `m`: the gear is then `m·2π`-periodic and a periodic orbit
+    /// has a period that is a multiple of `m` strobe points. `None` otherwise.
+    pub fn revolution_periods(&self) -> Option<u64> {
+        if !self.repeats_per_revolution() {
+            return None;
+        }
+        let m = self.wheel_teeth as f64 * self.period / TAU;
+        let whole = m.round();
+        (whole >= 1.0 && (m - whole).abs() <= 1e-9 * m).then_some(whole as u64)
+    }
 }
 
 impl ModelParams {

@@ -142,14 +142,15 @@ impl<const N: usize, F: FnMut(Sample<N>) -> ControlFlow<()>> TrajectoryObserver<
     }
 }
 
-struct Watch<'a, const N: usize, O> {
+/// Guards each accepted step against escape and hands its strobe points and the step on.
+struct StepGuard<'a, const N: usize, O> {
     strobes: Grid,
     escape: f64,
     escaped: bool,
     inner: &'a mut O,
 }
 
-impl<const N: usize, O: TrajectoryObserver<N>> Observer<N> for Watch<'_, N, O> {
+impl<const N: usize, O: TrajectoryObserver<N>> Observer<N> for StepGuard<'_, N, O> {
     fn step(&mut self, dense: &Dense<N>) -> ControlFlow<()> {
         let y = dense.y1();
         if !(y[0].abs() <= self.escape && y[1].abs() <= self.escape) {
@@ -171,6 +172,13 @@ fn initial_state<const N: usize>(spec: &RunSpec) -> [f64; N] {
         y0[5] = 1.0;
     }
     y0
+}
+
+/// The integrator's options for a trajectory: the step error is measured on `(x, v)` alone, so
+/// that the tangent dynamics ride along on the state's steps and the strobe points do not
+/// depend on whether they are integrated.
+fn state_controlled(opts: &Options) -> Options {
+    Options { error_components: Some(2), ..opts.clone() }
 }
 
 fn trajectory_end<const N: usize>(out: Outcome<N>, escaped: bool, clamped: u64) -> TrajectoryEnd<N> {
@@ -202,8 +210,9 @@ pub fn simulate<const N: usize, O: TrajectoryObserver<N>>(
 ) -> TrajectoryEnd<N> {
     let mut gear = Gear::<N>::new(params, seed, 0.0, spec.x0);
     let mut watch =
-        Watch { strobes: Grid::strobe(spec), escape: spec.escape, escaped: false, inner: observer };
-    let out = integrate(&mut gear, 0.0, initial_state(spec), spec.end_time(), opts, &mut watch);
+        StepGuard { strobes: Grid::strobe(spec), escape: spec.escape, escaped: false, inner: observer };
+    let opts = state_controlled(opts);
+    let out = integrate(&mut gear, 0.0, initial_state(spec), spec.end_time(), &opts, &mut watch);
     trajectory_end(out, watch.escaped, gear.clamped())
 }
 
@@ -275,13 +284,14 @@ pub fn simulate_landed<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> Cont
     let mut gear = Gear::<N>::new(params, seed, 0.0, spec.x0);
     let next_switch = gear.next_time_event(0.0).unwrap_or(f64::INFINITY);
     let mut sys = Landing { gear, spec: spec.clone(), next_n: 1, next_switch, hook };
-    let mut watch = Watch::<N, NoStrobe> {
+    let mut watch = StepGuard::<N, NoStrobe> {
         strobes: Grid::new(0.0, 1.0, 1, 0),
         escape: spec.escape,
         escaped: false,
         inner: &mut NoStrobe,
     };
-    let mut out = integrate(&mut sys, 0.0, initial_state(spec), spec.end_time(), opts, &mut watch);
+    let opts = state_controlled(opts);
+    let mut out = integrate(&mut sys, 0.0, initial_state(spec), spec.end_time(), &opts, &mut watch);
     // The integration ends on the last strobe time without applying it as an event.
     if out.status == Status::Finished
         && out.t == sys.next_strobe()

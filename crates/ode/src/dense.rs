@@ -47,10 +47,7 @@ impl<const N: usize> Dense<N> {
     /// The interpolated state at `θ`.
     #[inline]
     pub fn at_theta(&self, theta: f64) -> [f64; N] {
-        let s = theta;
-        let r = 1.0 - s;
-        let c = &self.c;
-        std::array::from_fn(|i| c[0][i] + s * (c[1][i] + r * (c[2][i] + s * (c[3][i] + r * c[4][i]))))
+        std::array::from_fn(|i| self.component_at_theta(i, theta))
     }
 
     /// One component of the interpolated state at `θ`.

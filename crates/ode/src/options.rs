@@ -34,6 +34,10 @@ pub struct Options {
     pub chatter_events: usize,
     /// See `chatter_events`.
     pub chatter_span: f64,
+    /// Measure the step error (and the first step's estimate) on the leading `n` components
+    /// only; the others ride along on the steps the leading ones choose. `None` controls all.
+    /// A variational equation appended to a state then cannot steer the state's steps.
+    pub error_components: Option<usize>,
 }
 
 impl Default for Options {
@@ -52,6 +56,7 @@ impl Default for Options {
             event_samples: 4,
             chatter_events: 64,
             chatter_span: 1e-6,
+            error_components: None,
         }
     }
 }
@@ -106,6 +111,15 @@ impl Options {
         if !(self.chatter_span >= 0.0 && self.chatter_span.is_finite()) {
             return Err(format!("chatter_span must be non-negative, got {}", self.chatter_span));
         }
+        if self.error_components == Some(0) {
+            return Err("error_components must be at least 1".into());
+        }
         Ok(())
+    }
+
+    /// The number of leading components of an `n`-dimensional state that the step error
+    /// covers.
+    pub fn controlled(&self, n: usize) -> usize {
+        self.error_components.map_or(n, |c| c.min(n))
     }
 }

@@ -130,9 +130,10 @@ impl<'a, const N: usize, S: System<N>> Integrator<'a, N, S> {
     /// Hairer's `hinit`: a first step from the sizes of `y`, `f` and an estimate of `f'`.
     fn initial_step(&mut self) -> f64 {
         let (rtol, atol) = (self.opts.rtol, self.opts.atol);
+        let m = self.opts.controlled(N);
         let mut dnf = 0.0;
         let mut dny = 0.0;
-        for i in 0..N {
+        for i in 0..m {
             let sk = atol + rtol * self.y[i].abs();
             dnf += (self.f[i] / sk).powi(2);
             dny += (self.y[i] / sk).powi(2);
@@ -143,7 +144,7 @@ impl<'a, const N: usize, S: System<N>> Integrator<'a, N, S> {
         let mut f1 = [0.0; N];
         self.sys.rhs(self.t + h, &y1, &mut f1);
         self.stats.rhs_evals += 1;
-        let der2: f64 = (0..N).map(|i| ((f1[i] - self.f[i]) / (atol + rtol * self.y[i].abs())).powi(2)).sum();
+        let der2: f64 = (0..m).map(|i| ((f1[i] - self.f[i]) / (atol + rtol * self.y[i].abs())).powi(2)).sum();
         let der2 = der2.sqrt() / h;
         let der12 = der2.abs().max(dnf.sqrt());
         let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(0.2) };
@@ -319,13 +320,15 @@ impl<'a, const N: usize, S: System<N>> Integrator<'a, N, S> {
         (y_new, k7, err)
     }
 
+    /// The RMS of the error over the controlled components, scaled by their tolerances.
     fn error_norm(&self, y_new: &[f64; N], err: &[f64; N]) -> f64 {
+        let m = self.opts.controlled(N);
         let mut sum = 0.0;
-        for i in 0..N {
+        for i in 0..m {
             let sk = self.opts.atol + self.opts.rtol * self.y[i].abs().max(y_new[i].abs());
             sum += (err[i] / sk).powi(2);
         }
-        (sum / N as f64).sqrt()
+        (sum / m as f64).sqrt()
     }
 
     fn dense_output(&self, h: f64, t_new: f64, y_new: &[f64; N], f_new: &[f64; N]) -> Dense<N> {

@@ -666,7 +666,7 @@ impl Ctx<'_> {
             let mut windows = WindowRows::default();
             for o in &outputs {
                 for w in &o.mapped.windows {
-                    windows.push(o.task.id, w.index, w.label.as_str(), w.attractor_id, w.ftle);
+                    windows.push(o.task.id, w.index, w.kind.as_str(), w.attractor_id, w.ftle);
                 }
             }
             let mut sink = ParquetSink::create(
@@ -692,11 +692,16 @@ impl Ctx<'_> {
         let mut rows = TaskRows::new(&self.axis_names);
         for o in &outputs {
             let (t, m) = (&o.task, &o.mapped);
-            let regular_fraction = m.jumps.map(|j| j.regular_fraction).or(match m.label {
-                Label::Periodic => Some(1.0),
-                Label::Chaotic => Some(0.0),
-                _ => None,
-            });
+            // Without windows (the ideal gear) the label says it; with windows but none
+            // complete, nothing does.
+            let regular_fraction = match m.jumps {
+                Some(j) => j.regular_fraction,
+                None => match m.label {
+                    Label::Periodic => Some(1.0),
+                    Label::Chaotic => Some(0.0),
+                    _ => None,
+                },
+            };
             rows.push(&TaskRow {
                 task_id: t.id,
                 seed: t.seed,
