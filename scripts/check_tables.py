@@ -44,6 +44,7 @@ EXTRA_COLUMNS = {
     "mean_dwell_regular": pa.float64(),
     "mean_dwell_chaotic": pa.float64(),
     "clamped": pa.uint64(),
+    "label_reason": pa.string(),
 }
 WINDOW_COLUMNS = {
     "task_id": pa.uint64(),
@@ -53,6 +54,10 @@ WINDOW_COLUMNS = {
     "ftle": pa.float64(),
 }
 LABELS = {"periodic", "quasiperiodic", "chaotic", "unresolved"}
+LABEL_REASONS = {
+    "escaped", "chattering", "step-underflow", "no-exponents", "too-short",
+    "transient", "slow-convergence", "long-period",
+}
 STROBE_COLUMNS = {"task_id": pa.uint64(), "n": pa.uint32(), "tau": pa.float64(), "x": pa.float64(), "v": pa.float64()}
 STATUSES = {"ok", "escaped", "step-underflow", "chattering"}
 
@@ -104,6 +109,13 @@ def main(out: str) -> None:
     inputs = list(TASK_COLUMNS) + axes
     check(list(tasks.column_names[: len(inputs)]) == inputs, f"{tasks_path}: column order {tasks.column_names}")
     check(set(tasks.column("label").to_pylist()) <= LABELS, f"{tasks_path}: unknown label")
+    if "label_reason" in tasks.column_names:
+        # A reason exactly when the label is unresolved, and a failed run's reason is its status.
+        for row in tasks.select(["status", "label", "label_reason"]).to_pylist():
+            reason = row["label_reason"]
+            check((reason is None) == (row["label"] != "unresolved"), f"{tasks_path}: label_reason {reason!r} with label {row['label']}")
+            check(reason is None or reason in LABEL_REASONS, f"{tasks_path}: unknown label_reason {reason!r}")
+            check(row["status"] == "ok" or reason == row["status"], f"{tasks_path}: a {row['status']} run with label_reason {reason!r}")
     for name in ["lyapunov_max", "lyapunov_min", "regular_fraction"]:
         if name in tasks.column_names:
             check(not pc.any(pc.is_nan(tasks.column(name))).as_py(), f"{tasks_path}: NaN in {name} (write null)")

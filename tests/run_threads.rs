@@ -58,7 +58,8 @@ fn tables_have_the_contract_columns_in_task_order() {
             "stop_reason",
             "mean_dwell_regular",
             "mean_dwell_chaotic",
-            "clamped"
+            "clamped",
+            "label_reason"
         ]
     );
     let types: Vec<&str> = t.columns.iter().map(|(_, ty)| ty.as_str()).collect();
@@ -67,7 +68,7 @@ fn tables_have_the_contract_columns_in_task_order() {
         [
             "UInt64", "UInt64", "Float64", "Float64", "UInt32", "Float64", "Utf8", "Utf8", "UInt32",
             "UInt32", "Float64", "Float64", "Float64", "UInt32", "UInt64", "UInt64", "UInt64", "Utf8",
-            "Float64", "Float64", "UInt64"
+            "Float64", "Float64", "UInt64", "Utf8"
         ]
     );
     // 3 noise levels × 4 initial conditions × 2 realizations, realization fastest.

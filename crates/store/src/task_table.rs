@@ -36,13 +36,16 @@ pub struct TaskRow<'a> {
     pub mean_dwell_chaotic: Option<f64>,
     /// How often amplitude noise was clamped at zero.
     pub clamped: u64,
+    /// Why the label is `unresolved` (`slow-convergence`, `transient`, `long-period`,
+    /// `escaped`, …); `None` when the label is resolved.
+    pub label_reason: Option<&'a str>,
 }
 
 /// Column buffers of `tasks.parquet` (SPEC §5): `task_id`, `seed`, `x0`, `v0`, `realization`,
 /// one f64 column per sweep axis named by its path, then `status`, `label`, `period`,
 /// `attractor_id`, `lyapunov_max`, `lyapunov_min`, `regular_fraction`, `jumps`, `rhs_evals`,
 /// `events`, and after those `periods`, `stop_reason`, `mean_dwell_regular`,
-/// `mean_dwell_chaotic`, `clamped`. Values that were not computed are null, never NaN.
+/// `mean_dwell_chaotic`, `clamped`, `label_reason`. Values that were not computed are null, never NaN.
 #[derive(Debug)]
 pub struct TaskRows {
     schema: SchemaRef,
@@ -67,6 +70,7 @@ pub struct TaskRows {
     mean_dwell_regular: Float64Builder,
     mean_dwell_chaotic: Float64Builder,
     clamped: UInt64Builder,
+    label_reason: StringBuilder,
     len: usize,
 }
 
@@ -102,6 +106,7 @@ impl TaskRows {
             mean_dwell_regular: Float64Builder::new(),
             mean_dwell_chaotic: Float64Builder::new(),
             clamped: UInt64Builder::new(),
+            label_reason: StringBuilder::new(),
             len: 0,
         }
     }
@@ -132,6 +137,7 @@ impl TaskRows {
             Field::new("mean_dwell_regular", DataType::Float64, true),
             Field::new("mean_dwell_chaotic", DataType::Float64, true),
             Field::new("clamped", DataType::UInt64, false),
+            Field::new("label_reason", DataType::Utf8, true),
         ]);
         Arc::new(Schema::new(fields))
     }
@@ -162,6 +168,7 @@ impl TaskRows {
         self.mean_dwell_regular.append_option(finite(row.mean_dwell_regular));
         self.mean_dwell_chaotic.append_option(finite(row.mean_dwell_chaotic));
         self.clamped.append_value(row.clamped);
+        self.label_reason.append_option(row.label_reason);
         self.len += 1;
     }
 
@@ -185,7 +192,7 @@ impl TaskRows {
         for col in &mut self.axes {
             cols.push(Arc::new(col.finish()));
         }
-        cols.extend::<[ArrayRef; 15]>([
+        cols.extend::<[ArrayRef; 16]>([
             Arc::new(self.status.finish()),
             Arc::new(self.label.finish()),
             Arc::new(self.period.finish()),
@@ -201,6 +208,7 @@ impl TaskRows {
             Arc::new(self.mean_dwell_regular.finish()),
             Arc::new(self.mean_dwell_chaotic.finish()),
             Arc::new(self.clamped.finish()),
+            Arc::new(self.label_reason.finish()),
         ]);
         self.len = 0;
         RecordBatch::try_new(self.schema.clone(), cols).expect("columns match the schema")
@@ -236,6 +244,7 @@ mod tests {
             mean_dwell_regular: None,
             mean_dwell_chaotic: Some(600.0),
             clamped: 0,
+            label_reason: None,
         });
         let batch = rows.take_batch();
         let names: Vec<_> = batch.schema().fields().iter().map(|f| f.name().clone()).collect();

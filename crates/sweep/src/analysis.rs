@@ -225,10 +225,31 @@ pub struct Assigned {
     pub label: Label,
 }
 
-/// Adds a task to the catalogue, in task order.
-pub fn assign(catalogue: &mut Catalogue, t: &TaskFeatures) -> Assigned {
+/// Adds a task to the catalogue, in task order. Features read back from a chunk file are
+/// checked against the task list: the task's sweep point, and the attractor a run stopped on,
+/// which must be one of the prior's at that point. The error says what is wrong; the caller
+/// names the file.
+pub fn assign(catalogue: &mut Catalogue, tasks: &TaskList, t: &TaskFeatures) -> Result<Assigned, String> {
+    if t.task_id >= tasks.len() {
+        return Err(format!("task {} is not a task of this job ({} tasks)", t.task_id, tasks.len()));
+    }
+    let point = tasks.task(t.task_id).point;
+    if t.point != point {
+        return Err(format!(
+            "task {} at sweep point {}, where the job has it at {point}",
+            t.task_id, t.point
+        ));
+    }
     let id = match t.stopped {
         Some(id) => {
+            let known =
+                catalogue.attractors.get(id as usize).is_some_and(|a| a.point == point && !a.reference);
+            if !known {
+                return Err(format!(
+                    "task {} stopped on attractor {id}, which the prior does not hold at its sweep point",
+                    t.task_id
+                ));
+            }
             catalogue.add_member(id);
             Some(id)
         }
@@ -238,7 +259,7 @@ pub fn assign(catalogue: &mut Catalogue, t: &TaskFeatures) -> Assigned {
         (Label::Unresolved, Some(id)) => catalogue.attractors[id as usize].label,
         (l, _) => l,
     };
-    Assigned { attractor_id: id, label }
+    Ok(Assigned { attractor_id: id, label })
 }
 
 /// Refines the periodic attractors of the catalogue by Newton shooting and records their
@@ -259,12 +280,17 @@ pub fn refine(catalogue: &mut Catalogue, tasks: &TaskList) {
         })
         .collect();
     for (a, r) in catalogue.attractors.iter_mut().zip(results) {
-        if let Some(orbit) = r {
-            a.multipliers = Some(orbit.multipliers);
-            if orbit.refined {
-                a.orbit = gearbif_analysis::features::canonical_orbit(&orbit.points);
-            }
-        }
+        publish(a, r);
+    }
+}
+
+/// Records a refinement in the catalogue: only an orbit whose Newton iteration converged
+/// replaces the detected points and publishes Floquet multipliers (the multipliers of an
+/// unconverged iterate belong to no orbit).
+fn publish(a: &mut Attractor, refined: Option<gearbif_analysis::Orbit>) {
+    if let Some(orbit) = refined.filter(|o| o.refined) {
+        a.multipliers = Some(orbit.multipliers);
+        a.orbit = gearbif_analysis::features::canonical_orbit(&orbit.points);
     }
 }
 
@@ -283,24 +309,56 @@ pub struct Basin {
     pub stderr: f64,
 }
 
+/// The share of a sweep point's trajectories that failed (escaped, chattered, underflowed):
+/// they belong to no attractor, so the basin fractions of a point and its failed share sum to
+/// at most 1 (the rest is unresolved).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FailedShare {
+    pub point: u64,
+    /// The sweep point's axis values, by path.
+    pub axes: serde_json::Map<String, serde_json::Value>,
+    pub failed: u64,
+    pub fraction: f64,
+    /// The binomial standard error `sqrt(f(1 − f)/n)`.
+    pub stderr: f64,
+}
+
+/// The failed share of every sweep point, from the failed trajectories' counts per point.
+pub fn failed_shares(failed: &[u64], tasks: &TaskList) -> Vec<FailedShare> {
+    let n = (tasks.initial_count() * tasks.job().sweep.realizations as u64) as f64;
+    failed
+        .iter()
+        .enumerate()
+        .map(|(point, &count)| {
+            let f = count as f64 / n;
+            FailedShare {
+                point: point as u64,
+                axes: axes_of(tasks, point as u64),
+                failed: count,
+                fraction: f,
+                stderr: (f * (1.0 - f) / n).sqrt(),
+            }
+        })
+        .collect()
+}
+
+fn axes_of(tasks: &TaskList, point: u64) -> serde_json::Map<String, serde_json::Value> {
+    let names = tasks.job().axis_names();
+    names.iter().zip(tasks.point_values(point)).map(|(k, v)| (k.clone(), serde_json::json!(v))).collect()
+}
+
 /// Basin fractions of the job's attractors, per sweep point.
 pub fn basins(catalogue: &Catalogue, tasks: &TaskList) -> Vec<Basin> {
     let n = (tasks.initial_count() * tasks.job().sweep.realizations as u64) as f64;
-    let names = tasks.job().axis_names();
     catalogue
         .attractors
         .iter()
         .filter(|a| !a.reference)
         .map(|a| {
             let f = a.members as f64 / n;
-            let axes = names
-                .iter()
-                .zip(tasks.point_values(a.point))
-                .map(|(k, v)| (k.clone(), serde_json::json!(v)))
-                .collect();
             Basin {
                 point: a.point,
-                axes,
+                axes: axes_of(tasks, a.point),
                 attractor_id: a.id,
                 label: a.label,
                 period: a.period,
@@ -310,4 +368,49 @@ pub fn basins(catalogue: &Catalogue, tasks: &TaskList) -> Vec<Basin> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gearbif_analysis::Orbit;
+
+    fn attractor() -> Attractor {
+        Attractor {
+            id: 0,
+            point: 0,
+            label: Label::Periodic,
+            period: Some(1),
+            orbit: vec![[1.0, 2.0]],
+            cells: Vec::new(),
+            lyapunov_max: None,
+            multipliers: None,
+            members: 1,
+            reference: false,
+            origin: Origin::default(),
+        }
+    }
+
+    fn orbit(refined: bool) -> Orbit {
+        Orbit {
+            period: 1,
+            n0: 10,
+            points: vec![[1.5, 2.5]],
+            multipliers: [(0.5, 0.0), (0.2, 0.0)],
+            residual: if refined { 1e-13 } else { 1e-3 },
+            refined,
+        }
+    }
+
+    #[test]
+    fn only_a_converged_orbit_is_refined_and_publishes_multipliers() {
+        // Issue #14, defect 3: an unconverged Newton iterate's multipliers were published.
+        let mut a = attractor();
+        publish(&mut a, Some(orbit(false)));
+        assert_eq!((a.multipliers, a.orbit.clone()), (None, vec![[1.0, 2.0]]), "the detected orbit stays");
+        publish(&mut a, None);
+        assert_eq!(a.multipliers, None);
+        publish(&mut a, Some(orbit(true)));
+        assert_eq!((a.multipliers, a.orbit), (Some([(0.5, 0.0), (0.2, 0.0)]), vec![[1.5, 2.5]]));
+    }
 }

@@ -212,6 +212,10 @@ pub struct Manifest {
     /// Basin fractions per sweep point, with binomial standard errors, when complete.
     #[serde(default)]
     pub basins: Vec<crate::analysis::Basin>,
+    /// Per sweep point, the share of its trajectories that failed (escaped, chattered,
+    /// underflowed), which belong to no basin; when complete.
+    #[serde(default)]
+    pub failed: Vec<crate::analysis::FailedShare>,
     /// In a shard's manifest: which shard. Its `chunks.done`, `counts` and `timings` are then
     /// the shard's own; `chunks.total` is still the job's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -234,6 +238,7 @@ impl Manifest {
             counts: Counts::default(),
             timings: Timings::default(),
             basins: Vec::new(),
+            failed: Vec::new(),
             shard: None,
             shards: None,
         }

@@ -4,12 +4,12 @@
 //! catalogue; `attractors.parquet` and `windows.parquet` follow. The end of an unsharded run and
 //! `gearbif merge` both end the job here, through [`complete`], so their tables are the same.
 
-use crate::analysis::{self, Assigned, Basin, Prior, TaskFeatures};
+use crate::analysis::{self, Assigned, Basin, FailedShare, Prior, TaskFeatures};
 use crate::error::SweepError;
 use crate::layout::{Layout, Manifest, RunState, StatusCounts, Timings};
 use crate::tasks::TaskList;
 use arrow_array::{Array, RecordBatch, StringArray, UInt32Array};
-use gearbif_analysis::Catalogue;
+use gearbif_analysis::{Catalogue, Label};
 use gearbif_store::{AttractorRow, AttractorRows, ParquetSink, ParquetSource, TaskRows, WindowRows};
 use std::path::Path;
 use std::sync::Arc;
@@ -22,6 +22,8 @@ pub(crate) struct Assembled {
     pub strobe_rows: u64,
     pub status: StatusCounts,
     pub basins: Vec<Basin>,
+    /// Per sweep point, the share of its trajectories that failed.
+    pub failed: Vec<FailedShare>,
     pub attractors: u64,
 }
 
@@ -45,6 +47,7 @@ pub(super) fn complete(
     manifest.counts.status = Some(assembled.status.clone());
     manifest.counts.attractors = Some(assembled.attractors);
     manifest.basins = assembled.basins.clone();
+    manifest.failed = assembled.failed.clone();
     manifest.timings = timings();
     manifest.set_done(&vec![true; tasks.chunks() as usize]);
     manifest.write(&layout.manifest())?;
@@ -108,6 +111,10 @@ pub(super) fn count_chunks(
     Ok((strobe_rows, status))
 }
 
+fn string_column<'a>(batch: &'a RecordBatch, name: &str) -> Option<&'a StringArray> {
+    batch.column_by_name(name).and_then(|a| a.as_any().downcast_ref::<StringArray>())
+}
+
 /// Adds the `status` column of a chunk's task rows (read from `path`) to `status`.
 fn count_status(batch: &RecordBatch, path: &Path, status: &mut StatusCounts) -> Result<(), SweepError> {
     let st = batch
@@ -148,8 +155,18 @@ fn assemble(
                     f.task_id
                 )));
             }
-            assigned.push(analysis::assign(&mut catalogue, f));
+            let a = analysis::assign(&mut catalogue, tasks, f)
+                .map_err(|e| SweepError::Corrupt(format!("{}: {e}", path.display())))?;
+            assigned.push(a);
         }
+    }
+    if assigned.len() as u64 != tasks.len() {
+        return Err(SweepError::Corrupt(format!(
+            "{}: the chunks' features hold {} of the job's {} tasks",
+            layout.chunk_dir().display(),
+            assigned.len(),
+            tasks.len()
+        )));
     }
     analysis::refine(&mut catalogue, tasks);
     let basins = analysis::basins(&catalogue, tasks);
@@ -157,6 +174,8 @@ fn assemble(
     let schema = TaskRows::schema(&axis_names);
     let id_col = schema.index_of("attractor_id").expect("tasks schema has attractor_id");
     let label_col = schema.index_of("label").expect("tasks schema has label");
+    let reason_col = schema.index_of("label_reason").expect("tasks schema has label_reason");
+    let mut failed = vec![0u64; tasks.points() as usize];
     let mut sink = ParquetSink::create(&layout.tasks(), schema.clone(), &meta)?;
     let mut strobe_rows = 0;
     let mut status = StatusCounts::default();
@@ -178,12 +197,27 @@ fn assemble(
                 }
                 next_task += 1;
             }
+            if ids.is_empty() {
+                continue;
+            }
             count_status(&batch, &path, &mut status)?;
+            let st = string_column(&batch, "status").ok_or_else(|| corrupt("no status column"))?;
+            for (i, id) in ids.values().iter().enumerate() {
+                if st.value(i) != "ok" {
+                    failed[tasks.task(*id).point as usize] += 1;
+                }
+            }
+            let reasons =
+                string_column(&batch, "label_reason").ok_or_else(|| corrupt("no label_reason column"))?;
             let these = &assigned[ids.value(0) as usize..=ids.value(ids.len() - 1) as usize];
             let mut columns = batch.columns().to_vec();
             columns[id_col] = Arc::new(UInt32Array::from_iter(these.iter().map(|a| a.attractor_id)));
             columns[label_col] =
                 Arc::new(StringArray::from_iter_values(these.iter().map(|a| a.label.as_str())));
+            // A run that joined an attractor by its cells takes its label, and loses its reason.
+            columns[reason_col] = Arc::new(StringArray::from_iter(these.iter().enumerate().map(|(i, a)| {
+                (a.label == Label::Unresolved && reasons.is_valid(i)).then(|| reasons.value(i))
+            })));
             let batch = RecordBatch::try_new(schema.clone(), columns)
                 .map_err(|e| corrupt(&format!("columns differ from the tasks schema: {e}")))?;
             sink.write(&batch)?;
@@ -216,6 +250,7 @@ fn assemble(
             v: &v,
             lyapunov_max: a.lyapunov_max,
             multipliers: a.multipliers,
+            // Only a converged orbit publishes multipliers (`analysis::refine`).
             refined: a.period.map(|_| a.multipliers.is_some()),
         });
     }
@@ -235,5 +270,6 @@ fn assemble(
     }
     sink.finish()?;
 
-    Ok(Assembled { strobe_rows, status, basins, attractors: catalogue.attractors.len() as u64 })
+    let failed = analysis::failed_shares(&failed, tasks);
+    Ok(Assembled { strobe_rows, status, basins, failed, attractors: catalogue.attractors.len() as u64 })
 }

@@ -245,6 +245,7 @@ impl Executor<'_> {
                 mean_dwell_regular: m.jumps.and_then(|j| j.mean_dwell_regular),
                 mean_dwell_chaotic: m.jumps.and_then(|j| j.mean_dwell_chaotic),
                 clamped: m.clamped,
+                label_reason: m.reason.map(|r| r.as_str()),
             });
         }
         let mut sink = ParquetSink::create(
