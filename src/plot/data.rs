@@ -39,6 +39,8 @@ pub struct RunData {
     /// By task id.
     pub results: Vec<TaskResult>,
     pub attractors: BTreeMap<u32, AttractorInfo>,
+    /// The manifest's job, which every table's `gearbif.job` must be.
+    job_value: serde_json::Value,
 }
 
 /// A strobe point of one task.
@@ -105,6 +107,7 @@ impl RunData {
     pub fn open(dir: &Path) -> Result<RunData, Failure> {
         let manifest = check_finished(dir)?;
         let value = manifest.get("job").cloned().unwrap_or_default();
+        let job_value = value.clone();
         let has_plot = value.get("plot").is_some();
         let mut job: Job = serde_json::from_value(value).map_err(|e| {
             Failure::input(format!(
@@ -117,9 +120,55 @@ impl RunData {
             job.plot = gearbif_sweep::plot_section::default_for(&job);
         }
         let tasks = TaskList::new(&job);
+        for name in ["tasks.parquet", "attractors.parquet", "windows.parquet"] {
+            check_job(&dir.join(name), &job_value)?;
+        }
         let results = read_tasks(&dir.join("tasks.parquet"), tasks.len())?;
         let attractors = read_attractors(&dir.join("attractors.parquet"))?;
-        Ok(RunData { dir: dir.to_path_buf(), job, tasks, results, attractors })
+        let run = RunData { dir: dir.to_path_buf(), job, tasks, results, attractors, job_value };
+        run.check_strobe(&manifest)?;
+        Ok(run)
+    }
+
+    /// The strobe parts are the run's: one per chunk when strobe points are recorded, each
+    /// written for this job, with the manifest's count of rows in all.
+    fn check_strobe(&self, manifest: &serde_json::Value) -> Result<(), Failure> {
+        let dir = self.dir.join("strobe");
+        let parts = strobe_parts(&dir)?;
+        let chunks = self.tasks.chunks();
+        let expected = if self.job.run.record > 0 { chunks } else { 0 };
+        let names: Vec<String> =
+            parts.iter().map(|p| p.file_name().unwrap_or_default().to_string_lossy().into_owned()).collect();
+        let want: Vec<String> = (0..expected).map(|c| format!("part-{c:06}.parquet")).collect();
+        if names != want {
+            return Err(Failure::Other(anyhow!(
+                "{}: holds {} strobe parts where the run wrote {expected} (part-000000.parquet …); the directory is damaged",
+                dir.display(),
+                names.len()
+            )));
+        }
+        let mut rows = 0;
+        for path in &parts {
+            rows += check_job(path, &self.job_value)?;
+        }
+        let recorded = manifest["counts"]["strobe_rows"].as_u64();
+        if recorded.is_some_and(|r| r != rows) {
+            return Err(Failure::Other(anyhow!(
+                "{}: {rows} strobe rows where the manifest counts {}; the directory is damaged",
+                dir.display(),
+                recorded.unwrap_or(0)
+            )));
+        }
+        Ok(())
+    }
+
+    /// Task `id` of a row read from `path`, if it is one of the job's.
+    fn task_of(&self, id: u64, path: &Path) -> anyhow::Result<u64> {
+        if id < self.tasks.len() {
+            Ok(id)
+        } else {
+            Err(anyhow!("{}: task {id} is not one of the job's {} tasks", path.display(), self.tasks.len()))
+        }
     }
 
     /// Initial conditions per model point.
@@ -155,7 +204,7 @@ impl RunData {
             let index = column::<UInt32Array>(&batch, "window", &path)?;
             let label = column::<StringArray>(&batch, "label", &path)?;
             for i in 0..batch.num_rows() {
-                let id = ids.value(i);
+                let id = self.task_of(ids.value(i), &path)?;
                 if want(id) {
                     out.entry(id).or_default().push((index.value(i), label.value(i).to_string()));
                 }
@@ -193,16 +242,7 @@ impl RunData {
         if !dir.is_dir() {
             return Ok(out);
         }
-        let mut parts: Vec<PathBuf> = std::fs::read_dir(&dir)
-            .with_context(|| format!("{}", dir.display()))?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| {
-                let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-                name.starts_with("part-") && name.ends_with(".parquet")
-            })
-            .collect();
-        parts.sort();
-        for path in parts {
+        for path in strobe_parts(&dir)? {
             let file = File::open(&path).with_context(|| format!("{}", path.display()))?;
             let builder = ParquetRecordBatchReaderBuilder::try_new(file)
                 .with_context(|| format!("{}", path.display()))?;
@@ -232,7 +272,7 @@ impl RunData {
                 let xs = column::<Float64Array>(&batch, "x", &path)?;
                 let vs = column::<Float64Array>(&batch, "v", &path)?;
                 for i in 0..batch.num_rows() {
-                    let (task, n) = (ids.value(i), ns.value(i));
+                    let (task, n) = (self.task_of(ids.value(i), &path)?, ns.value(i));
                     if want(task) && keep(task, n, stride) {
                         out.push(StrobePoint { task, n, x: xs.value(i), v: vs.value(i) });
                     }
@@ -241,6 +281,43 @@ impl RunData {
         }
         Ok(out)
     }
+}
+
+/// The strobe parts in `dir`, in name order (none if there is no such directory).
+fn strobe_parts(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    if !dir.is_dir() {
+        return Ok(Vec::new());
+    }
+    let mut parts: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("{}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            name.starts_with("part-") && name.ends_with(".parquet")
+        })
+        .collect();
+    parts.sort();
+    Ok(parts)
+}
+
+/// Checks that the Parquet file at `path` opens and was written for the job `job` (its
+/// `gearbif.job` metadata); returns its row count.
+fn check_job(path: &Path, job: &serde_json::Value) -> Result<u64, Failure> {
+    let file = File::open(path).with_context(|| format!("{}", path.display()))?;
+    let builder =
+        ParquetRecordBatchReaderBuilder::try_new(file).with_context(|| format!("{}", path.display()))?;
+    let meta = builder.metadata().file_metadata();
+    let theirs = meta
+        .key_value_metadata()
+        .and_then(|kv| kv.iter().find(|k| k.key == "gearbif.job").and_then(|k| k.value.clone()))
+        .and_then(|v| serde_json::from_str::<serde_json::Value>(&v).ok());
+    if theirs.as_ref() != Some(job) {
+        return Err(Failure::Other(anyhow!(
+            "{}: not written for this run's job (its gearbif.job differs from manifest.json's); the directory is damaged",
+            path.display()
+        )));
+    }
+    Ok(meta.num_rows() as u64)
 }
 
 /// Whether the strobe row `(task, n)` is among the one in `stride` kept.
@@ -292,6 +369,7 @@ fn optional<'a, T: 'static>(batch: &'a RecordBatch, name: &str) -> Option<&'a T>
 fn read_tasks(path: &Path, count: u64) -> Result<Vec<TaskResult>, Failure> {
     let mut out = vec![TaskResult { label: "unresolved".into(), ..Default::default() }; count as usize];
     let cols = ["task_id", "label", "period", "attractor_id", "regular_fraction"];
+    let mut seen = 0u64;
     for batch in batches(path, Some(&cols))? {
         let batch = batch.with_context(|| format!("{}", path.display()))?;
         let ids = column::<UInt64Array>(&batch, "task_id", path)?;
@@ -314,7 +392,11 @@ fn read_tasks(path: &Path, count: u64) -> Result<Vec<TaskResult>, Failure> {
             r.period = get_u32(period);
             r.attractor_id = get_u32(attractor);
             r.regular_fraction = regular.filter(|a| a.is_valid(i)).map(|a| a.value(i));
+            seen += 1;
         }
+    }
+    if seen != count {
+        return Err(Failure::Other(anyhow!("{}: {seen} rows for the job's {count} tasks", path.display())));
     }
     Ok(out)
 }

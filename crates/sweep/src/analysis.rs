@@ -226,14 +226,21 @@ pub struct Assigned {
 }
 
 /// Adds a task to the catalogue, in task order. Features read back from a chunk file are
-/// checked against the task list: the task's sweep point, and the attractor a run stopped on,
+/// checked against the task list: the task's seed and sweep point, and the attractor a run stopped on,
 /// which must be one of the prior's at that point. The error says what is wrong; the caller
 /// names the file.
 pub fn assign(catalogue: &mut Catalogue, tasks: &TaskList, t: &TaskFeatures) -> Result<Assigned, String> {
     if t.task_id >= tasks.len() {
         return Err(format!("task {} is not a task of this job ({} tasks)", t.task_id, tasks.len()));
     }
-    let point = tasks.task(t.task_id).point;
+    let task = tasks.task(t.task_id);
+    if t.seed != task.seed {
+        return Err(format!(
+            "task {} has seed {}, where the job gives it {}: another job's",
+            t.task_id, t.seed, task.seed
+        ));
+    }
+    let point = task.point;
     if t.point != point {
         return Err(format!(
             "task {} at sweep point {}, where the job has it at {point}",

@@ -64,13 +64,15 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, SweepErro
 }
 
 /// Opens chunk `c`'s task rows, checks that they were written for this job and hold the
-/// chunk's tasks, and returns them with the chunk's strobe row count.
+/// chunk's tasks, and that its strobe part and windows are there as it wrote them; returns
+/// the rows with the chunk's strobe row count.
 fn open_chunk(
-    path: &Path,
+    layout: &Layout,
     tasks: &TaskList,
     c: u64,
     job_json: &str,
 ) -> Result<(ParquetSource, u64), SweepError> {
+    let path = &layout.chunk_tasks(c);
     let source = ParquetSource::open(path)?;
     let corrupt = |what: &str| SweepError::Corrupt(format!("{}: {what}", path.display()));
     if source.metadata_value("gearbif.job").as_deref() != Some(job_json) {
@@ -89,7 +91,29 @@ fn open_chunk(
     if source.num_rows() != range.end - range.start {
         return Err(corrupt("wrong number of rows"));
     }
+    let window_rows = chunk["window_rows"].as_u64();
+    let recorded = tasks.job().run.record > 0;
+    companion(&layout.strobe_part(c), recorded.then_some(strobe_rows), job_json)?;
+    companion(&layout.chunk_windows(c), window_rows.filter(|&n| n > 0), job_json)?;
     Ok((source, strobe_rows))
+}
+
+/// Checks a file that goes with a chunk's task rows (its strobe part, its windows): when
+/// `rows` says it was written, it is there, for this job, with that many rows.
+fn companion(path: &Path, rows: Option<u64>, job_json: &str) -> Result<(), SweepError> {
+    let Some(rows) = rows else { return Ok(()) };
+    let corrupt = |what: &str| SweepError::Corrupt(format!("{}: {what}", path.display()));
+    if !path.is_file() {
+        return Err(corrupt("missing: its chunk's task rows say it was written"));
+    }
+    let source = ParquetSource::open(path)?;
+    if source.metadata_value("gearbif.job").as_deref() != Some(job_json) {
+        return Err(corrupt("written for a different job"));
+    }
+    if source.num_rows() != rows {
+        return Err(corrupt(&format!("{} rows where its chunk wrote {rows}", source.num_rows())));
+    }
+    Ok(())
 }
 
 /// The strobe rows and statuses of `chunks`, each checked by [`open_chunk`]: a shard's counts.
@@ -102,10 +126,24 @@ pub(super) fn count_chunks(
     let (mut strobe_rows, mut status) = (0, StatusCounts::default());
     for &c in chunks {
         let path = layout.chunk_tasks(c);
-        let (source, rows) = open_chunk(&path, tasks, c, job_json)?;
+        let (source, rows) = open_chunk(layout, tasks, c, job_json)?;
         strobe_rows += rows;
         for batch in source.batches(ASSEMBLY_BATCH)? {
             count_status(&batch?, &path, &mut status)?;
+        }
+        // The features too, which only the merge reads: a shard ends with whole chunks.
+        let features = layout.chunk_features(c);
+        let range = tasks.chunk_range(c);
+        let held: Vec<TaskFeatures> = read_json(&features)?;
+        let ids: Vec<u64> = held.iter().map(|t| t.task_id).collect();
+        let wrong = held.iter().find(|t| t.task_id >= tasks.len() || tasks.task(t.task_id).seed != t.seed);
+        if ids != range.clone().collect::<Vec<_>>() || wrong.is_some() {
+            return Err(SweepError::Corrupt(format!(
+                "{}: does not hold the features of chunk {c}'s tasks {}..{}",
+                features.display(),
+                range.start,
+                range.end
+            )));
         }
     }
     Ok((strobe_rows, status))
@@ -182,7 +220,7 @@ fn assemble(
     let mut next_task = 0u64;
     for c in 0..tasks.chunks() {
         let path = layout.chunk_tasks(c);
-        let (source, rows) = open_chunk(&path, tasks, c, job_json)?;
+        let (source, rows) = open_chunk(layout, tasks, c, job_json)?;
         let corrupt = |what: &str| SweepError::Corrupt(format!("{}: {what}", path.display()));
         strobe_rows += rows;
         for batch in source.batches(ASSEMBLY_BATCH)? {

@@ -199,8 +199,10 @@ impl Executor<'_> {
         outputs.sort_by_key(|o| o.task.id);
 
         let strobe_rows: u64 = outputs.iter().map(|o| o.strobe.len() as u64).sum();
+        let window_rows: u64 = outputs.iter().map(|o| o.mapped.windows.len() as u64).sum();
         let chunk_meta = json!({
             "chunk": c, "first_task": range.start, "tasks": range.end - range.start, "strobe_rows": strobe_rows,
+            "window_rows": window_rows,
         });
         if self.tasks.job().run.record > 0 {
             let mut sink = ParquetSink::create_with(

@@ -164,6 +164,8 @@ pub fn run(job: &Job, opts: &RunOptions, progress: &dyn Progress) -> Result<RunS
             Some(s) => {
                 let done = scan_done(&layout, tasks.chunks(), Some(s))?;
                 if owned.iter().all(|&c| done[c as usize]) {
+                    // Read back as the merge will read them: a damaged chunk is named now.
+                    count_chunks(&layout, &tasks, owned, &job.to_json())?;
                     return Ok(finished(m));
                 }
             }
