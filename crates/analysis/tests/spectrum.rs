@@ -1,10 +1,12 @@
 //! Lyapunov spectra and Floquet multipliers against exact results: Liouville's sum rule on
-//! regular and chaotic trajectories, the closed forms of a forced linear oscillator, and the
-//! consistency of QR exponents with the multipliers of a refined periodic orbit.
+//! regular and chaotic trajectories, the closed forms of a forced linear oscillator (underdamped,
+//! whose exponents are equal, and overdamped, whose exponents and real multipliers differ), the
+//! consistency of QR exponents with the multipliers of a refined periodic orbit, and the chaotic
+//! λ_max against an independent two-trajectory estimate.
 
 use gearbif_analysis::tangent::run_tangent;
 use gearbif_analysis::{Label, Thresholds, exponents, label, refine_orbit};
-use gearbif_model::{ModelParams, RunSpec, StiffnessParams};
+use gearbif_model::{ModelParams, RunSpec, Sample, StiffnessParams, simulate};
 use gearbif_ode::Options;
 use std::f64::consts::TAU;
 use std::ops::ControlFlow;
@@ -57,8 +59,81 @@ fn the_ideal_gear_is_periodic_from_one_side_and_chaotic_from_the_other() {
     let chaotic = run(&p, -9.0, -1.0, 300, 600, 1e-8);
     let [c1, c2] = exponents(&chaotic.logs).unwrap();
     assert_eq!(label(&chaotic.points, Some(&chaotic.logs), &th), (Label::Chaotic, None));
-    assert!(c1 > 0.02, "λ_max = {c1}");
-    assert!(c2 < -0.1, "λ_min = {c2}");
+    // λ_max against Benettin's two-trajectory estimate along the same 600 periods: a neighbour
+    // 1e-8 away, followed one period at a time and pulled back to 1e-8 along the separation.
+    let b = two_trajectory_lyapunov(&p, chaotic.points[0], 600, 1e-8);
+    assert!(c1 > 0.02 && (c1 - b).abs() < 3e-3, "λ_max = {c1} from QR, {b} from two trajectories");
+    assert!((c2 - (-2.0 * p.zeta / p.omega - c1)).abs() < 1e-6, "λ_min = {c2}");
+}
+
+/// One strobe period of the ideal gear (2π-periodic, so every period may start at τ = 0).
+fn one_period(p: &ModelParams, y: [f64; 2]) -> [f64; 2] {
+    let spec = RunSpec { x0: y[0], v0: y[1], transient: 0, record: 1, section_phase: 0.0, escape: 1e6 };
+    let mut out = y;
+    simulate::<2, _>(p, 0, &spec, &Options::with_tolerances(1e-11, 1e-11), &mut |s: Sample<2>| {
+        out = s.y;
+        ControlFlow::Continue(())
+    });
+    out
+}
+
+/// The largest Lyapunov exponent per unit τ by two nearby trajectories (Benettin et al. 1976),
+/// without the tangent dynamics: the mean log growth of a separation `d0`, renormalised every
+/// period. The first strobe point is `y0`, the first step `y0 → F(y0)`.
+fn two_trajectory_lyapunov(p: &ModelParams, y0: [f64; 2], periods: usize, d0: f64) -> f64 {
+    let (mut y, mut z) = (y0, [y0[0] + d0, y0[1]]);
+    let mut sum = 0.0;
+    for _ in 0..periods {
+        y = one_period(p, y);
+        z = one_period(p, z);
+        let (dx, dv) = (z[0] - y[0], z[1] - y[1]);
+        let d = dx.hypot(dv);
+        sum += (d / d0).ln();
+        z = [y[0] + dx * d0 / d, y[1] + dv * d0 / d];
+    }
+    sum / (periods as f64 * TAU)
+}
+
+#[test]
+fn an_overdamped_oscillator_has_two_different_exponents_and_real_multipliers() {
+    // A soft constant stiffness, k = 0.002, with the teeth held in contact: x'' + c x' + w0² x
+    // = b0 + b1 cos τ with w0² < c²/4, so A = [[0, 1], [−w0², −c]] has the real eigenvalues
+    // r± = −c/2 ± √(c²/4 − w0²). The exponents are r+ and r−, not their mean, and the strobe
+    // map's multipliers are the real exp(2π r±): this splits λ_max from λ_min, which the
+    // complex pair of an underdamped orbit cannot.
+    let k = 0.002;
+    let p = ModelParams {
+        stiffness: StiffnessParams { k_max: k, k_min: k, ..Default::default() },
+        ..Default::default()
+    };
+    let c = 2.0 * p.zeta / p.omega;
+    let w0sq = k / (p.omega * p.omega);
+    let root = (c * c / 4.0 - w0sq).sqrt();
+    let (rp, rm) = (-c / 2.0 + root, -c / 2.0 - root);
+    let x_static = p.b0 / (p.omega * p.omega) / w0sq; // 500: far from the backlash edges
+    let r = run(&p, x_static, 0.0, 400, 300, 1e-10);
+    let [l1, l2] = exponents(&r.logs).unwrap();
+    assert!(rp - rm > 0.08, "the two rates differ: {rp} {rm}");
+    assert!((l1 - rp).abs() < 2e-3 && (l2 - rm).abs() < 2e-3, "({l1}, {l2}) vs ({rp}, {rm})");
+    assert_eq!(label(&r.points, Some(&r.logs), &Thresholds::default()), (Label::Periodic, Some(1)));
+    let orbit = refine_orbit(
+        &p,
+        0,
+        0.0,
+        r.last_n,
+        1,
+        *r.points.last().unwrap(),
+        &Options::with_tolerances(1e-12, 1e-12),
+    )
+    .unwrap();
+    assert!(orbit.refined);
+    let want = [(rp * TAU).exp(), (rm * TAU).exp()];
+    for (i, (re, im)) in orbit.multipliers.into_iter().enumerate() {
+        assert!(im.abs() < 1e-12, "a real multiplier: {re} + {im}i");
+        assert!((re / want[i] - 1.0).abs() < 1e-8, "μ{i} = {re} vs exp(2π r) = {}", want[i]);
+    }
+    let [f1, f2] = orbit.lyapunov_from_multipliers();
+    assert!((f1 - rp).abs() < 1e-9 && (f2 - rm).abs() < 1e-9);
 }
 
 #[test]

@@ -182,11 +182,18 @@ fn tooth_noise_repeats_every_revolution() {
             let sb = s.iter().find(|q| q.start <= b && b < q.end).unwrap().start;
             assert!((sb - sa - 50.0 * P).abs() < 1e-9, "the pitch error repeats");
         }
-        // Cycle noise, by contrast, does not repeat.
+        // Cycle noise, by contrast, does not repeat: neither the heights (amplitude noise) nor
+        // the starts (pitch noise) of a cycle come back a revolution later.
         let c = StiffnessParams { noise: NoiseMode::Cycle, ..p.clone() };
         let s = pieces(&c, 11, 160.0);
-        let same = (1..40).filter(|&j| k(&s, j as f64 * P + 0.3) == k(&s, (j + 50) as f64 * P + 0.3)).count();
-        assert!(same < 39 || c.sigma_k == 0.0);
+        let start = |t: f64| s.iter().find(|q| q.start <= t && t < q.end).unwrap().start;
+        let repeats = (1..40)
+            .filter(|&j| {
+                let (a, b) = (j as f64 * P + 0.3, (j + 50) as f64 * P + 0.3);
+                k(&s, a) == k(&s, b) && (start(b) - start(a) - 50.0 * P).abs() < 1e-9
+            })
+            .count();
+        assert_eq!(repeats, 0, "{c:?}: cycles that repeat a revolution later");
     }
 }
 

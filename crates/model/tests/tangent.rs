@@ -30,6 +30,33 @@ fn jacobian_matches_finite_differences_in_every_piece() {
             }
         }
         assert_eq!(j[0][0] + j[1][1], gear.jacobian_trace());
+
+        // The Jacobian the tangent dynamics use: the N = 6 field's tangent part is J·Φ, with J
+        // the finite-difference Jacobian of the state's field, for any Φ.
+        let tangent = Gear::<6>::new(&p, 5, 0.0, x);
+        let phi = [0.3, -1.7, 2.1, 0.4]; // columns (Φ11, Φ21), (Φ12, Φ22)
+        let mut dy = [0.0; 6];
+        tangent.rhs(t, &[x, v, phi[0], phi[1], phi[2], phi[3]], &mut dy);
+        let fd: Vec<[f64; 2]> = [[h, 0.0], [0.0, h]]
+            .iter()
+            .map(|d| {
+                let (mut fp, mut fm) = ([0.0; 2], [0.0; 2]);
+                gear.rhs(t, &[x + d[0], v + d[1]], &mut fp);
+                gear.rhs(t, &[x - d[0], v - d[1]], &mut fm);
+                [(fp[0] - fm[0]) / (2.0 * h), (fp[1] - fm[1]) / (2.0 * h)]
+            })
+            .collect(); // fd[col][row] = ∂f_row/∂y_col
+        for c in 0..2 {
+            for row in 0..2 {
+                let want = fd[0][row] * phi[2 * c] + fd[1][row] * phi[2 * c + 1];
+                let got = dy[2 + 2 * c + row];
+                assert!((got - want).abs() < 1e-7, "x = {x}: (JΦ)[{row}][{c}] = {got} vs {want}");
+            }
+        }
+        // And the state part of the N = 6 field is the N = 2 field, to the bit.
+        let mut f2 = [0.0; 2];
+        gear.rhs(t, &[x, v], &mut f2);
+        assert_eq!([dy[0], dy[1]], f2);
     }
 }
 
