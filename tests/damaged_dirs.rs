@@ -9,10 +9,6 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 use std::sync::OnceLock;
 
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
 /// A failure that names the file, with no panic.
 fn fails_naming(out: &Output, file: &str) {
     let err = stderr(out);

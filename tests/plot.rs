@@ -2,33 +2,9 @@
 //! the PNG files a job calls for, each a valid PNG of the job's size with something drawn on it,
 //! and exit code 2 for a directory that is not a finished run.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn gearbif(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gearbif")).args(args).output().expect("the binary runs")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn ok(out: &Output) -> String {
-    let err = stderr(out);
-    assert!(out.status.success(), "exit {:?}, stderr: {err}", out.status.code());
-    err
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gearbif-plot-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+mod run_support;
+use run_support::*;
+use std::path::Path;
 
 /// An amplitude-noise sweep from the paper's two initial conditions, every figure but the
 /// basin map, at 640 × 480.
@@ -139,10 +115,32 @@ fn plot_draws_the_figures_the_job_calls_for() {
         assert_figure(&out.join("figures").join(format!("{n}.png")), 640, 480);
     }
 
-    // Drawing again gives the same bytes.
+    // The bifurcation diagram colours its points by window label: from [−9, 1] the regular
+    // orbit (periodic blue), from [−9, −1] the chaotic attractor (red). Both are in the tables,
+    // so both colours are drawn, in more than a legend swatch's worth of pixels.
+    let img = read_png(&out.join("figures/bifurcation.png"));
+    for (name, rgb) in [("periodic", [31, 119, 180]), ("chaotic", [214, 39, 40])] {
+        let n = img.pixels.iter().filter(|&&p| p == rgb).count();
+        assert!(n > 300, "{n} pixels of the {name} colour");
+    }
+
+    // The figures are a function of the tables: the same job run again elsewhere draws the
+    // same bytes, and the job with other noise (another seed) draws another diagram.
     let before = std::fs::read(out.join("figures/bifurcation.png")).unwrap();
-    ok(&gearbif(&["plot", s(&out), "--quiet"]));
-    assert_eq!(before, std::fs::read(out.join("figures/bifurcation.png")).unwrap());
+    let again = dir.join("again");
+    ok(&gearbif(&["run", s(&job), "--out", s(&again), "--quiet"]));
+    assert!(
+        before == std::fs::read(again.join("figures/bifurcation.png")).unwrap(),
+        "a rerun draws the same bytes"
+    );
+    let reseeded = dir.join("reseeded.toml");
+    std::fs::write(&reseeded, SWEEP_JOB.replace("seed = 20040511", "seed = 5")).unwrap();
+    let other_out = dir.join("reseeded");
+    ok(&gearbif(&["run", s(&reseeded), "--out", s(&other_out), "--quiet"]));
+    assert!(
+        before != std::fs::read(other_out.join("figures/bifurcation.png")).unwrap(),
+        "other data, another figure"
+    );
 
     // Another [plot] for the same run, from a job file that differs in nothing else.
     let wider = dir.join("wider.toml");

@@ -46,8 +46,15 @@ fn a_basin_grid_shows_both_attractors_identically_on_one_and_two_threads() {
     let kinds: Vec<(&str, Option<u64>)> =
         basins.iter().map(|b| (b["label"].as_str().unwrap(), b["period"].as_u64())).collect();
     assert!(kinds.contains(&("periodic", Some(3))) && kinds.contains(&("chaotic", None)), "{kinds:?}");
+    // Every cell of the grid is on one of them: the basins make up the whole grid, with no
+    // failed and no unassigned run.
     let total: f64 = basins.iter().map(|b| b["fraction"].as_f64().unwrap()).sum();
-    assert!(total > 0.9 && total <= 1.0 + 1e-12, "basin fractions add up to {total}");
+    let members: u64 = basins.iter().map(|b| b["members"].as_u64().unwrap()).sum();
+    assert_eq!(members, 20, "basin fractions add up to {total}");
+    assert!((total - 1.0).abs() < 1e-12, "basin fractions add up to {total}");
+    assert_eq!(m1["failed"][0]["failed"], 0);
+    let ids = labels_and_ids(&one);
+    assert!(ids.iter().all(|r| r.1.is_some()), "every cell has an attractor: {ids:?}");
     for b in basins {
         let (f, se) = (b["fraction"].as_f64().unwrap(), b["stderr"].as_f64().unwrap());
         assert!(f > 0.0 && (se - (f * (1.0 - f) / 20.0).sqrt()).abs() < 1e-12, "binomial error {b}");

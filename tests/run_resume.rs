@@ -125,11 +125,21 @@ fn killed_at_any_moment_resumes_to_the_same_tables() {
     let job = job("resume.toml");
     // Kills at moments from right after the start (before any file exists) to late in the run,
     // each invocation resuming the last.
+    let (mut killed, mut mid_run) = (0, 0);
     for (i, delay_ms) in [0u64, 5, 40, 300, 600, 900, 1500].into_iter().enumerate() {
         let start = Instant::now();
-        run_and_kill(&job, &out, i > 0, || start.elapsed() >= Duration::from_millis(delay_ms));
+        if run_and_kill(&job, &out, i > 0, || start.elapsed() >= Duration::from_millis(delay_ms)) {
+            killed += 1;
+            // Killed with finished chunks on disk and the job not done: a kill mid-run.
+            let chunks = std::fs::read_dir(out.join("chunks")).map_or(0, |d| d.count());
+            if chunks > 0 && !out.join("tasks.parquet").exists() {
+                mid_run += 1;
+            }
+        }
         assert!(!out.join("tasks.parquet.partial").exists() || !out.join("tasks.parquet").exists());
     }
+    // The test tests resumption only if the kills happened, some of them mid-run.
+    assert!(killed >= 3 && mid_run >= 1, "{killed} invocations killed, {mid_run} mid-run");
     ok(&gearbif(&["run", &job, "--out", out.to_str().unwrap(), "--resume", "--quiet"]));
     assert_same_tables(&reference(&dir), &out);
     for p in strobe_parts(&out) {

@@ -14,10 +14,6 @@ const JOB: &str = "shard-small.toml";
 /// 12 tasks in chunks of 3.
 const CHUNKS: u64 = 4;
 
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
 fn shard(job: &str, dir: &Path, shard: &str, extra: &[&str]) -> Output {
     let mut args = vec!["run", job, "--out", s(dir), "--shard", shard, "--quiet"];
     args.extend_from_slice(extra);

@@ -1,11 +1,9 @@
 //! `gearbif trace` as a user runs it: the JSON summary, the Parquet rows, and bad input.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn gearbif(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gearbif")).args(args).output().expect("the binary runs")
-}
+mod run_support;
+use run_support::{gearbif, scratch};
+use std::path::Path;
+use std::process::Output;
 
 fn summary(out: &Output) -> serde_json::Value {
     assert!(out.status.success(), "stderr: {}", String::from_utf8_lossy(&out.stderr));
@@ -15,20 +13,14 @@ fn summary(out: &Output) -> serde_json::Value {
     serde_json::from_str(lines[0]).expect("valid JSON")
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gearbif-trace-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 #[test]
 fn summary_has_the_documented_fields() {
     let s = summary(&gearbif(&["trace", "--x0", "-9", "--v0", "1", "--periods", "20"]));
     for key in ["rhs_evals", "steps", "rejected", "events", "seconds"] {
         assert!(s[key].is_number(), "{key} missing in {s}");
     }
-    assert!(s["final"]["tau"].as_f64().unwrap() - 20.0 * std::f64::consts::TAU < 1e-9);
+    let tau = s["final"]["tau"].as_f64().unwrap();
+    assert!((tau - 20.0 * std::f64::consts::TAU).abs() < 1e-9, "the run ends at the last strobe time: {tau}");
     assert!(s["final"]["x"].is_number() && s["final"]["v"].is_number());
     let tail = s["strobe_tail"].as_array().unwrap();
     assert_eq!(tail.len(), 8);
@@ -37,6 +29,7 @@ fn summary_has_the_documented_fields() {
     // The last strobe point is the final state (the last strobe is at the end time).
     let last = tail[7].as_array().unwrap();
     assert_eq!(last[0].as_f64(), s["final"]["x"].as_f64());
+    assert_eq!(last[1].as_f64(), s["final"]["v"].as_f64());
 }
 
 #[test]

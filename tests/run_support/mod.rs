@@ -1,5 +1,6 @@
-//! Helpers shared by the `run_*` integration tests: the real binary, scratch directories, and
-//! the output tables read back exactly.
+//! Helpers shared by the integration tests that run the binary (`run_*`, `trace_cli`, `plot`,
+//! `damaged_dirs`, …): the real binary, scratch directories, and the output tables read back
+//! exactly.
 #![allow(dead_code)]
 
 use arrow_array::{Array, Float64Array, RecordBatch, StringArray, UInt32Array, UInt64Array};
@@ -24,6 +25,11 @@ pub fn ok(out: &Output) -> String {
     let err = stderr(out);
     assert!(out.status.success(), "exit {:?}, stderr: {err}", out.status.code());
     err
+}
+
+/// A path as the `&str` an argument list wants.
+pub fn s(p: &Path) -> &str {
+    p.to_str().expect("a UTF-8 path")
 }
 
 /// A fresh, empty scratch directory for one test.
