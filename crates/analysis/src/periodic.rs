@@ -40,6 +40,13 @@ pub fn detect_revolution_period(points: &[[f64; 2]], m: usize, tol: f64) -> Opti
         .find(|&p| points[points.len() - 3 * p..].windows(p + 1).all(|w| distance(w[0], w[p]) < tol))
 }
 
+/// Newton's iteration on `F^p(y) − y = 0` takes at most this many steps.
+pub const NEWTON_STEPS: usize = 12;
+/// It stops when the residual is below `NEWTON_STOP · (1 + |y|)`.
+pub const NEWTON_STOP: f64 = 1e-11;
+/// The orbit is `refined` when the residual is below `NEWTON_REFINED · (1 + |y|)`.
+pub const NEWTON_REFINED: f64 = 1e-8;
+
 /// A periodic orbit refined by shooting.
 #[derive(Debug, Clone, Serialize)]
 pub struct Orbit {
@@ -106,7 +113,7 @@ pub fn refine_orbit(
 ) -> Option<Orbit> {
     let mut y = guess;
     let mut best: Option<([f64; 2], [[f64; 2]; 2], f64)> = None;
-    for _ in 0..12 {
+    for _ in 0..NEWTON_STEPS {
         let (fy, m) = flow_map(params, seed, section_phase, n0, p, y, opts)?;
         let r = [fy[0] - y[0], fy[1] - y[1]];
         let res = r[0].abs().max(r[1].abs());
@@ -115,7 +122,7 @@ pub fn refine_orbit(
         } else {
             break; // Newton stopped converging (a kink of the map near the orbit).
         }
-        if res < 1e-11 * (1.0 + y[0].abs().max(y[1].abs())) {
+        if res < NEWTON_STOP * (1.0 + y[0].abs().max(y[1].abs())) {
             break;
         }
         // (M − I) δ = −r
@@ -128,7 +135,7 @@ pub fn refine_orbit(
         y = [y[0] + delta[(0, 0)], y[1] + delta[(1, 0)]];
     }
     let (y, m, residual) = best?;
-    let refined = residual < 1e-8 * (1.0 + y[0].abs().max(y[1].abs()));
+    let refined = residual < NEWTON_REFINED * (1.0 + y[0].abs().max(y[1].abs()));
     let start = if refined { y } else { guess };
     let points = orbit_points(params, seed, section_phase, n0, p, start, opts)?;
     Some(Orbit { period: p, n0, points, multipliers: multipliers(m), residual, refined })
