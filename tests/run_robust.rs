@@ -88,7 +88,7 @@ fn a_second_run_on_a_busy_directory_gets_exit_2_and_the_first_run_is_not_disturb
         &["is in use by gearbif (", &pid, "gearbif run"],
     );
     // A shard is refused too (for what the directory holds: an unsharded run).
-    refused(&gearbif(&["run", &job, "--out", s, "--shard", "0/2", "--resume", "--quiet"]), &[&s]);
+    refused(&gearbif(&["run", &job, "--out", s, "--shard", "0/2", "--resume", "--quiet"]), &[s]);
     refused(&gearbif(&["merge", s, "--quiet"]), &["is in use by gearbif", &pid]);
     refused(&gearbif(&["plot", s, "--quiet"]), &["is in use by gearbif", &pid]);
     let output = first.wait_with_output().unwrap();
@@ -99,19 +99,26 @@ fn a_second_run_on_a_busy_directory_gets_exit_2_and_the_first_run_is_not_disturb
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-#[test]
-fn a_lock_left_by_a_killed_run_does_not_block_its_resume() {
-    let dir = scratch("robust-stale");
+/// A scratch directory with the reference run, and a run of `resume.toml` into `out` killed
+/// with SIGKILL (no clean-up at all) after two chunks: `(dir, reference, out, job, pid)`.
+fn killed_run(name: &str) -> (PathBuf, PathBuf, PathBuf, String, u32) {
+    let dir = scratch(name);
     let reference = reference(&dir);
     let out = dir.join("out");
     let job = job("resume.toml");
     let mut child = start(&job, &out, &[]);
     wait_for(&mut child, "two chunks", || chunk_count(&out) >= 2);
-    child.kill().unwrap(); // SIGKILL: no clean-up at all
+    child.kill().unwrap();
     child.wait().unwrap();
+    (dir, reference, out, job, child.id())
+}
+
+#[test]
+fn a_lock_left_by_a_killed_run_does_not_block_its_resume() {
+    let (dir, reference, out, job, pid) = killed_run("robust-stale");
     // The dead run's name is still in the lock file, but the kernel has released the lock.
     let holder = std::fs::read_to_string(out.join("gearbif.lock")).unwrap();
-    assert!(holder.contains(&format!("\"pid\":{}", child.id())), "{holder}");
+    assert!(holder.contains(&format!("\"pid\":{pid}")), "{holder}");
     // Half-written files of the dead process (and of an older build's naming).
     let stale = [out.join("strobe/part-000031.parquet.4194000-7.partial"), out.join("manifest.json.partial")];
     for p in &stale {
@@ -128,14 +135,7 @@ fn a_lock_left_by_a_killed_run_does_not_block_its_resume() {
 
 #[test]
 fn a_resume_by_another_build_is_refused_unless_allowed_and_then_recorded() {
-    let dir = scratch("robust-engine");
-    let reference = reference(&dir);
-    let out = dir.join("out");
-    let job = job("resume.toml");
-    let mut child = start(&job, &out, &[]);
-    wait_for(&mut child, "two chunks", || chunk_count(&out) >= 2);
-    child.kill().unwrap();
-    child.wait().unwrap();
+    let (dir, reference, out, job, _) = killed_run("robust-engine");
     // As if an older build had started the run.
     let mut m = manifest(&out);
     let this = m["engine"].clone();
@@ -202,4 +202,29 @@ fn sigterm_keeps_the_finished_chunks_and_exits_143() {
 #[test]
 fn sigint_keeps_the_finished_chunks_and_exits_130() {
     stopped_by("-INT", 130, "SIGINT");
+}
+
+#[test]
+fn shards_run_at_once_into_one_directory_but_the_same_shard_twice_does_not() {
+    let dir = scratch("robust-shards");
+    let reference = reference(&dir);
+    let out = dir.join("out");
+    let job = job("resume.toml");
+    let s = out.to_str().unwrap();
+    let mut first = start(&job, &out, &["--shard", "0/2", "--threads", "1"]);
+    wait_for(&mut first, "the shard's manifest", || out.join("shards/shard-0000-of-0002.json").is_file());
+    let pid = format!("pid {}, started ", first.id());
+    refused(
+        &gearbif(&["run", &job, "--out", s, "--shard", "0/2", "--resume", "--quiet"]),
+        &["is in use by gearbif (", &pid, "gearbif run --shard 0/2"],
+    );
+    refused(&gearbif(&["run", &job, "--out", s, "--resume", "--quiet"]), &[s]);
+    refused(&gearbif(&["merge", s, "--quiet"]), &["is in use by gearbif", &pid]);
+    // The other shard runs beside it.
+    ok(&gearbif(&["run", &job, "--out", s, "--shard", "1/2", "--quiet"]));
+    let output = first.wait_with_output().unwrap();
+    assert!(output.status.success(), "shard 0/2 failed: {}", stderr(&output));
+    ok(&gearbif(&["merge", s, "--quiet", "--no-plots"]));
+    assert_eq!(tables_bytes(&out), tables_bytes(&reference), "the merged tables differ from a single run's");
+    let _ = std::fs::remove_dir_all(&dir);
 }
