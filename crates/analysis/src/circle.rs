@@ -42,7 +42,8 @@ pub fn invariant_circle(points: &[[f64; 2]], order: f64) -> Option<f64> {
 
     let mean_radius = |s: &[(f64, f64)]| s.iter().map(|q| q.1).sum::<f64>() / s.len() as f64;
     let (r1, r2) = (mean_radius(&polar[..n / 2]), mean_radius(&polar[n / 2..]));
-    if !((r1 - r2).abs() <= 0.05 * r1.max(r2)) {
+    // A NaN radius fails too.
+    if (r1 - r2).abs() > 0.05 * r1.max(r2) || r1.is_nan() || r2.is_nan() {
         return None;
     }
 
