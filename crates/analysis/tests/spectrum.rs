@@ -66,6 +66,12 @@ fn the_ideal_gear_is_periodic_from_one_side_and_chaotic_from_the_other() {
     assert!((c2 - (-2.0 * p.zeta / p.omega - c1)).abs() < 1e-6, "λ_min = {c2}");
 }
 
+/// The strobe map's fixed point through the last point of `r`, by Newton shooting.
+fn fixed_point(p: &ModelParams, r: &Run) -> gearbif_analysis::Orbit {
+    let guess = *r.points.last().unwrap();
+    refine_orbit(p, 0, 0.0, r.last_n, 1, guess, &Options::with_tolerances(1e-12, 1e-12)).unwrap()
+}
+
 /// One strobe period of the ideal gear (2π-periodic, so every period may start at τ = 0).
 fn one_period(p: &ModelParams, y: [f64; 2]) -> [f64; 2] {
     let spec = RunSpec { x0: y[0], v0: y[1], transient: 0, record: 1, section_phase: 0.0, escape: 1e6 };
@@ -116,16 +122,7 @@ fn an_overdamped_oscillator_has_two_different_exponents_and_real_multipliers() {
     assert!(rp - rm > 0.08, "the two rates differ: {rp} {rm}");
     assert!((l1 - rp).abs() < 2e-3 && (l2 - rm).abs() < 2e-3, "({l1}, {l2}) vs ({rp}, {rm})");
     assert_eq!(label(&r.points, Some(&r.logs), &Thresholds::default()), (Label::Periodic, Some(1)));
-    let orbit = refine_orbit(
-        &p,
-        0,
-        0.0,
-        r.last_n,
-        1,
-        *r.points.last().unwrap(),
-        &Options::with_tolerances(1e-12, 1e-12),
-    )
-    .unwrap();
+    let orbit = fixed_point(&p, &r);
     assert!(orbit.refined);
     let want = [(rp * TAU).exp(), (rm * TAU).exp()];
     for (i, (re, im)) in orbit.multipliers.into_iter().enumerate() {
@@ -181,16 +178,7 @@ fn forced_linear_oscillator_matches_its_closed_forms() {
 
     // The periodic response is a fixed point of the strobe map, with multipliers exp((−c/2 ± i wd)·2π).
     assert_eq!(label(&r.points, Some(&r.logs), &Thresholds::default()), (Label::Periodic, Some(1)));
-    let orbit = refine_orbit(
-        &p,
-        0,
-        0.0,
-        r.last_n,
-        1,
-        *r.points.last().unwrap(),
-        &Options::with_tolerances(1e-12, 1e-12),
-    )
-    .unwrap();
+    let orbit = fixed_point(&p, &r);
     let modulus = (-c / 2.0 * TAU).exp();
     let angle = (wd * TAU).rem_euclid(TAU);
     for (re, im) in orbit.multipliers {
