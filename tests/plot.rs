@@ -23,7 +23,7 @@ lyapunov = true
 label_periods = 40
 window = 10
 [plot]
-figures = ["bifurcation", "poincare", "timeseries", "stiffness", "regular-fraction"]
+figures = ["bifurcation", "poincare", "timeseries", "stiffness", "regular-fraction", "response"]
 width = 640
 height = 480
 timeseries = 3
@@ -101,8 +101,8 @@ fn plot_draws_the_figures_the_job_calls_for() {
     assert!(!out.join("figures").exists(), "--no-plots draws nothing: {err}");
 
     let err = ok(&gearbif(&["plot", s(&out)]));
-    assert!(err.contains("5 figures"), "{err}");
-    let names = ["bifurcation", "poincare", "timeseries", "stiffness", "regular-fraction"];
+    assert!(err.contains("6 figures"), "{err}");
+    let names = ["bifurcation", "poincare", "timeseries", "stiffness", "regular-fraction", "response"];
     let mut files: Vec<String> = std::fs::read_dir(out.join("figures"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -142,11 +142,25 @@ fn plot_draws_the_figures_the_job_calls_for() {
         "other data, another figure"
     );
 
+    // Drawing again gives the same bytes, and removes what a killed plot left half-written.
+    let before = std::fs::read(out.join("figures/bifurcation.png")).unwrap();
+    let cut_off = out.join("figures/bifurcation.png.4194000-3.partial");
+    std::fs::write(&cut_off, b"cut off").unwrap();
+    ok(&gearbif(&["plot", s(&out), "--quiet"]));
+    assert_eq!(before, std::fs::read(out.join("figures/bifurcation.png")).unwrap());
+    assert!(!cut_off.exists(), "a half-written figure is left");
+
     // Another [plot] for the same run, from a job file that differs in nothing else.
     let wider = dir.join("wider.toml");
     std::fs::write(&wider, SWEEP_JOB.replace("width = 640", "width = 720")).unwrap();
     ok(&gearbif(&["plot", s(&out), "--job", s(&wider), "--quiet"]));
     assert_figure(&out.join("figures/stiffness.png"), 720, 480);
+    // The bifurcation diagram coloured by impact regime instead of label.
+    let by_regime = dir.join("regime.toml");
+    std::fs::write(&by_regime, format!("{SWEEP_JOB}colour_by = \"regime\"\n")).unwrap();
+    ok(&gearbif(&["plot", s(&out), "--job", s(&by_regime), "--quiet"]));
+    assert_figure(&out.join("figures/bifurcation.png"), 640, 480);
+    assert_ne!(before, std::fs::read(out.join("figures/bifurcation.png")).unwrap(), "other colours");
     let other = dir.join("other.toml");
     std::fs::write(&other, SWEEP_JOB.replace("seed = 20040511", "seed = 7")).unwrap();
     let o = gearbif(&["plot", s(&out), "--job", s(&other)]);

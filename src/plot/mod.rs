@@ -2,10 +2,16 @@
 //! what its sweep suggests), drawn with plotters into `DIR/figures/<figure>.png`.
 //!
 //! The tables are read back with the parquet crate's arrow reader ([`data`]); each figure is
-//! one function of [`figures`]; the font is embedded ([`style`]), so no system font is needed.
+//! one function of [`figures`] (the basin fractions and the frequency response have their own
+//! modules, [`basin_fraction`] and [`response`]); the font is embedded ([`style`]), so no
+//! system font is needed.
 
+mod basin_fraction;
+pub mod branches;
+mod curve_panels;
 mod data;
 mod figures;
+mod response;
 mod style;
 
 use crate::cli::PlotArgs;
@@ -18,6 +24,20 @@ use std::path::{Path, PathBuf};
 pub use data::check_finished;
 
 pub fn run(args: &PlotArgs) -> Result<(), Failure> {
+    if branches::is_continuation(&args.dir) {
+        // A `gearbif continue` directory has one figure, and no [plot] section to take.
+        if args.job.is_some() {
+            return Err(Failure::input(format!(
+                "{}: a continuation directory has no [plot] section to replace; drop --job",
+                args.dir.display()
+            )));
+        }
+        let written = vec![branches::draw(&args.dir)?];
+        if !args.quiet {
+            eprintln!("{}", summary(&args.dir, &written));
+        }
+        return Ok(());
+    }
     let plot_from = args.job.as_deref().map(crate::run::load_job).transpose()?;
     let written =
         draw_with(&args.dir, plot_from.as_ref().map(|j| (args.job.as_deref().unwrap_or(Path::new("")), j)))?;
@@ -75,6 +95,12 @@ pub fn draw_with(dir: &Path, plot_from: Option<(&Path, &Job)>) -> Result<Vec<Pat
     style::register_fonts();
     let out = dir.join("figures");
     std::fs::create_dir_all(&out).map_err(|e| anyhow!("{}: {e}", out.display()))?;
+    // Half-written figures of a killed plot: the lock says that their process is gone.
+    for entry in std::fs::read_dir(&out).map_err(|e| anyhow!("{}: {e}", out.display()))?.flatten() {
+        if gearbif_store::partial_target(&entry.file_name().to_string_lossy()).is_some() {
+            std::fs::remove_file(entry.path()).map_err(|e| anyhow!("{}: {e}", entry.path().display()))?;
+        }
+    }
     let mut written = Vec::new();
     let mut failed = Vec::new();
     for &figure in &run.job.plot.figures {
@@ -86,6 +112,8 @@ pub fn draw_with(dir: &Path, plot_from: Option<(&Path, &Job)>) -> Result<Vec<Pat
             Figure::Timeseries => figures::timeseries(&run, &path),
             Figure::Stiffness => figures::stiffness(&run, &path),
             Figure::RegularFraction => figures::regular_fraction(&run, &path),
+            Figure::BasinFraction => basin_fraction::basin_fraction(&run, &path),
+            Figure::Response => response::response(&run, &path),
         };
         match result {
             Ok(()) => written.push(path),

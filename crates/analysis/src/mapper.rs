@@ -5,11 +5,13 @@
 use crate::catalogue::{Attractor, EarlyStop, MatchSettings, StopReason};
 use crate::features::Features;
 use crate::label::{Label, Reason, Thresholds, Verdict, classify, exponents};
+use crate::response::{Response, ResponseWatch};
 use crate::tangent::orthonormalize;
 use crate::windows::{JumpStats, Window, WindowMatch, jump_stats, label_window};
-use gearbif_model::{ModelParams, RunSpec, TrajectoryEnd, TrajectoryStatus, simulate_landed};
+use gearbif_model::{ModelParams, RunSpec, TrajectoryEnd, TrajectoryStatus, simulate_landed_from_with_steps};
 use gearbif_ode::{Options, Stats};
 use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
 use std::f64::consts::TAU;
 use std::ops::ControlFlow;
 
@@ -67,6 +69,13 @@ pub struct Mapped {
     pub jumps: Option<JumpStats>,
     /// How often amplitude noise was clamped at zero.
     pub clamped: u64,
+    /// The response features over the labelled periods that ran (for a run stopped early in its
+    /// transient, over the periods that made it certain); `None` if no time was integrated.
+    pub response: Option<Response>,
+    /// The state `(x, v)` where the run ended, at `τ = end_tau`: where the next link of a
+    /// quasi-static sweep's chain starts.
+    pub end_state: [f64; 2],
+    pub end_tau: f64,
 }
 
 /// What to watch for while mapping: catalogued attractors to stop on, and the reference
@@ -93,16 +102,35 @@ pub fn map_trajectory(
     watch: Watch<'_>,
     on_record: impl FnMut(u64, f64, [f64; 2]),
 ) -> Mapped {
+    map_trajectory_from(params, seed, 0, spec, opts, settings, watch, on_record)
+}
+
+/// [`map_trajectory`] for a run that continues its realization's clock after `offset` forcing
+/// periods (see [`gearbif_model::simulate_landed_from`]): the links of a quasi-static sweep's
+/// chain. Strobe indices `n` count from the run's own start; `τ` is the clock's.
+#[allow(clippy::too_many_arguments)]
+pub fn map_trajectory_from(
+    params: &ModelParams,
+    seed: u64,
+    offset: u64,
+    spec: &RunSpec,
+    opts: &Options,
+    settings: &MapperSettings,
+    watch: Watch<'_>,
+    on_record: impl FnMut(u64, f64, [f64; 2]),
+) -> Mapped {
     if settings.lyapunov {
-        drive::<6>(params, seed, spec, opts, settings, watch, on_record)
+        drive::<6>(params, seed, offset, spec, opts, settings, watch, on_record)
     } else {
-        drive::<2>(params, seed, spec, opts, settings, watch, on_record)
+        drive::<2>(params, seed, offset, spec, opts, settings, watch, on_record)
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn drive<const N: usize>(
     params: &ModelParams,
     seed: u64,
+    offset: u64,
     spec: &RunSpec,
     opts: &Options,
     settings: &MapperSettings,
@@ -123,39 +151,67 @@ fn drive<const N: usize>(
     let mut first_label_n = None;
     let mut stopped = None;
     let mut periods = 0;
-    let end: TrajectoryEnd<N> = simulate_landed::<N, _>(params, seed, &full, opts, |n, tau, y| {
-        periods = n;
-        let stretch = (N == 6).then(|| {
-            let y6: &mut [f64; 6] = (&mut y[..]).try_into().expect("N is 6");
-            orthonormalize(y6)
-        });
-        let p = [y[0], y[1]];
-        if n > transient && n <= last_record {
-            on_record(n, tau, p);
-        }
-        if n > transient && n <= last_label {
-            first_label_n.get_or_insert(n);
-            points.push(p);
-            if let Some(s) = stretch {
-                logs.push(s);
+    let keep = if watch.early_stop.is_some() {
+        settings.matching.stop_periodic.max(settings.matching.stop_chaotic) as usize
+    } else {
+        0
+    };
+    let response = RefCell::new(ResponseWatch::new(
+        params.eta,
+        spec.section_phase,
+        offset,
+        transient + 1,
+        last_label,
+        keep,
+    ));
+    let on_step = |dense: &gearbif_ode::Dense<N>| response.borrow_mut().step(dense);
+    let end: TrajectoryEnd<N> = simulate_landed_from_with_steps::<N, _, _>(
+        params,
+        seed,
+        offset,
+        &full,
+        opts,
+        |n, tau, y| {
+            periods = n;
+            response.borrow_mut().strobe(n);
+            let stretch = (N == 6).then(|| {
+                let y6: &mut [f64; 6] = (&mut y[..]).try_into().expect("N is 6");
+                orthonormalize(y6)
+            });
+            let p = [y[0], y[1]];
+            if n > transient && n <= last_record {
+                on_record(n, tau, p);
             }
-        }
-        if n > transient
-            && let Some(es) = &mut watch.early_stop
-        {
-            certain = es.push(p);
-        }
-        if n >= stop_from
-            && let Some(hit) = certain
-        {
-            stopped = Some(hit);
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
-    });
+            if n > transient && n <= last_label {
+                first_label_n.get_or_insert(n);
+                points.push(p);
+                if let Some(s) = stretch {
+                    logs.push(s);
+                }
+            }
+            if n > transient
+                && let Some(es) = &mut watch.early_stop
+            {
+                certain = es.push(p);
+            }
+            if n >= stop_from
+                && let Some(hit) = certain
+            {
+                stopped = Some(hit);
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        },
+        on_step,
+    );
+    let tail = match stopped {
+        Some((_, StopReason::OnOrbit)) => settings.matching.stop_periodic as usize,
+        _ => settings.matching.stop_chaotic as usize,
+    };
+    let response = response.into_inner().finish(tail);
     if let Some(reason) = failure(end.status) {
-        return failed(&end, reason, periods);
+        return failed(&end, reason, periods, response);
     }
 
     let logs_opt = (N == 6 && !logs.is_empty()).then_some(&logs[..]);
@@ -216,6 +272,9 @@ fn drive<const N: usize>(
         windows,
         jumps,
         clamped: end.clamped,
+        response,
+        end_state: [end.y[0], end.y[1]],
+        end_tau: end.tau,
     }
 }
 
@@ -230,7 +289,7 @@ fn failure(status: TrajectoryStatus) -> Option<Reason> {
 }
 
 /// What is reported of a failed trajectory: its status and work, nothing to catalogue.
-fn failed<const N: usize>(end: &TrajectoryEnd<N>, reason: Reason, periods: u64) -> Mapped {
+fn failed<const N: usize>(end: &TrajectoryEnd<N>, reason: Reason, periods: u64, response: Option<Response>) -> Mapped {
     Mapped {
         status: end.status,
         stats: end.stats,
@@ -245,5 +304,8 @@ fn failed<const N: usize>(end: &TrajectoryEnd<N>, reason: Reason, periods: u64) 
         windows: Vec::new(),
         jumps: None,
         clamped: end.clamped,
+        response,
+        end_state: [end.y[0], end.y[1]],
+        end_tau: end.tau,
     }
 }

@@ -221,6 +221,8 @@ pub fn simulate<const N: usize, O: TrajectoryObserver<N>>(
 struct Landing<const N: usize, H> {
     gear: Gear<N>,
     spec: RunSpec,
+    /// Strobe `n` of the run is strobe `offset + n` of the clock.
+    offset: u64,
     next_n: u64,
     next_switch: f64,
     hook: H,
@@ -228,7 +230,7 @@ struct Landing<const N: usize, H> {
 
 impl<const N: usize, H> Landing<N, H> {
     fn next_strobe(&self) -> f64 {
-        self.spec.strobe_time(self.next_n)
+        self.spec.strobe_time(self.offset + self.next_n)
     }
 }
 
@@ -281,17 +283,61 @@ pub fn simulate_landed<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> Cont
     opts: &Options,
     hook: H,
 ) -> TrajectoryEnd<N> {
-    let mut gear = Gear::<N>::new(params, seed, 0.0, spec.x0);
-    let next_switch = gear.next_time_event(0.0).unwrap_or(f64::INFINITY);
-    let mut sys = Landing { gear, spec: spec.clone(), next_n: 1, next_switch, hook };
-    let mut watch = StepGuard::<N, NoStrobe> {
+    simulate_landed_from(params, seed, 0, spec, opts, hook)
+}
+
+/// The time at which a run that continues after `offset` forcing periods of its realization's
+/// clock starts: `τ = 0` for a fresh run (`offset = 0`), else the strobe time
+/// `2π·offset + section_phase`, where the run it continues ended.
+pub fn start_time(spec: &RunSpec, offset: u64) -> f64 {
+    if offset == 0 { 0.0 } else { spec.strobe_time(offset) }
+}
+
+/// [`simulate_landed`] for a run that continues its realization's clock: it starts from
+/// `(spec.x0, spec.v0)` at [`start_time`]`(spec, offset)`, its strobe `n` (as `hook` and
+/// `spec` count them, from 1) is at `τ = 2π(offset + n) + section_phase`, and the meshing
+/// stiffness is the one realization `seed` has at those times. A quasi-static sweep chains
+/// runs this way, each starting where the last one ended.
+pub fn simulate_landed_from<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>>(
+    params: &ModelParams,
+    seed: u64,
+    offset: u64,
+    spec: &RunSpec,
+    opts: &Options,
+    hook: H,
+) -> TrajectoryEnd<N> {
+    simulate_landed_from_with_steps(params, seed, offset, spec, opts, hook, |_: &Dense<N>| {})
+}
+
+/// [`simulate_landed_from`], also handing every accepted step (a smooth piece, with its dense
+/// output) to `on_step`, before the strobe hook at its end runs.
+pub fn simulate_landed_from_with_steps<const N: usize, H, S>(
+    params: &ModelParams,
+    seed: u64,
+    offset: u64,
+    spec: &RunSpec,
+    opts: &Options,
+    hook: H,
+    on_step: S,
+) -> TrajectoryEnd<N>
+where
+    H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>,
+    S: FnMut(&Dense<N>),
+{
+    let t0 = start_time(spec, offset);
+    let mut gear = Gear::<N>::new(params, seed, t0, spec.x0);
+    let next_switch = gear.next_time_event(t0).unwrap_or(f64::INFINITY);
+    let mut sys = Landing { gear, spec: spec.clone(), offset, next_n: 1, next_switch, hook };
+    let mut steps = StepsOnly(on_step);
+    let mut watch = StepGuard::<N, _> {
         strobes: Grid::new(0.0, 1.0, 1, 0),
         escape: spec.escape,
         escaped: false,
-        inner: &mut NoStrobe,
+        inner: &mut steps,
     };
+    let end = spec.strobe_time(offset + spec.transient + spec.record);
     let opts = state_controlled(opts);
-    let mut out = integrate(&mut sys, 0.0, initial_state(spec), spec.end_time(), &opts, &mut watch);
+    let mut out = integrate(&mut sys, t0, initial_state(spec), end, &opts, &mut watch);
     // The integration ends on the last strobe time without applying it as an event.
     if out.status == Status::Finished
         && out.t == sys.next_strobe()
@@ -302,10 +348,15 @@ pub fn simulate_landed<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> Cont
     trajectory_end(out, watch.escaped, sys.gear.clamped())
 }
 
-struct NoStrobe;
+/// An observer of steps alone (the landed integration has no strobe grid).
+struct StepsOnly<S>(S);
 
-impl<const N: usize> TrajectoryObserver<N> for NoStrobe {
+impl<const N: usize, S: FnMut(&Dense<N>)> TrajectoryObserver<N> for StepsOnly<S> {
     fn strobe(&mut self, _sample: Sample<N>) -> ControlFlow<()> {
+        ControlFlow::Continue(())
+    }
+    fn step(&mut self, dense: &Dense<N>) -> ControlFlow<()> {
+        (self.0)(dense);
         ControlFlow::Continue(())
     }
 }
