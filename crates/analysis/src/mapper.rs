@@ -289,7 +289,12 @@ fn failure(status: TrajectoryStatus) -> Option<Reason> {
 }
 
 /// What is reported of a failed trajectory: its status and work, nothing to catalogue.
-fn failed<const N: usize>(end: &TrajectoryEnd<N>, reason: Reason, periods: u64, response: Option<Response>) -> Mapped {
+fn failed<const N: usize>(
+    end: &TrajectoryEnd<N>,
+    reason: Reason,
+    periods: u64,
+    response: Option<Response>,
+) -> Mapped {
     Mapped {
         status: end.status,
         stats: end.stats,
