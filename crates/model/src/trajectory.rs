@@ -5,7 +5,7 @@
 use crate::gear::Gear;
 use crate::method::{GearSystem, Integrator, Step, StepObserver, integrate_gear};
 use crate::params::ModelParams;
-use gearbif_ode::{Outcome, Stats, Status, System};
+use gearbif_ode::{Options, Outcome, Stats, Status, System};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 use std::ops::ControlFlow;
@@ -144,14 +144,15 @@ impl<const N: usize, F: FnMut(Sample<N>) -> ControlFlow<()>> TrajectoryObserver<
     }
 }
 
-struct Watch<'a, const N: usize, O> {
+/// Guards each accepted step against escape and hands its strobe points and the step on.
+struct StepGuard<'a, const N: usize, O> {
     strobes: Grid,
     escape: f64,
     escaped: bool,
     inner: &'a mut O,
 }
 
-impl<const N: usize, O: TrajectoryObserver<N>> StepObserver<N> for Watch<'_, N, O> {
+impl<const N: usize, O: TrajectoryObserver<N>> StepObserver<N> for StepGuard<'_, N, O> {
     fn step(&mut self, step: &Step<'_, N>) -> ControlFlow<()> {
         let y = step.y1();
         if !(y[0].abs() <= self.escape && y[1].abs() <= self.escape) {
@@ -173,6 +174,13 @@ fn initial_state<const N: usize>(spec: &RunSpec) -> [f64; N] {
         y0[5] = 1.0;
     }
     y0
+}
+
+/// The integrator's options for a trajectory: the step error is measured on `(x, v)` alone, so
+/// that the tangent dynamics ride along on the state's steps and the strobe points do not
+/// depend on whether they are integrated.
+fn state_controlled(opts: &Options) -> Options {
+    Options { error_components: Some(2), ..opts.clone() }
 }
 
 fn trajectory_end<const N: usize>(out: Outcome<N>, escaped: bool, clamped: u64) -> TrajectoryEnd<N> {
@@ -209,8 +217,9 @@ pub fn simulate<const N: usize, O: TrajectoryObserver<N>>(
     let mut sys =
         Landing::new(params, seed, 0, spec, |_: u64, _: f64, _: &mut [f64; N]| ControlFlow::Continue(()));
     let mut watch =
-        Watch { strobes: Grid::strobe(spec), escape: spec.escape, escaped: false, inner: observer };
-    let integrator = integrator.into();
+        StepGuard { strobes: Grid::strobe(spec), escape: spec.escape, escaped: false, inner: observer };
+    let mut integrator = integrator.into();
+    integrator.options = state_controlled(&integrator.options);
     let out = integrate_gear(&mut sys, 0.0, initial_state(spec), spec.end_time(), &integrator, &mut watch);
     trajectory_end(out, watch.escaped, sys.gear.clamped())
 }
@@ -339,14 +348,15 @@ where
     let t0 = start_time(spec, offset);
     let mut sys = Landing::new(params, seed, offset, spec, hook);
     let mut steps = StepsOnly(on_step);
-    let mut watch = Watch::<N, _> {
+    let mut watch = StepGuard::<N, _> {
         strobes: Grid::new(0.0, 1.0, 1, 0),
         escape: spec.escape,
         escaped: false,
         inner: &mut steps,
     };
     let end = spec.strobe_time(offset + spec.transient + spec.record);
-    let integrator = integrator.into();
+    let mut integrator = integrator.into();
+    integrator.options = state_controlled(&integrator.options);
     let mut out = integrate_gear(&mut sys, t0, initial_state(spec), end, &integrator, &mut watch);
     // The integration ends on the last strobe time without applying it as an event.
     if out.status == Status::Finished

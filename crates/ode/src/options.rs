@@ -39,6 +39,10 @@ pub struct Options {
     /// otherwise floors the accuracy near 1e-11. Off by default, which keeps the dense
     /// output's state; `gearbif_model::Integrator` turns it on.
     pub real_step_events: bool,
+    /// Measure the step error (and the first step's estimate) on the leading `n` components
+    /// only; the others ride along on the steps the leading ones choose. `None` controls all.
+    /// A variational equation appended to a state then cannot steer the state's steps.
+    pub error_components: Option<usize>,
 }
 
 impl Default for Options {
@@ -58,6 +62,7 @@ impl Default for Options {
             chatter_events: 64,
             chatter_span: 1e-6,
             real_step_events: false,
+            error_components: None,
         }
     }
 }
@@ -112,6 +117,15 @@ impl Options {
         if !(self.chatter_span >= 0.0 && self.chatter_span.is_finite()) {
             return Err(format!("chatter_span must be non-negative, got {}", self.chatter_span));
         }
+        if self.error_components == Some(0) {
+            return Err("error_components must be at least 1".into());
+        }
         Ok(())
+    }
+
+    /// The number of leading components of an `n`-dimensional state that the step error
+    /// covers.
+    pub fn controlled(&self, n: usize) -> usize {
+        self.error_components.map_or(n, |c| c.min(n))
     }
 }

@@ -41,6 +41,9 @@ pub struct TaskRow<'a> {
     pub response: Option<ResponseCells<'a>>,
     /// Where the task started, and its place in a quasi-static sweep's chain.
     pub start: TaskStart<'a>,
+    /// Why the label is `unresolved` (`slow-convergence`, `transient`, `long-period`,
+    /// `escaped`, …); `None` when the label is resolved.
+    pub label_reason: Option<&'a str>,
 }
 
 /// The columns of a task's start (SPEC §8): `direction` (`up`, `down`, null outside a chain),
@@ -100,7 +103,7 @@ impl StartColumns {
 /// `attractor_id`, `lyapunov_max`, `lyapunov_min`, `regular_fraction`, `jumps`, `rhs_evals`,
 /// `events`, and after those `periods`, `stop_reason`, `mean_dwell_regular`,
 /// `mean_dwell_chaotic`, `clamped`, then the start's columns ([`TaskStart`]), then the response
-/// block ([`ResponseCells`]). Values that were not computed are null, never NaN.
+/// block ([`ResponseCells`]), then `label_reason`. Values that were not computed are null, never NaN.
 #[derive(Debug)]
 pub struct TaskRows {
     schema: SchemaRef,
@@ -127,6 +130,7 @@ pub struct TaskRows {
     clamped: UInt64Builder,
     start: StartColumns,
     response: ResponseColumns,
+    label_reason: StringBuilder,
     len: usize,
 }
 
@@ -164,6 +168,7 @@ impl TaskRows {
             clamped: UInt64Builder::new(),
             start: StartColumns::default(),
             response: ResponseColumns::default(),
+            label_reason: StringBuilder::new(),
             len: 0,
         }
     }
@@ -197,6 +202,7 @@ impl TaskRows {
         ]);
         fields.extend(StartColumns::fields());
         fields.extend(ResponseColumns::fields());
+        fields.push(Field::new("label_reason", DataType::Utf8, true));
         Arc::new(Schema::new(fields))
     }
 
@@ -228,6 +234,7 @@ impl TaskRows {
         self.clamped.append_value(row.clamped);
         self.start.push(&row.start);
         self.response.push(row.response.as_ref());
+        self.label_reason.append_option(row.label_reason);
         self.len += 1;
     }
 
@@ -270,6 +277,7 @@ impl TaskRows {
         ]);
         cols.extend(self.start.finish());
         cols.extend(self.response.finish());
+        cols.push(Arc::new(self.label_reason.finish()));
         self.len = 0;
         RecordBatch::try_new(self.schema.clone(), cols).expect("columns match the schema")
     }
@@ -317,6 +325,7 @@ mod tests {
                 x_min: -1.0,
                 x_max: 2.0,
             }),
+            label_reason: None,
         });
         let batch = rows.take_batch();
         let names: Vec<_> = batch.schema().fields().iter().map(|f| f.name().clone()).collect();

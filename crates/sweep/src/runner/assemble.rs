@@ -5,13 +5,13 @@
 //! job run both ways, `hysteresis.parquet` follow. The end of an unsharded run and
 //! `gearbif merge` both end the job here, through `complete`, so their tables are the same.
 
-use crate::analysis::{self, Assigned, Basin, Prior, TaskFeatures};
+use crate::analysis::{self, Assigned, Basin, FailedShare, Prior, TaskFeatures};
 use crate::error::SweepError;
 use crate::hysteresis;
 use crate::layout::{Layout, Manifest, RunState, StatusCounts, Timings};
 use crate::tasks::TaskList;
 use arrow_array::{Array, RecordBatch, StringArray, UInt32Array};
-use gearbif_analysis::Catalogue;
+use gearbif_analysis::{Catalogue, Label};
 use gearbif_store::{AttractorRow, AttractorRows, ParquetSink, ParquetSource, TaskRows, WindowRows};
 use std::path::Path;
 use std::sync::Arc;
@@ -24,6 +24,8 @@ pub(crate) struct Assembled {
     pub strobe_rows: u64,
     pub status: StatusCounts,
     pub basins: Vec<Basin>,
+    /// Per sweep point, the share of its trajectories that failed.
+    pub failed: Vec<FailedShare>,
     pub attractors: u64,
 }
 
@@ -47,6 +49,7 @@ pub(super) fn complete(
     manifest.counts.status = Some(assembled.status.clone());
     manifest.counts.attractors = Some(assembled.attractors);
     manifest.basins = assembled.basins.clone();
+    manifest.failed = assembled.failed.clone();
     manifest.timings = timings();
     manifest.set_done(&vec![true; tasks.chunks() as usize]);
     manifest.write(&layout.manifest())?;
@@ -63,13 +66,15 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, SweepErro
 }
 
 /// Opens chunk `c`'s task rows, checks that they were written for this job and hold the
-/// chunk's tasks, and returns them with the chunk's strobe row count.
+/// chunk's tasks, and that its strobe part and windows are there as it wrote them; returns
+/// the rows with the chunk's strobe row count.
 fn open_chunk(
-    path: &Path,
+    layout: &Layout,
     tasks: &TaskList,
     c: u64,
     job_json: &str,
 ) -> Result<(ParquetSource, u64), SweepError> {
+    let path = &layout.chunk_tasks(c);
     let source = ParquetSource::open(path)?;
     let corrupt = |what: &str| SweepError::Corrupt(format!("{}: {what}", path.display()));
     if source.metadata_value("gearbif.job").as_deref() != Some(job_json) {
@@ -88,7 +93,29 @@ fn open_chunk(
     if source.num_rows() != range.end - range.start {
         return Err(corrupt("wrong number of rows"));
     }
+    let window_rows = chunk["window_rows"].as_u64();
+    let recorded = tasks.job().run.record > 0;
+    companion(&layout.strobe_part(c), recorded.then_some(strobe_rows), job_json)?;
+    companion(&layout.chunk_windows(c), window_rows.filter(|&n| n > 0), job_json)?;
     Ok((source, strobe_rows))
+}
+
+/// Checks a file that goes with a chunk's task rows (its strobe part, its windows): when
+/// `rows` says it was written, it is there, for this job, with that many rows.
+fn companion(path: &Path, rows: Option<u64>, job_json: &str) -> Result<(), SweepError> {
+    let Some(rows) = rows else { return Ok(()) };
+    let corrupt = |what: &str| SweepError::Corrupt(format!("{}: {what}", path.display()));
+    if !path.is_file() {
+        return Err(corrupt("missing: its chunk's task rows say it was written"));
+    }
+    let source = ParquetSource::open(path)?;
+    if source.metadata_value("gearbif.job").as_deref() != Some(job_json) {
+        return Err(corrupt("written for a different job"));
+    }
+    if source.num_rows() != rows {
+        return Err(corrupt(&format!("{} rows where its chunk wrote {rows}", source.num_rows())));
+    }
+    Ok(())
 }
 
 /// The strobe rows and statuses of `chunks`, each checked by [`open_chunk`]: a shard's counts.
@@ -101,13 +128,31 @@ pub(super) fn count_chunks(
     let (mut strobe_rows, mut status) = (0, StatusCounts::default());
     for &c in chunks {
         let path = layout.chunk_tasks(c);
-        let (source, rows) = open_chunk(&path, tasks, c, job_json)?;
+        let (source, rows) = open_chunk(layout, tasks, c, job_json)?;
         strobe_rows += rows;
         for batch in source.batches(ASSEMBLY_BATCH)? {
             count_status(&batch?, &path, &mut status)?;
         }
+        // The features too, which only the merge reads: a shard ends with whole chunks.
+        let features = layout.chunk_features(c);
+        let range = tasks.chunk_range(c);
+        let held: Vec<TaskFeatures> = read_json(&features)?;
+        let ids: Vec<u64> = held.iter().map(|t| t.task_id).collect();
+        let wrong = held.iter().find(|t| t.task_id >= tasks.len() || tasks.task(t.task_id).seed != t.seed);
+        if ids != range.clone().collect::<Vec<_>>() || wrong.is_some() {
+            return Err(SweepError::Corrupt(format!(
+                "{}: does not hold the features of chunk {c}'s tasks {}..{}",
+                features.display(),
+                range.start,
+                range.end
+            )));
+        }
     }
     Ok((strobe_rows, status))
+}
+
+fn string_column<'a>(batch: &'a RecordBatch, name: &str) -> Option<&'a StringArray> {
+    batch.column_by_name(name).and_then(|a| a.as_any().downcast_ref::<StringArray>())
 }
 
 /// Adds the `status` column of a chunk's task rows (read from `path`) to `status`.
@@ -150,8 +195,18 @@ fn assemble(
                     f.task_id
                 )));
             }
-            assigned.push(analysis::assign(&mut catalogue, f));
+            let a = analysis::assign(&mut catalogue, tasks, f)
+                .map_err(|e| SweepError::Corrupt(format!("{}: {e}", path.display())))?;
+            assigned.push(a);
         }
+    }
+    if assigned.len() as u64 != tasks.len() {
+        return Err(SweepError::Corrupt(format!(
+            "{}: the chunks' features hold {} of the job's {} tasks",
+            layout.chunk_dir().display(),
+            assigned.len(),
+            tasks.len()
+        )));
     }
     analysis::refine(&mut catalogue, tasks);
     // Every attractor id written from here on is the matched one.
@@ -168,13 +223,15 @@ fn assemble(
     let schema = TaskRows::schema(&axis_names);
     let id_col = schema.index_of("attractor_id").expect("tasks schema has attractor_id");
     let label_col = schema.index_of("label").expect("tasks schema has label");
+    let reason_col = schema.index_of("label_reason").expect("tasks schema has label_reason");
+    let mut failed = vec![0u64; tasks.points() as usize];
     let mut sink = ParquetSink::create(&layout.tasks(), schema.clone(), &meta)?;
     let mut strobe_rows = 0;
     let mut status = StatusCounts::default();
     let mut next_task = 0u64;
     for c in 0..tasks.chunks() {
         let path = layout.chunk_tasks(c);
-        let (source, rows) = open_chunk(&path, tasks, c, job_json)?;
+        let (source, rows) = open_chunk(layout, tasks, c, job_json)?;
         let corrupt = |what: &str| SweepError::Corrupt(format!("{}: {what}", path.display()));
         strobe_rows += rows;
         for batch in source.batches(ASSEMBLY_BATCH)? {
@@ -189,12 +246,27 @@ fn assemble(
                 }
                 next_task += 1;
             }
+            if ids.is_empty() {
+                continue;
+            }
             count_status(&batch, &path, &mut status)?;
+            let st = string_column(&batch, "status").ok_or_else(|| corrupt("no status column"))?;
+            for (i, id) in ids.values().iter().enumerate() {
+                if st.value(i) != "ok" {
+                    failed[tasks.task(*id).point as usize] += 1;
+                }
+            }
+            let reasons =
+                string_column(&batch, "label_reason").ok_or_else(|| corrupt("no label_reason column"))?;
             let these = &assigned[ids.value(0) as usize..=ids.value(ids.len() - 1) as usize];
             let mut columns = batch.columns().to_vec();
             columns[id_col] = Arc::new(UInt32Array::from_iter(these.iter().map(|a| a.attractor_id)));
             columns[label_col] =
                 Arc::new(StringArray::from_iter_values(these.iter().map(|a| a.label.as_str())));
+            // A run that joined an attractor by its cells takes its label, and loses its reason.
+            columns[reason_col] = Arc::new(StringArray::from_iter(these.iter().enumerate().map(|(i, a)| {
+                (a.label == Label::Unresolved && reasons.is_valid(i)).then(|| reasons.value(i))
+            })));
             let batch = RecordBatch::try_new(schema.clone(), columns)
                 .map_err(|e| corrupt(&format!("columns differ from the tasks schema: {e}")))?;
             sink.write(&batch)?;
@@ -228,6 +300,7 @@ fn assemble(
             v: &v,
             lyapunov_max: a.lyapunov_max,
             multipliers: a.multipliers,
+            // Only a converged orbit publishes multipliers (`analysis::refine`).
             refined: a.period.map(|_| a.multipliers.is_some()),
             born: matching.born[a.id as usize],
             dies: matching.dies[a.id as usize],
@@ -258,7 +331,8 @@ fn assemble(
         sink.finish()?;
     }
 
-    Ok(Assembled { strobe_rows, status, basins, attractors: matching.count as u64 })
+    let failed = analysis::failed_shares(&failed, tasks);
+    Ok(Assembled { strobe_rows, status, basins, failed, attractors: matching.count as u64 })
 }
 
 /// A chunk's windows with their (reference) attractor ids matched along the axes.

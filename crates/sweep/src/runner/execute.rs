@@ -243,8 +243,10 @@ impl Executor<'_> {
         outputs.sort_by_key(|o| o.task.id);
 
         let strobe_rows: u64 = outputs.iter().map(|o| o.strobe.len() as u64).sum();
+        let window_rows: u64 = outputs.iter().map(|o| o.mapped.windows.len() as u64).sum();
         let chunk_meta = json!({
             "chunk": c, "first_task": range.start, "tasks": range.end - range.start, "strobe_rows": strobe_rows,
+            "window_rows": window_rows,
         });
         if self.tasks.job().run.record > 0 {
             let mut sink = ParquetSink::create_with(
@@ -265,7 +267,7 @@ impl Executor<'_> {
             let mut windows = WindowRows::default();
             for o in &outputs {
                 for w in &o.mapped.windows {
-                    windows.push(o.task.id, w.index, w.label.as_str(), w.attractor_id, w.ftle);
+                    windows.push(o.task.id, w.index, w.kind.as_str(), w.attractor_id, w.ftle);
                 }
             }
             let mut sink = ParquetSink::create(
@@ -291,11 +293,16 @@ impl Executor<'_> {
         let mut rows = TaskRows::new(&self.axis_names);
         for o in &outputs {
             let (t, m) = (&o.task, &o.mapped);
-            let regular_fraction = m.jumps.map(|j| j.regular_fraction).or(match m.label {
-                Label::Periodic => Some(1.0),
-                Label::Chaotic => Some(0.0),
-                _ => None,
-            });
+            // Without windows (the ideal gear) the label says it; with windows but none
+            // complete, nothing does.
+            let regular_fraction = match m.jumps {
+                Some(j) => j.regular_fraction,
+                None => match m.label {
+                    Label::Periodic => Some(1.0),
+                    Label::Chaotic => Some(0.0),
+                    _ => None,
+                },
+            };
             rows.push(&TaskRow {
                 task_id: t.id,
                 seed: t.seed,
@@ -326,6 +333,7 @@ impl Executor<'_> {
                     v_start: o.start[1],
                 },
                 response: m.response.as_ref().map(crate::response_row::response_cells),
+                label_reason: m.reason.map(|r| r.as_str()),
             });
         }
         let mut sink = ParquetSink::create(
