@@ -120,3 +120,24 @@ fn a_bad_method_is_refused_with_exit_code_2() {
     assert!(err.contains("--method") && err.contains("rk4"), "{err}");
     assert!(out.stdout.is_empty());
 }
+
+#[test]
+fn the_exact_method_refuses_an_undamped_gear_with_exit_code_2() {
+    let out = gearbif(&[
+        "trace",
+        "--x0",
+        "-9",
+        "--v0",
+        "1",
+        "--periods",
+        "3",
+        "--method",
+        "exact",
+        "--set",
+        "zeta=0",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--method") && err.contains("zeta > 0"), "{err}");
+    assert!(out.stdout.is_empty());
+}

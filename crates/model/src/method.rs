@@ -41,6 +41,19 @@ impl Method {
             _ => Err(format!("unknown integration method {s:?}: expected \"dopri5\" or \"exact\"")),
         }
     }
+
+    /// Whether this method can integrate a gear with damping ratio `zeta`. The exact method
+    /// needs `ζ > 0`: undamped, a piece at resonance (`k/ω² = 1`, which amplitude noise can hit)
+    /// has no harmonic particular solution of the form the closed form uses.
+    pub fn supports_zeta(self, zeta: f64) -> Result<(), String> {
+        if self == Method::Exact && zeta <= 0.0 {
+            return Err(format!(
+                "the exact method needs damping zeta > 0 (got {zeta}): an undamped piece at resonance \
+                 has no closed form of the kind it uses; use method = \"dopri5\""
+            ));
+        }
+        Ok(())
+    }
 }
 
 impl std::fmt::Display for Method {

@@ -356,6 +356,7 @@ impl Job {
             plot: PlotSection::default(),
         };
         validate_points(&r, &job)?;
+        check_method(&r, &job)?;
         job.plot = raw.plot.normalise(&job).map_err(|(path, m)| r.error(&path, m))?;
         Ok(job)
     }
@@ -392,6 +393,19 @@ pub fn check_integrator(r: &Reader<'_>, integ: &IntegratorSection) -> Result<(),
                 r.error(&["integrator", key], format!("must be a positive, finite number, got {v:?}"))
             );
         }
+    }
+    Ok(())
+}
+
+/// The integration method can integrate every point of the sweep (the exact method needs `ζ > 0`).
+fn check_method(r: &Reader<'_>, job: &Job) -> Result<(), JobError> {
+    let method = job.integrator.method;
+    let mut zetas = vec![job.model.zeta];
+    for axis in job.sweep.axes.iter().filter(|a| a.path == "model.zeta") {
+        zetas.extend((0..axis.spec.len()).map(|i| axis.spec.value(i)));
+    }
+    for zeta in zetas {
+        method.supports_zeta(zeta).map_err(|m| r.error(&["integrator", "method"], m))?;
     }
     Ok(())
 }
