@@ -4,7 +4,7 @@
 use faer::Mat;
 use faer::prelude::Solve;
 use gearbif_model::{Integrator, ModelParams, flow};
-use gearbif_ode::Status;
+use gearbif_ode::{Outcome, Status};
 use serde::Serialize;
 use std::f64::consts::TAU;
 
@@ -78,8 +78,46 @@ impl Orbit {
     }
 }
 
+/// Why an orbit's map or multipliers could not be computed.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum OrbitError {
+    /// The integration ended before its end time (`status` is not `Finished`).
+    #[error("the integration ended ({}) at tau = {tau}", status_name(*.status))]
+    Integration { status: Status, tau: f64 },
+    /// The integration finished, but with a state that is not finite.
+    #[error("the state is not finite at tau = {tau}")]
+    NonFinite { tau: f64 },
+    /// `|x|` or `|v|` exceeds the escape bound (the caller's; the flow map has none).
+    #[error("|x| or |v| above {bound} at tau = {tau}")]
+    Escaped { bound: f64, tau: f64 },
+    /// The eigenvalues of the monodromy matrix could not be computed.
+    #[error("the eigen-decomposition of the monodromy matrix {monodromy:?} failed")]
+    Eigen { monodromy: [[f64; 2]; 2] },
+}
+
+fn status_name(status: Status) -> &'static str {
+    match status {
+        Status::Finished => "finished",
+        Status::Stopped => "stopped",
+        Status::StepUnderflow => "step-underflow",
+        Status::Chattering => "chattering",
+        Status::MaxSteps => "max-steps",
+    }
+}
+
+/// `Ok` when the integration reached its end time with a finite state; otherwise why not.
+pub fn finished<const N: usize>(out: &Outcome<N>) -> Result<(), OrbitError> {
+    if out.status != Status::Finished {
+        return Err(OrbitError::Integration { status: out.status, tau: out.t });
+    }
+    if !out.y.iter().all(|v| v.is_finite()) {
+        return Err(OrbitError::NonFinite { tau: out.t });
+    }
+    Ok(())
+}
+
 /// The p-fold stroboscopic map from `y` at strobe index `n0`: `(F^p(y), M)` with the monodromy
-/// matrix `M = ∂F^p/∂y`, or `None` if the integration fails.
+/// matrix `M = ∂F^p/∂y`, or why the integration failed.
 pub fn flow_map(
     params: &ModelParams,
     seed: u64,
@@ -88,19 +126,19 @@ pub fn flow_map(
     p: usize,
     y: [f64; 2],
     opts: impl Into<Integrator>,
-) -> Option<([f64; 2], [[f64; 2]; 2])> {
+) -> Result<([f64; 2], [[f64; 2]; 2]), OrbitError> {
     let t0 = n0 as f64 * TAU + section_phase;
     let t1 = (n0 + p as u64) as f64 * TAU + section_phase;
     let out = flow::<6>(params, seed, t0, [y[0], y[1], 1.0, 0.0, 0.0, 1.0], t1, opts);
-    if out.status != Status::Finished || !out.y.iter().all(|v| v.is_finite()) {
-        return None;
-    }
+    finished(&out)?;
     let z = out.y;
-    Some(([z[0], z[1]], [[z[2], z[4]], [z[3], z[5]]]))
+    Ok(([z[0], z[1]], [[z[2], z[4]], [z[3], z[5]]]))
 }
 
 /// Refines the orbit through `guess` (a strobe point at index `n0` of a detected period `p`)
-/// by Newton's method on `F^p(y) − y = 0`, and computes its Floquet multipliers.
+/// by Newton's method on `F^p(y) − y = 0`, and computes its Floquet multipliers. An error
+/// says why the map or the multipliers could not be computed; an orbit whose iteration did not
+/// meet its tolerance comes back with `refined = false`.
 pub fn refine_orbit(
     params: &ModelParams,
     seed: u64,
@@ -109,7 +147,7 @@ pub fn refine_orbit(
     p: usize,
     guess: [f64; 2],
     opts: impl Into<Integrator>,
-) -> Option<Orbit> {
+) -> Result<Orbit, OrbitError> {
     let opts = &opts.into();
     let mut y = guess;
     let mut best: Option<([f64; 2], [[f64; 2]; 2], f64)> = None;
@@ -134,11 +172,11 @@ pub fn refine_orbit(
         }
         y = [y[0] + delta[(0, 0)], y[1] + delta[(1, 0)]];
     }
-    let (y, m, residual) = best?;
+    let (y, m, residual) = best.expect("the first Newton step either fails or records its iterate");
     let refined = residual < NEWTON_REFINED * (1.0 + y[0].abs().max(y[1].abs()));
     let start = if refined { y } else { guess };
     let points = orbit_points(params, seed, section_phase, n0, p, start, opts)?;
-    Some(Orbit { period: p, n0, points, multipliers: multipliers(m), residual, refined })
+    Ok(Orbit { period: p, n0, points, multipliers: multipliers(m)?, residual, refined })
 }
 
 /// The `p` section points of the orbit through `y` at `n0`.
@@ -150,24 +188,26 @@ fn orbit_points(
     p: usize,
     y: [f64; 2],
     opts: &Integrator,
-) -> Option<Vec<[f64; 2]>> {
+) -> Result<Vec<[f64; 2]>, OrbitError> {
     let mut points = vec![y];
     for i in 1..p {
         let (next, _) = flow_map(params, seed, section_phase, n0 + i as u64 - 1, 1, points[i - 1], opts)?;
         points.push(next);
     }
-    Some(points)
+    Ok(points)
 }
 
-/// Eigenvalues of a 2×2 real matrix (faer), largest modulus first.
-pub fn multipliers(m: [[f64; 2]; 2]) -> [(f64, f64); 2] {
+/// Eigenvalues of a 2×2 real matrix (faer), largest modulus first, or an error when the
+/// decomposition fails or gives a value that is not finite.
+pub fn multipliers(m: [[f64; 2]; 2]) -> Result<[(f64, f64); 2], OrbitError> {
     let a = Mat::<f64>::from_fn(2, 2, |i, j| m[i][j]);
-    let mut ev: Vec<(f64, f64)> = match a.eigenvalues() {
-        Ok(ev) => ev.iter().map(|c| (c.re, c.im)).collect(),
-        Err(_) => vec![(f64::NAN, 0.0), (f64::NAN, 0.0)],
-    };
+    let failed = OrbitError::Eigen { monodromy: m };
+    let mut ev: Vec<(f64, f64)> = a.eigenvalues().map_err(|_| failed)?.iter().map(|c| (c.re, c.im)).collect();
+    if ev.len() != 2 || !ev.iter().all(|(re, im)| re.is_finite() && im.is_finite()) {
+        return Err(failed);
+    }
     ev.sort_by(|a, b| b.0.hypot(b.1).total_cmp(&a.0.hypot(a.1)));
-    [ev[0], ev[1]]
+    Ok([ev[0], ev[1]])
 }
 
 #[cfg(test)]
@@ -188,14 +228,40 @@ mod tests {
     }
 
     #[test]
+    fn a_flow_map_that_cannot_finish_says_why_and_where() {
+        // Three steps cannot cover a forcing period: the map ends with `max-steps` before 2π.
+        let opts =
+            gearbif_ode::Options { max_steps: 3, ..gearbif_ode::Options::with_tolerances(1e-10, 1e-10) };
+        let p = ModelParams::default();
+        let err = flow_map(&p, 0, 0.0, 0, 1, [-9.0, 1.0], &opts).unwrap_err();
+        let OrbitError::Integration { status: Status::MaxSteps, tau } = err else { panic!("{err:?}") };
+        assert!(tau > 0.0 && tau < TAU, "tau = {tau}");
+        assert!(err.to_string().starts_with("the integration ended (max-steps) at tau = "), "{err}");
+        // Newton shooting hands the reason on instead of a bare failure.
+        assert_eq!(refine_orbit(&p, 0, 0.0, 0, 1, [-9.0, 1.0], &opts).unwrap_err(), err);
+        // A non-finite start finishes (the step control gives up) or not, but never succeeds.
+        let nan = flow_map(&p, 0, 0.0, 0, 1, [f64::NAN, 1.0], &opts).unwrap_err();
+        assert!(matches!(nan, OrbitError::Integration { .. } | OrbitError::NonFinite { .. }), "{nan:?}");
+    }
+
+    #[test]
+    fn multipliers_that_cannot_be_computed_are_an_error_not_nan() {
+        let m = [[f64::NAN, 0.0], [0.0, 0.5]];
+        let Err(OrbitError::Eigen { monodromy }) = multipliers(m) else { panic!("NaN multipliers") };
+        assert!(monodromy[0][0].is_nan() && monodromy[1][1] == 0.5, "the error names the matrix");
+        let inf = [[f64::INFINITY, 1.0], [0.0, 0.5]];
+        assert!(matches!(multipliers(inf), Err(OrbitError::Eigen { .. })));
+    }
+
+    #[test]
     fn multipliers_of_a_rotation_and_a_shear() {
         let (s, c) = 0.3f64.sin_cos();
-        let rot = multipliers([[0.5 * c, -0.5 * s], [0.5 * s, 0.5 * c]]);
+        let rot = multipliers([[0.5 * c, -0.5 * s], [0.5 * s, 0.5 * c]]).unwrap();
         for (re, im) in rot {
             assert!((re.hypot(im) - 0.5).abs() < 1e-14);
             assert!((im.abs() - 0.5 * s).abs() < 1e-14);
         }
-        let diag = multipliers([[0.2, 5.0], [0.0, -0.9]]);
+        let diag = multipliers([[0.2, 5.0], [0.0, -0.9]]).unwrap();
         assert!((diag[0].0 + 0.9).abs() < 1e-14 && (diag[1].0 - 0.2).abs() < 1e-14);
     }
 }

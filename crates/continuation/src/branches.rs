@@ -4,10 +4,10 @@
 use crate::error::ContinuationError;
 use crate::job::{ContinuationJob, Start};
 use crate::locate::Kind;
-use crate::point::{Point, correct};
+use crate::point::{Failure, Point, correct};
 use crate::problem::{Problem, base_period};
 use crate::walk::{EndReason, Steps, dist, walk};
-use gearbif_analysis::periodic::detect_period;
+use gearbif_analysis::periodic::{OrbitError, detect_period};
 use gearbif_model::{RunSpec, Sample, simulate};
 use gearbif_ode::Options;
 use std::ops::ControlFlow;
@@ -114,9 +114,13 @@ pub fn start_point(job: &ContinuationJob, prob: &Problem) -> Result<Point, Conti
             (*points.last().expect("records points"), q * m)
         }
     };
-    correct(prob, p, [y[0], y[1], lambda], [0.0, 0.0, 1.0]).map_err(|_| {
+    correct(prob, p, [y[0], y[1], lambda], [0.0, 0.0, 1.0]).map_err(|f| {
+        let why = match f {
+            Failure::Orbit(e) => format!(": {e}"),
+            Failure::Newton => String::new(),
+        };
         refuse(format!(
-            "Newton's iteration from ({}, {}) finds no periodic orbit of period {p} at {} = {lambda}",
+            "Newton's iteration from ({}, {}) finds no periodic orbit of period {p} at {} = {lambda}{why}",
             y[0],
             y[1],
             prob.parameter.path()
@@ -202,6 +206,7 @@ fn follow(out: &mut Continuation, start: Point, parent: Option<u32>, steps: &Ste
     let period = start.period;
     let plus = walk(&out.problem, start.clone(), 1.0, steps);
     let minus = (both && plus.end != EndReason::Closed).then(|| walk(&out.problem, start, -1.0, steps));
+    let whys = [minus.as_ref().and_then(|w| w.why), plus.why];
     let (points, found, ends, start_index) = match minus {
         Some(minus) => {
             let l = minus.points.len();
@@ -229,16 +234,49 @@ fn follow(out: &mut Continuation, start: Point, parent: Option<u32>, steps: &Ste
     // Ends other than the range's (located above) and a closed curve's; a switched branch
     // begins at its doubling, which is a special point of its parent.
     let last = points.len() - 1;
-    for (end, at) in [(ends[0], 0), (ends[1], last)] {
+    for (end, why, at) in [(ends[0], whys[0], 0), (ends[1], whys[1], last)] {
         if let Some(reason) = end
             && !matches!(reason, EndReason::Range | EndReason::Closed)
         {
-            let detail = match (reason, parent) {
-                (EndReason::Rejoined, Some(b)) => format!("rejoins branch {b} at a period doubling"),
-                _ => reason.as_str().to_string(),
-            };
+            let detail = end_detail(reason, why, parent);
             out.special.push(SpecialPoint { branch: id, point: at, kind: "end", detail });
         }
     }
     out.branches.push(Branch { id, parent, period, points, start: start_index, ends });
+}
+
+/// The `detail` of an `end` special point: the reason, and why the orbit could not be
+/// computed when that is what ended the branch.
+fn end_detail(reason: EndReason, why: Option<OrbitError>, parent: Option<u32>) -> String {
+    match (reason, parent, why) {
+        (EndReason::Rejoined, Some(b), _) => format!("rejoins branch {b} at a period doubling"),
+        (_, _, Some(e)) => format!("{}: {e}", reason.as_str()),
+        _ => reason.as_str().to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::point::Failure;
+    use crate::walk::failed_end;
+    use gearbif_ode::Status;
+
+    #[test]
+    fn an_end_from_a_failed_orbit_says_why() {
+        let detail = |f: Failure| {
+            let (reason, why) = failed_end(f);
+            end_detail(reason, why, None)
+        };
+        assert_eq!(detail(Failure::Newton), "newton-failed");
+        let stuck = Failure::Orbit(OrbitError::Integration { status: Status::Chattering, tau: 2.5 });
+        assert_eq!(detail(stuck), "escaped: the integration ended (chattering) at tau = 2.5");
+        let eigen = Failure::Orbit(OrbitError::Eigen { monodromy: [[f64::NAN, 0.0], [0.0, 1.0]] });
+        assert!(
+            detail(eigen).starts_with("multipliers-failed: the eigen-decomposition"),
+            "{}",
+            detail(eigen)
+        );
+        assert_eq!(end_detail(EndReason::Rejoined, None, Some(3)), "rejoins branch 3 at a period doubling");
+    }
 }

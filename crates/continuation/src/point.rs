@@ -5,7 +5,7 @@
 use crate::problem::{Problem, Survey};
 use faer::Mat;
 use faer::prelude::Solve;
-use gearbif_analysis::periodic::multipliers;
+use gearbif_analysis::periodic::{OrbitError, multipliers};
 use std::f64::consts::TAU;
 
 /// Newton iterations per correction at most.
@@ -32,12 +32,19 @@ pub struct Point {
 }
 
 /// Why a correction failed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Failure {
     /// Newton's iteration did not converge.
     Newton,
-    /// The trajectory escaped or the integration failed.
-    Integration,
+    /// The map, its survey or the multipliers could not be computed, and why: the trajectory
+    /// escaped, the integration stopped, or the eigen-decomposition failed.
+    Orbit(OrbitError),
+}
+
+impl From<OrbitError> for Failure {
+    fn from(e: OrbitError) -> Self {
+        Failure::Orbit(e)
+    }
 }
 
 impl Point {
@@ -118,24 +125,25 @@ fn tangent(m: &[[f64; 2]; 2], d: [f64; 2], along: [f64; 3]) -> [f64; 3] {
 /// along `t`.
 pub fn correct(prob: &Problem, p: usize, pred: [f64; 3], t: [f64; 3]) -> Result<Point, Failure> {
     let mut u = pred;
-    let d = prob.param_derivative([u[0], u[1]], u[2], p).ok_or(Failure::Integration)?;
+    let d = prob.param_derivative([u[0], u[1]], u[2], p)?;
     let mut last_res = f64::INFINITY;
     let mut worse = 0;
     for it in 0..=MAX_NEWTON {
         let y = [u[0], u[1]];
-        let (fy, m) = prob.map(y, u[2], p).ok_or(Failure::Integration)?;
+        let (fy, m) = prob.map(y, u[2], p)?;
         let r = [fy[0] - y[0], fy[1] - y[1]];
         let res = r[0].abs().max(r[1].abs());
         let tol = 1e-9 * (1.0 + y[0].abs().max(y[1].abs()));
         if res < tol {
-            let survey = prob.survey(y, u[2], p).ok_or(Failure::Integration)?;
+            let survey = prob.survey(y, u[2], p)?;
+            let multipliers = multipliers(m)?;
             return Ok(Point {
                 lambda: u[2],
                 y,
                 period: p,
                 monodromy: m,
                 dparam: d,
-                multipliers: multipliers(m),
+                multipliers,
                 tangent: tangent(&m, d, t),
                 newton_iterations: it,
                 residual: res,

@@ -2,9 +2,9 @@
 //! monodromy matrix, its parameter derivative, and a survey of the continuous orbit.
 
 use crate::parameter::Parameter;
-use gearbif_analysis::periodic::flow_map;
+use gearbif_analysis::periodic::{OrbitError, finished, flow_map};
 use gearbif_model::{Gear, Grid, ModelParams};
-use gearbif_ode::{Dense, NoObserver, Observer, Options, Status, integrate, roots::illinois};
+use gearbif_ode::{Dense, NoObserver, Observer, Options, integrate, roots::illinois};
 use std::f64::consts::TAU;
 use std::ops::ControlFlow;
 
@@ -63,39 +63,48 @@ impl Problem {
     }
 
     /// `(F^p(y), M)` at `lambda`, with the monodromy matrix from the tangent dynamics.
-    pub fn map(&self, y: [f64; 2], lambda: f64, p: usize) -> Option<([f64; 2], [[f64; 2]; 2])> {
+    pub fn map(&self, y: [f64; 2], lambda: f64, p: usize) -> Result<([f64; 2], [[f64; 2]; 2]), OrbitError> {
         let (fy, m) = flow_map(&self.params(lambda), 0, self.section_phase, 0, p, y, &self.opts)?;
-        (fy[0].abs().max(fy[1].abs()) <= self.escape).then_some((fy, m))
+        self.inside(fy, self.t1(p))?;
+        Ok((fy, m))
+    }
+
+    /// `Ok` when `y` (reached at `tau`) is within the escape bound.
+    fn inside(&self, y: [f64; 2], tau: f64) -> Result<(), OrbitError> {
+        if y[0].abs().max(y[1].abs()) <= self.escape {
+            Ok(())
+        } else {
+            Err(OrbitError::Escaped { bound: self.escape, tau })
+        }
     }
 
     /// `F^p(y)` at `lambda` without the tangent dynamics.
-    pub fn map_only(&self, y: [f64; 2], lambda: f64, p: usize) -> Option<[f64; 2]> {
+    pub fn map_only(&self, y: [f64; 2], lambda: f64, p: usize) -> Result<[f64; 2], OrbitError> {
         let params = self.params(lambda);
         let mut gear = Gear::<2>::new(&params, 0, self.t0(), y[0]);
         let out = integrate(&mut gear, self.t0(), y, self.t1(p), &self.opts, &mut NoObserver);
-        let ok =
-            out.status == Status::Finished && out.y.iter().all(|v| v.is_finite() && v.abs() <= self.escape);
-        ok.then_some(out.y)
+        finished(&out)?;
+        self.inside(out.y, out.t)?;
+        Ok(out.y)
     }
 
     /// `∂F^p/∂λ` by a central difference (see [`FD_STEP`]).
-    pub fn param_derivative(&self, y: [f64; 2], lambda: f64, p: usize) -> Option<[f64; 2]> {
+    pub fn param_derivative(&self, y: [f64; 2], lambda: f64, p: usize) -> Result<[f64; 2], OrbitError> {
         let h = FD_STEP * lambda.abs().max(1.0);
         let up = self.map_only(y, lambda + h, p)?;
         let down = self.map_only(y, lambda - h, p)?;
-        Some([(up[0] - down[0]) / (2.0 * h), (up[1] - down[1]) / (2.0 * h)])
+        Ok([(up[0] - down[0]) / (2.0 * h), (up[1] - down[1]) / (2.0 * h)])
     }
 
     /// Integrates the orbit through `y` over `p` periods and surveys it.
-    pub fn survey(&self, y: [f64; 2], lambda: f64, p: usize) -> Option<Survey> {
+    pub fn survey(&self, y: [f64; 2], lambda: f64, p: usize) -> Result<Survey, OrbitError> {
         let params = self.params(lambda);
         let mut gear = Gear::<2>::new(&params, 0, self.t0(), y[0]);
         let mut obs = SurveyObserver::new(params.eta, self.section_phase, p, y);
         let out = integrate(&mut gear, self.t0(), y, self.t1(p), &self.opts, &mut obs);
-        if out.status != Status::Finished || !out.y.iter().all(|v| v.is_finite() && v.abs() <= self.escape) {
-            return None;
-        }
-        Some(obs.finish())
+        finished(&out)?;
+        self.inside(out.y, out.t)?;
+        Ok(obs.finish())
     }
 }
 

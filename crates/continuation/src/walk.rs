@@ -4,6 +4,7 @@
 use crate::locate::{Kind, locate};
 use crate::point::{Failure, Point, correct};
 use crate::problem::Problem;
+use gearbif_analysis::periodic::OrbitError;
 use serde::Serialize;
 
 /// How a walk is stepped.
@@ -30,6 +31,8 @@ pub enum EndReason {
     NewtonFailed,
     /// The orbit escaped, or its integration failed.
     Escaped,
+    /// The Floquet multipliers could not be computed.
+    MultipliersFailed,
     /// It reached `max_points`.
     MaxPoints,
     /// It came back to where it started: the branch is a closed curve.
@@ -44,6 +47,7 @@ impl EndReason {
             EndReason::Range => "range",
             EndReason::NewtonFailed => "newton-failed",
             EndReason::Escaped => "escaped",
+            EndReason::MultipliersFailed => "multipliers-failed",
             EndReason::MaxPoints => "max-points",
             EndReason::Closed => "closed",
             EndReason::Rejoined => "rejoined",
@@ -64,6 +68,17 @@ pub struct Walk {
     pub points: Vec<Point>,
     pub found: Vec<Found>,
     pub end: EndReason,
+    /// Why the orbit could not be computed, when that ended the walk.
+    pub why: Option<OrbitError>,
+}
+
+/// The end of a walk whose steps failed down to the smallest, from the last failure.
+pub(crate) fn failed_end(last: Failure) -> (EndReason, Option<OrbitError>) {
+    match last {
+        Failure::Newton => (EndReason::NewtonFailed, None),
+        Failure::Orbit(e @ OrbitError::Eigen { .. }) => (EndReason::MultipliersFailed, Some(e)),
+        Failure::Orbit(e) => (EndReason::Escaped, Some(e)),
+    }
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -127,6 +142,7 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
     let mut s = steps.step;
     let mut travelled = 0.0;
     let mut last_failure = Failure::Newton;
+    let mut why = None;
     let end = loop {
         if points.len() >= steps.max_points {
             break EndReason::MaxPoints;
@@ -145,10 +161,9 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
         let Some(next) = next else {
             s *= 0.5;
             if s < steps.min_step {
-                break match last_failure {
-                    Failure::Newton => EndReason::NewtonFailed,
-                    Failure::Integration => EndReason::Escaped,
-                };
+                let (end, reason) = failed_end(last_failure);
+                why = reason;
+                break end;
             }
             continue;
         };
@@ -192,7 +207,7 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
             break EndReason::Range;
         }
     };
-    Walk { points, found, end }
+    Walk { points, found, end, why }
 }
 
 /// Whether the last three points pass an orbit of half their period: the distance between

@@ -141,3 +141,45 @@ fn the_linear_branch_is_the_closed_form_orbit() {
     let kinds: Vec<&str> = c.special.iter().map(|s| s.kind).collect();
     assert_eq!(kinds, ["end", "end"], "{:?}", c.special);
 }
+
+/// A branch that runs into the escape bound ends there, and its `end` point says why: the
+/// bound, and where the orbit passed it. The bound is set between the start's strobe point
+/// and the largest one the unbounded branch reaches, so the bounded branch must stop short.
+#[test]
+fn a_branch_that_escapes_records_the_reason() {
+    let text = |escape: f64, start: &str| {
+        format!(
+            r#"
+            name = "linear"
+            [model]
+            b0 = 20.0
+            omega = 1.2
+            [integrator]
+            escape = {escape:e}
+            [continuation]
+            parameter = "model.omega"
+            range = [1.15, 1.3]
+            start = {start}
+            step = 0.01
+            max_step = 0.02
+            "#
+        )
+    };
+    let job = |escape: f64, start: &str| {
+        ContinuationJob::parse(&text(escape, start), Path::new("linear.toml")).unwrap()
+    };
+    let size = |y: [f64; 2]| y[0].abs().max(y[1].abs());
+    let free = continue_job(&job(1e6, "{ x0 = 30.0, v0 = 0.0 }")).unwrap();
+    let b = &free.branches[0];
+    let (start, top) = (size(b.points[b.start].y), b.points.iter().map(|p| size(p.y)).fold(0.0, f64::max));
+    assert!(top > start * 1.01, "the orbit grows along the branch: {start} to {top}");
+    let bound = 0.5 * (start + top);
+    // Start on the orbit itself: the transient from (30, 0) would pass the bound.
+    let y = b.points[b.start].y;
+    let c =
+        continue_job(&job(bound, &format!("{{ orbit = [[{:e}, {:e}]], period = 1 }}", y[0], y[1]))).unwrap();
+    let ends: Vec<&str> = c.special.iter().filter(|s| s.kind == "end").map(|s| s.detail.as_str()).collect();
+    let escaped = format!("escaped: |x| or |v| above {bound} at tau = ");
+    assert!(ends.iter().any(|d| d.starts_with(&escaped)), "{ends:?}");
+    assert!(c.branches[0].points.iter().all(|p| size(p.y) <= bound));
+}

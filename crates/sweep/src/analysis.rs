@@ -310,7 +310,8 @@ pub fn refine(catalogue: &mut Catalogue, tasks: &TaskList) {
             };
             let model = tasks.model(a.point).ok()?;
             let model = if a.reference { ideal(&model) } else { model };
-            refine_orbit(&model, a.origin.seed, job.run.section_phase, n0, p as usize, guess, &opts)
+            // A failed shooting (its reason is the error) leaves the detected orbit in place.
+            refine_orbit(&model, a.origin.seed, job.run.section_phase, n0, p as usize, guess, &opts).ok()
         })
         .collect();
     for (a, r) in catalogue.attractors.iter_mut().zip(results) {
