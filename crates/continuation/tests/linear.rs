@@ -116,10 +116,8 @@ fn the_linear_branch_is_the_closed_form_orbit() {
         );
         assert!((p.survey.x_min - x_min).abs() < 1e-6 && (p.survey.x_max - x_max).abs() < 1e-6);
         assert!(x_min > 0.0 && p.survey.crossings == [0, 0]);
-        for i in 0..2 {
-            for j in 0..2 {
-                assert!((p.monodromy[i][j] - m[i][j]).abs() < 1e-7, "M at ω = {}", p.lambda);
-            }
+        for (got, want) in p.monodromy.iter().flatten().zip(m.iter().flatten()) {
+            assert!((got - want).abs() < 1e-7, "M at ω = {}", p.lambda);
         }
         // The multipliers of the closed form: eigenvalues of M.
         let (tr, det) = (m[0][0] + m[1][1], m[0][0] * m[1][1] - m[0][1] * m[1][0]);

@@ -39,7 +39,7 @@ fn simulate_from(
     let spec = RunSpec { x0: y[0], v0: y[1], transient: 0, record: periods, section_phase: 0.0, escape: 1e6 };
     let mut out = Vec::new();
     simulate::<2, _>(params, 0, &spec, &Options::with_tolerances(1e-10, 1e-10), &mut |s: Sample<2>| {
-        if s.index % p as u64 == 0 {
+        if s.index.is_multiple_of(p as u64) {
             out.push(s.y);
             if stop(s.y) {
                 return ControlFlow::Break(());
