@@ -22,7 +22,7 @@ fn map(transient: u64, record: u64, label_periods: u64, early: Option<&Catalogue
     let spec = RunSpec { x0: -9.0, v0: 1.0, transient, record, section_phase: 0.0, escape: 1e6 };
     let settings = MapperSettings { lyapunov: true, label_periods, ..MapperSettings::default() };
     let watch = Watch { early_stop: early.map(|c| EarlyStop::new(c, 0)), references: &[] };
-    map_trajectory(&model(), 0, &spec, &Options::default(), &settings, watch, |_, _, _| {})
+    map_trajectory(&model(), 0, &spec, Options::default(), &settings, watch, |_, _, _| {})
 }
 
 /// The settled orbit (id 0) and the saddle, as a pilot with no transient sees it (id 1).

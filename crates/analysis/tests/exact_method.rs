@@ -64,16 +64,9 @@ fn the_monodromy_matrix_has_liouvilles_determinant_to_1e_12() {
         * orbit.multipliers[1].0.hypot(orbit.multipliers[1].1);
     assert!((product / want - 1.0).abs() < 1e-9, "|μ1 μ2| = {product:e}");
     // The same orbit by Dormand–Prince shooting.
-    let dp = refine_orbit(
-        &p,
-        0,
-        0.0,
-        300,
-        3,
-        [3.266, 2.332],
-        &gearbif_ode::Options::with_tolerances(1e-12, 1e-12),
-    )
-    .unwrap();
+    let dp =
+        refine_orbit(&p, 0, 0.0, 300, 3, [3.266, 2.332], gearbif_ode::Options::with_tolerances(1e-12, 1e-12))
+            .unwrap();
     assert!((dp.points[0][0] - orbit.points[0][0]).abs() < 1e-9);
     assert!((dp.multipliers[0].0 - orbit.multipliers[0].0).abs() < 1e-7);
 }

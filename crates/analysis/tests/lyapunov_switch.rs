@@ -16,7 +16,7 @@ fn run(lyapunov: bool, tol: f64) -> (Mapped, Vec<(u64, u64, u64, u64)>) {
         &ModelParams::default(),
         0,
         &spec,
-        &Options::with_tolerances(tol, tol),
+        Options::with_tolerances(tol, tol),
         &settings,
         Watch { early_stop: None, references: &[] },
         |n, tau, p| rows.push((n, tau.to_bits(), p[0].to_bits(), p[1].to_bits())),

@@ -23,7 +23,7 @@ fn response_of(p: &ModelParams, x0: f64, v0: f64) -> Response {
         p,
         0,
         &spec,
-        &opts(),
+        opts(),
         &settings,
         Watch { early_stop: None, references: &[] },
         |_, _, _| {},

@@ -20,7 +20,7 @@ struct Run {
 fn run(p: &ModelParams, x0: f64, v0: f64, transient: u64, record: u64, tol: f64) -> Run {
     let spec = RunSpec { x0, v0, transient, record, section_phase: 0.0, escape: 1e6 };
     let mut r = Run { points: vec![], logs: vec![], last_n: 0 };
-    let end = run_tangent(p, 0, &spec, &Options::with_tolerances(tol, tol), |q| {
+    let end = run_tangent(p, 0, &spec, Options::with_tolerances(tol, tol), |q| {
         if q.n > transient {
             r.points.push([q.x, q.v]);
             r.logs.push(q.log_stretch);
@@ -69,7 +69,7 @@ fn the_ideal_gear_is_periodic_from_one_side_and_chaotic_from_the_other() {
 /// The strobe map's fixed point through the last point of `r`, by Newton shooting.
 fn fixed_point(p: &ModelParams, r: &Run) -> gearbif_analysis::Orbit {
     let guess = *r.points.last().unwrap();
-    refine_orbit(p, 0, 0.0, r.last_n, 1, guess, &Options::with_tolerances(1e-12, 1e-12)).unwrap()
+    refine_orbit(p, 0, 0.0, r.last_n, 1, guess, Options::with_tolerances(1e-12, 1e-12)).unwrap()
 }
 
 /// One strobe period of the ideal gear (2π-periodic, so every period may start at τ = 0).
@@ -138,8 +138,7 @@ fn the_refined_orbit_is_stable_and_its_multipliers_match_the_qr_exponents() {
     let p = ModelParams::default();
     let r = run(&p, -9.0, 1.0, 300, 300, 1e-9);
     let guess = *r.points.last().unwrap();
-    let orbit =
-        refine_orbit(&p, 0, 0.0, r.last_n, 3, guess, &Options::with_tolerances(1e-12, 1e-12)).unwrap();
+    let orbit = refine_orbit(&p, 0, 0.0, r.last_n, 3, guess, Options::with_tolerances(1e-12, 1e-12)).unwrap();
     assert!(orbit.refined, "Newton converged: residual {:e}", orbit.residual);
     assert!(orbit.residual < 1e-10);
     assert!(orbit.is_stable(), "multipliers {:?}", orbit.multipliers);

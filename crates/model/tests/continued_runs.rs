@@ -55,8 +55,7 @@ fn a_stream_started_near_a_time_has_the_pieces_of_the_stream_from_the_start() {
 /// clock: the strobe points of the second part are those of the uninterrupted run's last 35.
 #[test]
 fn a_run_continued_on_its_clock_agrees_with_one_run() {
-    let mut p = ModelParams::default();
-    p.stiffness = noisy(NoiseMode::Cycle, Some(0.2), 0.1);
+    let p = ModelParams { stiffness: noisy(NoiseMode::Cycle, Some(0.2), 0.1), ..ModelParams::default() };
     let opts = Options::with_tolerances(1e-12, 1e-12);
     let spec = |x0, v0, record| RunSpec { x0, v0, transient: 0, record, section_phase: 0.5, escape: 1e6 };
     let mut whole = Vec::new();

@@ -5,8 +5,11 @@
 
 use gearbif_sweep::AxisSpec;
 
+/// `((a, b, n), the n values' bit patterns)`.
+type Case = ((f64, f64, u64), &'static [u64]);
+
 // Generated with NumPy 2.4.6: np.linspace(a, b, n).view(np.uint64).
-const LINSPACE: &[((f64, f64, u64), &[u64])] = &[
+const LINSPACE: &[Case] = &[
     (
         (0.0, 0.4, 21),
         &[
@@ -519,7 +522,7 @@ const LINSPACE: &[((f64, f64, u64), &[u64])] = &[
 // rounded here) gives them. `np.logspace` itself goes through NumPy's SIMD `power`, which on an
 // AVX-512 machine gives 0.056234132519034905 for 10^−1.25, one ulp from the correctly rounded
 // 0.05623413251903491: a value that depends on the CPU is no contract, so the axis uses `pow`.
-const LOGSPACE: &[((f64, f64, u64), &[u64])] = &[
+const LOGSPACE: &[Case] = &[
     ((-3.0, -1.0, 3), &[0x3f50624dd2f1a9fc, 0x3f847ae147ae147b, 0x3fb999999999999a]),
     (
         (-2.0, 0.5, 11),
