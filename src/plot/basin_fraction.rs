@@ -1,11 +1,11 @@
 //! Basin fractions against a parameter: one curve per matched attractor id (the ids of
 //! `attractors.parquet`, matched along the axes), one panel per value of the other axes.
 
-use super::curve_panels::CurvePanels;
-use super::data::{RunData, batches, column, optional};
-use super::figures::{
+use super::canvas::{
     LegendGroup, axes_caption, chart, de, describe_attractor, figure, notes, panels, with_legend,
 };
+use super::curve_panels::CurvePanels;
+use super::data::{RunData, batches, column, optional};
 use super::style::*;
 use arrow_array::{Array, Float64Array, StringArray, UInt32Array};
 use gearbif_sweep::tasks::digits;

@@ -3,8 +3,8 @@
 //! panel shows the orbits' strobe points `x` (comparable with a sweep's bifurcation diagram),
 //! the lower one `x_max` and `x_min` over the whole orbit, with the backlash edges.
 
+use super::canvas::{Area, chart, de};
 use super::data::{batches, column};
-use super::figures::{Area, chart, de};
 use super::style::*;
 use anyhow::{Context, anyhow};
 use arrow_array::{Array, BooleanArray, Float64Array, ListArray, StringArray, UInt32Array};

@@ -8,6 +8,7 @@
 
 mod basin_fraction;
 pub mod branches;
+mod canvas;
 mod curve_panels;
 mod data;
 mod figures;

@@ -3,10 +3,8 @@
 //! covers (a bar), against the `x_axis` parameter, coloured by the impact regime; dashed lines
 //! mark the backlash edges `x = 0` and `x = −η`.
 
+use super::canvas::{LegendGroup, chart, de, figure, initial_caption, no_points, notes, panels, with_legend};
 use super::data::RunData;
-use super::figures::{
-    LegendGroup, chart, de, figure, initial_caption, no_points, notes, panels, with_legend,
-};
 use super::style::*;
 use anyhow::anyhow;
 use plotters::prelude::*;

@@ -1,0 +1,83 @@
+//! Unit tests of job parsing and validation.
+
+use super::*;
+
+fn parse(text: &str) -> Result<Job, JobError> {
+    Job::parse(text, Path::new("t.toml"))
+}
+
+const BASE: &str = "name = \"f\"\nseed = 3\n[run]\ntransient = 10\nrecord = 5\n[sweep]\n\"model.omega\" = { list = [1.0, 1.5] }\n\"model.zeta\" = { linspace = [0.05, 0.1, 3] }\ninitial = { list = [[-9.0, 1.0]] }\n";
+
+#[test]
+fn defaults_are_filled_in() {
+    let j = parse(BASE).unwrap();
+    assert_eq!((j.integrator.rtol, j.integrator.atol, j.integrator.escape), (1e-8, 1e-8, 1e6));
+    assert_eq!((j.run.section_phase, j.run.chunk, j.sweep.realizations), (0.0, 64, 1));
+    assert_eq!(j.analysis, AnalysisSection::default());
+    assert_eq!(j.model, ModelParams::default());
+    assert_eq!(default_chunk(1000), 64);
+    assert_eq!(default_chunk(100_000), 5);
+    assert_eq!(default_chunk(10_000_000), 1);
+}
+
+#[test]
+fn the_fingerprint_ignores_comments_layout_and_spelled_out_defaults() {
+    let a = parse(BASE).unwrap();
+    let same = "# a comment\nseed = 3\nname = \"f\"\n[integrator]\natol = 1e-8\n[run]\nrecord = 5\ntransient = 10\nchunk = 64\n[model.stiffness]\nduty = 0.6\n[sweep]\ninitial = { list = [[-9.0, 1.0]] }\nrealizations = 1\n\"model.omega\" = { list = [1.0, 1.5] }\nmodel.zeta = { linspace = [0.05, 0.1, 3] }\n";
+    assert_eq!(a.fingerprint(), parse(same).unwrap().fingerprint());
+    for changed in [
+        BASE.replace("seed = 3", "seed = 4"),
+        BASE.replace("record = 5", "record = 6"),
+        // The axis order is the task order.
+        "name = \"f\"\nseed = 3\n[run]\ntransient = 10\nrecord = 5\n[sweep]\n\"model.zeta\" = { linspace = [0.05, 0.1, 3] }\n\"model.omega\" = { list = [1.0, 1.5] }\ninitial = { list = [[-9.0, 1.0]] }\n".to_string(),
+    ] {
+        assert_ne!(a.fingerprint(), parse(&changed).unwrap().fingerprint(), "{changed}");
+    }
+}
+
+#[test]
+fn the_model_fault_shorthand_is_normalised() {
+    let j = parse(&format!("{BASE}[model.fault]\nteeth = [0, 1]\n")).unwrap();
+    assert_eq!(j.model.stiffness.fault.teeth, [0, 1]);
+    assert!(j.model.fault.is_none());
+    assert!(j.to_json().contains("\"teeth\":[0,1]"));
+}
+
+#[test]
+fn follow_names_an_axis_and_a_direction() {
+    let j = parse(&format!("{BASE}follow = \"model.zeta\"\n")).unwrap();
+    assert_eq!(j.sweep.follow, Some(Follow { path: "model.zeta".into(), direction: Direction::Both }));
+    assert!(j.to_json().contains("\"follow\":{\"path\":\"model.zeta\",\"direction\":\"both\"}"));
+    assert!(!parse(BASE).unwrap().to_json().contains("follow"), "absent without follow");
+    let at = |text: String| {
+        let e = parse(&text).unwrap_err();
+        (e.key.clone().unwrap_or_default(), e.position.map(|p| p.0), e.to_string())
+    };
+    let (key, line, msg) = at(format!("{BASE}follow = \"model.eta\"\n"));
+    assert_eq!((key.as_str(), line), ("sweep.follow", Some(10)));
+    assert!(msg.contains("not an axis") && msg.contains("model.omega, model.zeta"), "{msg}");
+    let (key, line, msg) = at(format!("{BASE}follow = \"model.zeta\"\ndirection = \"upward\"\n"));
+    assert_eq!((key.as_str(), line), ("sweep.direction", Some(11)));
+    assert!(msg.contains("\"up\", \"down\" or \"both\""), "{msg}");
+    let random = BASE.replace(
+        "initial = { list = [[-9.0, 1.0]] }",
+        "initial = { random = { n = 4, x0 = [-1.0, 1.0], v0 = [-1.0, 1.0] } }\nfollow = \"model.omega\"",
+    );
+    let (key, line, msg) = at(random);
+    assert_eq!((key.as_str(), line), ("sweep.follow", Some(10)));
+    assert!(msg.contains("random"), "{msg}");
+    let (key, _, _) = at(format!("{BASE}direction = \"up\"\n"));
+    assert_eq!(key, "sweep.direction");
+    let (key, _, _) = at(format!("{BASE}[analysis]\nmatch_distance = 0.0\n"));
+    assert_eq!(key, "analysis.match_distance");
+}
+
+#[test]
+fn errors_name_file_line_and_key() {
+    let e = parse(&BASE.replace("record = 5", "record = -5")).unwrap_err();
+    assert_eq!((e.key.as_deref(), e.position.map(|p| p.0)), (Some("run.record"), Some(5)));
+    assert!(e.to_string().starts_with("t.toml:5:"), "{e}");
+    let e = parse(&BASE.replace("[0.05, 0.1, 3]", "[0.05, 0.1, 3.5]")).unwrap_err();
+    assert_eq!(e.key.as_deref(), Some("sweep.\"model.zeta\""));
+    assert_eq!(e.position.map(|p| p.0), Some(8));
+}
