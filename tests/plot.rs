@@ -240,3 +240,88 @@ fn plot_refuses_what_is_not_a_finished_run() {
     assert!(!out.join("figures").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The ideal gear over (ω, B1) from the paper's two starts: the teeth leave contact at low speed
+/// and stay in it at high speed; at (1.5, 4) the two starts end on the period-3 orbit and on
+/// the chaotic attractor.
+const ATLAS_JOB: &str = r#"
+name = "plot-atlas"
+seed = 1
+[run]
+transient = 200
+record = 0
+[sweep]
+"model.omega" = { list = [0.8, 1.5, 2.6] }
+"model.b1" = { list = [1.0, 4.0] }
+initial = { list = [[-9.0, 1.0], [-9.0, -1.0]] }
+[analysis]
+lyapunov = true
+label_periods = 300
+[plot]
+width = 640
+height = 480
+"#;
+
+#[test]
+fn the_atlas_colours_each_cell_of_the_plane_by_what_its_tasks_do() {
+    let dir = scratch("atlas");
+    let job = dir.join("atlas.toml");
+    std::fs::write(&job, format!("{ATLAS_JOB}colour_by = \"regime\"\n")).unwrap();
+    let out = dir.join("out");
+    // Two swept axes call for the atlas without being asked.
+    ok(&gearbif(&["run", s(&job), "--out", s(&out), "--quiet"]));
+    let path = out.join("figures/atlas.png");
+    assert_figure(&path, 640, 480);
+
+    // Every cell's most common regime is drawn in more than a legend swatch's worth of pixels,
+    // and a regime no cell has is not drawn at all.
+    let tasks = table(&[out.join("tasks.parquet")]);
+    let regimes: Vec<String> = tasks.column("regime").iter().map(|c| c.str().to_string()).collect();
+    assert_eq!(regimes.len(), 12);
+    let mut majority = std::collections::BTreeSet::new();
+    for cell in regimes.chunks(2) {
+        // Two starts per cell: where they differ, the calmer regime is first in the legend.
+        let order = ["no-impact", "single-sided", "double-sided"];
+        let best = order.iter().find(|r| cell.iter().any(|c| c == *r)).unwrap();
+        majority.insert(*best);
+    }
+    assert!(majority.contains("no-impact") && majority.contains("double-sided"), "{majority:?}");
+    let img = read_png(&path);
+    for (name, rgb) in
+        [("no-impact", [44, 160, 44]), ("single-sided", [31, 119, 180]), ("double-sided", [255, 127, 14])]
+    {
+        let n = img.pixels.iter().filter(|&&p| p == rgb).count();
+        if majority.contains(name) {
+            assert!(n > 2000, "{name}: {n} pixels");
+        } else {
+            assert_eq!(n, 0, "{name} is in no cell but drawn in {n} pixels");
+        }
+    }
+
+    // Other colourings of the same run draw other figures.
+    let before = std::fs::read(&path).unwrap();
+    for by in ["attractors", "lyapunov_max", "x_rms", "period", "label"] {
+        let other = dir.join(format!("{by}.toml"));
+        std::fs::write(&other, format!("{ATLAS_JOB}colour_by = \"{by}\"\n")).unwrap();
+        ok(&gearbif(&["plot", s(&out), "--job", s(&other), "--quiet"]));
+        assert_figure(&path, 640, 480);
+        assert_ne!(before, std::fs::read(&path).unwrap(), "{by}");
+    }
+
+    // A colouring of cells is not one of strobe points, and the atlas needs two swept axes.
+    let bad = dir.join("bad.toml");
+    let with_strobe = ATLAS_JOB.replace("record = 0", "record = 10");
+    std::fs::write(
+        &bad,
+        format!("{with_strobe}figures = [\"atlas\", \"bifurcation\"]\ncolour_by = \"x_rms\"\n"),
+    )
+    .unwrap();
+    let o = gearbif(&["check", s(&bad)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("plot.colour_by") && stderr(&o).contains("only the atlas"), "{}", stderr(&o));
+    std::fs::write(&bad, SWEEP_JOB.replace("\"response\"]", "\"atlas\"]")).unwrap();
+    let o = gearbif(&["check", s(&bad)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("plot.figures") && stderr(&o).contains("two model axes"), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}

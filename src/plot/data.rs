@@ -21,6 +21,7 @@ pub struct TaskResult {
     pub period: Option<u32>,
     pub attractor_id: Option<u32>,
     pub regular_fraction: Option<f64>,
+    pub lyapunov_max: Option<f64>,
     /// The response block (null for runs that measured nothing, or tables from before it).
     pub regime: Option<String>,
     pub x_rms: Option<f64>,
@@ -383,6 +384,7 @@ fn read_tasks(path: &Path, count: u64) -> Result<Vec<TaskResult>, Failure> {
         "period",
         "attractor_id",
         "regular_fraction",
+        "lyapunov_max",
         "regime",
         "x_rms",
         "x_min",
@@ -396,6 +398,7 @@ fn read_tasks(path: &Path, count: u64) -> Result<Vec<TaskResult>, Failure> {
         let period = optional::<UInt32Array>(&batch, "period");
         let attractor = optional::<UInt32Array>(&batch, "attractor_id");
         let regular = optional::<Float64Array>(&batch, "regular_fraction");
+        let lyapunov = optional::<Float64Array>(&batch, "lyapunov_max");
         let regime = optional::<StringArray>(&batch, "regime");
         let [x_rms, x_min, x_max] = ["x_rms", "x_min", "x_max"].map(|c| optional::<Float64Array>(&batch, c));
         for i in 0..batch.num_rows() {
@@ -414,6 +417,7 @@ fn read_tasks(path: &Path, count: u64) -> Result<Vec<TaskResult>, Failure> {
             r.attractor_id = get_u32(attractor);
             let get_f64 = |a: Option<&Float64Array>| a.filter(|a| a.is_valid(i)).map(|a| a.value(i));
             r.regular_fraction = get_f64(regular);
+            r.lyapunov_max = get_f64(lyapunov);
             r.regime = regime.filter(|a| a.is_valid(i)).map(|a| a.value(i).to_string());
             (r.x_rms, r.x_min, r.x_max) = (get_f64(x_rms), get_f64(x_min), get_f64(x_max));
             seen += 1;

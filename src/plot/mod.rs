@@ -6,6 +6,7 @@
 //! modules, [`basin_fraction`] and [`response`]); the font is embedded ([`style`]), so no
 //! system font is needed.
 
+mod atlas;
 mod basin_fraction;
 pub mod branches;
 mod canvas;
@@ -115,6 +116,7 @@ pub fn draw_with(dir: &Path, plot_from: Option<(&Path, &Job)>) -> Result<Vec<Pat
             Figure::RegularFraction => figures::regular_fraction(&run, &path),
             Figure::BasinFraction => basin_fraction::basin_fraction(&run, &path),
             Figure::Response => response::response(&run, &path),
+            Figure::Atlas => atlas::atlas(&run, &path),
         };
         match result {
             Ok(()) => written.push(path),

@@ -30,10 +30,13 @@ pub enum Figure {
     /// The frequency response: `x_rms` and the range `[x_min, x_max]` of every task against
     /// the `x_axis` parameter, coloured by impact regime, one panel per initial condition.
     Response,
+    /// The plane of two swept model parameters, a cell per sweep point coloured by
+    /// `colour_by` (SPEC §11), cells where two or more attractors coexist hatched.
+    Atlas,
 }
 
 impl Figure {
-    pub const ALL: [Figure; 8] = [
+    pub const ALL: [Figure; 9] = [
         Figure::Bifurcation,
         Figure::Poincare,
         Figure::Basin,
@@ -42,6 +45,7 @@ impl Figure {
         Figure::RegularFraction,
         Figure::BasinFraction,
         Figure::Response,
+        Figure::Atlas,
     ];
 
     /// Its name in job files, also the stem of its file `figures/<name>.png`.
@@ -55,6 +59,7 @@ impl Figure {
             Figure::RegularFraction => "regular-fraction",
             Figure::BasinFraction => "basin-fraction",
             Figure::Response => "response",
+            Figure::Atlas => "atlas",
         }
     }
 }
@@ -70,15 +75,44 @@ pub enum TimeAxis {
     N,
 }
 
-/// What colours the points of a bifurcation diagram.
+/// What colours the points of a bifurcation diagram (`label`, `regime`) or the cells of an
+/// atlas (any of them).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 pub enum ColourBy {
     /// The window's label (noisy or faulty gears) or the task's.
     #[default]
     Label,
     /// The task's impact regime (`no-impact`, `single-sided`, `double-sided`).
     Regime,
+    /// The period of a periodic task, else its label.
+    Period,
+    /// The number of distinct attractors over a cell's starts and directions.
+    Attractors,
+    /// The largest Lyapunov exponent.
+    LyapunovMax,
+    /// The RMS of `x` over the continuous trajectory.
+    XRms,
+}
+
+impl ColourBy {
+    /// Its name in job files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ColourBy::Label => "label",
+            ColourBy::Regime => "regime",
+            ColourBy::Period => "period",
+            ColourBy::Attractors => "attractors",
+            ColourBy::LyapunovMax => "lyapunov_max",
+            ColourBy::XRms => "x_rms",
+        }
+    }
+
+    /// Whether a bifurcation diagram can be coloured by it (its points are strobe points,
+    /// coloured by a category).
+    pub fn colours_points(self) -> bool {
+        matches!(self, ColourBy::Label | ColourBy::Regime)
+    }
 }
 
 /// The last mesh cycle a stiffness figure may reach (its pieces are generated from τ = 0).
@@ -159,6 +193,7 @@ impl Default for PlotSection {
 /// - a model axis and more than one task per sweep point (or a follow job): basin fractions
 ///   against the parameter;
 /// - exactly one model axis of at least two values: the frequency response;
+/// - exactly two model axes of at least two values: the atlas (the parameter plane);
 /// - a grid or random initial conditions: a basin map;
 /// - no model axis and `record > 0`: a Poincaré map;
 /// - `record > 0` with a list of initial conditions and no model axis, or at most 8 sweep
@@ -185,8 +220,10 @@ pub fn infer_figures(job: &Job) -> Vec<Figure> {
     {
         out.push(Figure::BasinFraction);
     }
-    if job.sweep.axes.iter().filter(|a| a.spec.len() >= 2).count() == 1 {
-        out.push(Figure::Response);
+    match job.sweep.axes.iter().filter(|a| a.spec.len() >= 2).count() {
+        1 => out.push(Figure::Response),
+        2 => out.push(Figure::Atlas),
+        _ => {}
     }
     if !list {
         out.push(Figure::Basin);
@@ -223,6 +260,9 @@ fn unfit(figure: Figure, job: &Job) -> Option<&'static str> {
             Some("needs a sweep of one model axis (the others of one value)")
         }
         Figure::Response if !axes => Some("needs a model axis in [sweep]"),
+        Figure::Atlas if job.sweep.axes.iter().filter(|a| a.spec.len() >= 2).count() != 2 => {
+            Some("needs exactly two model axes of more than one value in [sweep]")
+        }
         _ => None,
     }
 }
@@ -262,6 +302,15 @@ impl RawPlot {
                 f
             }
         };
+        if figures.contains(&Figure::Bifurcation) && !self.colour_by.colours_points() {
+            return Err(err(
+                "colour_by",
+                format!(
+                    "\"{}\" colours only the atlas; the bifurcation diagram takes \"label\" or \"regime\"",
+                    self.colour_by.name()
+                ),
+            ));
+        }
         let paths: Vec<&str> = job.sweep.axes.iter().map(|a| a.path.as_str()).collect();
         let x_axis = match self.x_axis {
             // The first axis of more than one value.
