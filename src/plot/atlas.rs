@@ -274,11 +274,11 @@ pub fn atlas(run: &RunData, path: &Path) -> anyhow::Result<()> {
     }
     let mut marks = Vec::new();
     if cells.iter().any(|(_, c)| c.mixed) {
-        marks.push((BLACK, "• the cell's tasks differ".to_string()));
+        marks.push((BLACK, "dot: the cell's tasks differ".to_string()));
     }
     let coexist = cells.iter().filter(|(_, c)| c.attractors >= 2).count();
     if coexist > 0 {
-        marks.push((BLACK, format!("hatched: ≥ 2 attractors ({coexist} cells)")));
+        marks.push((BLACK, format!("hatched: ≥ 2 attractors coexist ({coexist} cells)")));
     }
     let mut legend = vec![LegendGroup { heading: Some(describe(by).to_string()), entries }];
     if !marks.is_empty() {
