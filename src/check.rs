@@ -1,12 +1,97 @@
-//! `gearbif check`: validate a job, count its tasks, and estimate its cost.
+//! `gearbif check`: validate a job of either kind. A sweep: count its tasks and estimate its
+//! cost. A continuation: everything `gearbif continue` checks before it walks a branch (the
+//! start orbit included), and what it will continue, from where, over which range, how.
 
 use crate::cli::CheckArgs;
 use crate::failure::Failure;
-use crate::run::{failure, load_job};
-use gearbif_sweep::{TaskList, default_out_dir, estimate};
+use crate::run::failure;
+use gearbif_continuation::{ContinuationJob, Start};
+use gearbif_job::JobKind;
+use gearbif_sweep::{Job, TaskList, default_out_dir, estimate};
 
 pub fn run(args: &CheckArgs) -> Result<(), Failure> {
-    let job = load_job(&args.job)?;
+    let text = gearbif_job::read_text(&args.job).map_err(|e| failure(e.into()))?;
+    match JobKind::of(&text) {
+        JobKind::Sweep => sweep(args, Job::parse(&text, &args.job).map_err(|e| failure(e.into()))?),
+        JobKind::Continuation => continuation(
+            args,
+            ContinuationJob::parse(&text, &args.job).map_err(|e| crate::continuation::failure(e.into()))?,
+        ),
+    }
+}
+
+fn continuation(args: &CheckArgs, job: ContinuationJob) -> Result<(), Failure> {
+    let preview = gearbif_continuation::check(&job).map_err(crate::continuation::failure)?;
+    let c = &job.continuation;
+    let param = &c.parameter;
+    let p = &preview.start;
+    println!(
+        "{}: continuation job '{}' is valid (fingerprint {})",
+        args.job.display(),
+        job.name,
+        job.fingerprint()
+    );
+    println!(
+        "continues: the periodic orbits of the strobe map across {param} over [{}, {}], both ways from {param} = {}",
+        c.range[0], c.range[1], p.lambda
+    );
+    let from = match &c.start {
+        Start::Settle { x0, v0 } => {
+            format!("settled from (x0, v0) = ({x0}, {v0}) over run.transient = {} periods", job.run.transient)
+        }
+        Start::Orbit { orbit, period } => {
+            format!("the given orbit point ({}, {}) of period {period}", orbit[0][0], orbit[0][1])
+        }
+    };
+    let mu: Vec<String> = p
+        .multipliers
+        .iter()
+        .map(|&(re, im)| if im == 0.0 { format!("{re:.6}") } else { format!("{re:.6}{im:+.6}i") })
+        .collect();
+    println!(
+        "start: {from}: a period-{} orbit through (x, v) = ({:.10}, {:.10}), multipliers {}, {} (Newton: {} iterations, residual {:.1e}; |det M - exp(-(2ζ/ω)·2πp)| = {:.1e})",
+        p.period,
+        p.y[0],
+        p.y[1],
+        mu.join(", "),
+        if p.stable() { "stable" } else { "unstable" },
+        p.newton_iterations,
+        p.residual,
+        preview.det_error
+    );
+    println!(
+        "gear: repeats every {} forcing period{}; orbit periods are multiples of it",
+        preview.base_period,
+        if preview.base_period == 1 { "" } else { "s" }
+    );
+    let method = job.integrator.method;
+    let unused = if method == gearbif_model::Method::Dopri5 {
+        String::new()
+    } else {
+        format!(" (method = \"{method}\" is not used: continuation integrates by Dormand–Prince)")
+    };
+    println!(
+        "method: pseudo-arclength continuation, Newton corrector with the monodromy matrix; Dormand–Prince 5(4) at rtol {:e}, atol {:e}, escape |x|, |v| > {:e}{unused}",
+        job.integrator.rtol, job.integrator.atol, job.integrator.escape
+    );
+    println!(
+        "steps: first step {} in [min_step {:e}, max_step {}], at most {} points per direction of a branch",
+        c.step, c.min_step, c.max_step, c.max_points
+    );
+    let switching = if c.switch {
+        format!(
+            "at period doublings, the doubled branch too (periods up to max_period {}, at most {} branches)",
+            c.max_period, c.max_branches
+        )
+    } else {
+        "off (switch = false): only the first branch".to_string()
+    };
+    println!("switching: {switching}");
+    println!("output: {}/", crate::continuation::default_out_dir(&job).display());
+    Ok(())
+}
+
+fn sweep(args: &CheckArgs, job: Job) -> Result<(), Failure> {
     let tasks = TaskList::new(&job);
     let e = estimate(&job).map_err(failure)?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());

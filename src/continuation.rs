@@ -1,19 +1,32 @@
 //! `gearbif continue`: a periodic orbit continued across a parameter; the work is
-//! `gearbif_continuation::run`, the figure is `plot::branches`.
+//! `gearbif_continuation::OutDir::run`, the figure is `plot::branches`, both under the
+//! directory's lock.
 
 use crate::cli::ContinueArgs;
 use crate::failure::Failure;
-use gearbif_continuation::{ContinuationError, ContinuationJob};
-use std::path::Path;
+use gearbif_continuation::{ContinuationError, ContinuationJob, OutDir};
+use std::path::{Path, PathBuf};
 
-fn failure(e: ContinuationError) -> Failure {
+pub fn failure(e: ContinuationError) -> Failure {
     if e.is_user_error() { Failure::input(e.to_string()) } else { Failure::Other(e.into()) }
 }
 
+/// Reads and validates a continuation job file.
+pub fn load_job(path: &Path) -> Result<ContinuationJob, Failure> {
+    ContinuationJob::load(path).map_err(|e| failure(e.into()))
+}
+
+/// Where `gearbif continue` writes by default: `results/<job name>/`.
+pub fn default_out_dir(job: &ContinuationJob) -> PathBuf {
+    Path::new("results").join(&job.name)
+}
+
 pub fn run(args: &ContinueArgs) -> Result<(), Failure> {
-    let job = ContinuationJob::load(&args.job).map_err(|e| failure(e.into()))?;
-    let out = args.out.clone().unwrap_or_else(|| Path::new("results").join(&job.name));
-    let summary = gearbif_continuation::run(&job, &out, &args.job).map_err(failure)?;
+    let job = load_job(&args.job)?;
+    let out = args.out.clone().unwrap_or_else(|| default_out_dir(&job));
+    // Held until the figure is drawn.
+    let dir = OutDir::claim(&job, &out, &args.job).map_err(failure)?;
+    let summary = dir.run(&job, &args.job).map_err(failure)?;
     if !args.quiet {
         eprintln!(
             "gearbif continue: {}: {} branches, {} points, {} special points in {:.2} s (max |det M - exp(-(2ζ/ω)·2πp)| = {:.1e}) -> {}",

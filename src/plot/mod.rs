@@ -33,6 +33,9 @@ pub fn run(args: &PlotArgs) -> Result<(), Failure> {
                 args.dir.display()
             )));
         }
+        // Held while the figure is drawn, as for a run: no continuation rewrites the tables.
+        let _lock = gearbif_rundir::DirLock::exclusive(&args.dir, "plot")
+            .map_err(|e| crate::run::failure(e.into()))?;
         let written = vec![branches::draw(&args.dir)?];
         if !args.quiet {
             eprintln!("{}", summary(&args.dir, &written));
@@ -75,7 +78,9 @@ pub fn draw_with(dir: &Path, plot_from: Option<(&Path, &Job)>) -> Result<Vec<Pat
     // directory that is no run is left untouched, for `RunData::open` to refuse.)
     let layout = gearbif_sweep::Layout::new(dir);
     let _lock = match layout.manifest().is_file() {
-        true => Some(gearbif_sweep::DirLock::exclusive(&layout, "plot").map_err(crate::run::failure)?),
+        true => {
+            Some(gearbif_sweep::DirLock::exclusive(dir, "plot").map_err(|e| crate::run::failure(e.into()))?)
+        }
         false => None,
     };
     let mut run = RunData::open(dir)?;

@@ -3,7 +3,10 @@
 //! Pseudo-arclength continuation of the periodic orbits of a deterministic gear (no noise;
 //! broken teeth allowed) across one model parameter, `gearbif continue` (SPEC §9):
 //!
-//! - [`job`]: the job file's `[continuation]` section, read with the sweep's located errors;
+//! - [`job`]: the job file's `[continuation]` section and the continued [`Parameter`], read by
+//!   the reader every kind of job shares (`gearbif-job`, re-exported here);
+//! - [`check()`]: what `gearbif check` validates of a continuation job without continuing it
+//!   (the base period, the start orbit);
 //! - [`problem`]: the p-fold strobe map `F^p(y; λ)`, its monodromy matrix from the tangent
 //!   dynamics, `∂F^p/∂λ` by a central difference, and a survey of the continuous orbit (its
 //!   extremes, its crossings of each backlash edge, the extremum nearest each edge);
@@ -12,7 +15,9 @@
 //! - [`walk`]: one direction of a branch, with an adaptive step; [`locate`]: its special points
 //!   (folds, period doublings, grazings, the ends of the range) to 1e-10 in the parameter;
 //! - [`branches`]: the first orbit, its branch both ways, and the doubled branches switched to;
-//! - [`output`]: `branches.parquet`, `special_points.parquet` and `manifest.json`.
+//! - [`output`]: `branches.parquet`, `special_points.parquet` and `manifest.json`, written into
+//!   a directory claimed by [`OutDir`] (`run`'s policy: the lock, and only an empty directory
+//!   or this job's own earlier output).
 //!
 //! ```
 //! use gearbif_continuation::{ContinuationJob, continue_job};
@@ -42,19 +47,23 @@
 //! ```
 
 pub mod branches;
+pub mod check;
+pub mod directory;
 mod error;
-pub mod job;
 pub mod locate;
 pub mod output;
-pub mod parameter;
 pub mod point;
 pub mod problem;
 pub mod walk;
 
+pub use gearbif_job::continuation as job;
+pub use gearbif_job::parameter;
+
 pub use branches::{Branch, Continuation, SpecialPoint, continue_job};
+pub use check::{Preview, check};
+pub use directory::OutDir;
 pub use error::ContinuationError;
-pub use job::{ContinuationJob, Start};
+pub use gearbif_job::{ContinuationJob, JobError, Parameter, Start};
 pub use output::{Summary, run};
-pub use parameter::Parameter;
 pub use point::Point;
 pub use problem::{Problem, Survey};

@@ -1,13 +1,14 @@
 //! The output directory: `branches.parquet`, `special_points.parquet` (each written under a
-//! temporary name and renamed, with the job's JSON in its metadata) and `manifest.json`.
+//! temporary name and renamed, with the job's JSON in its metadata) and `manifest.json`, last.
+//! The directory is claimed first ([`crate::OutDir`]).
 
 use crate::branches::{Continuation, continue_job};
 use crate::error::ContinuationError;
 use crate::job::ContinuationJob;
 use crate::point::{Point, liouville_det};
 use gearbif_model::Regime;
+use gearbif_rundir::Engine;
 use gearbif_store::{BranchRow, BranchRows, OrbitColumns, ParquetSink, SpecialPointRows, temporary_path};
-use gearbif_sweep::layout::Engine;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -37,8 +38,21 @@ pub fn det_error(c: &Continuation, p: &Point) -> f64 {
     (p.det() - liouville_det(m.zeta, m.omega, p.period)).abs()
 }
 
-/// Runs the job and writes its directory `out`; `job_file` is recorded in the manifest.
+/// The `format` of a continuation's manifest.
+pub const MANIFEST_FORMAT: &str = "gearbif-continuation/1";
+
+/// Claims the directory `out` ([`crate::OutDir`]), runs the job and writes it; `job_file` is
+/// recorded in the manifest. The lock is released on return.
 pub fn run(job: &ContinuationJob, out: &Path, job_file: &Path) -> Result<Summary, ContinuationError> {
+    crate::OutDir::claim(job, out, job_file)?.run(job, job_file)
+}
+
+/// Runs the job and writes its directory `out`, which the caller has claimed.
+pub(crate) fn run_into(
+    job: &ContinuationJob,
+    out: &Path,
+    job_file: &Path,
+) -> Result<Summary, ContinuationError> {
     let clock = Instant::now();
     let c = continue_job(job)?;
     let seconds = clock.elapsed().as_secs_f64();
@@ -133,7 +147,10 @@ pub fn write(
         seconds,
     };
     let manifest = serde_json::json!({
-        "kind": "continuation",
+        "kind": gearbif_rundir::contents::CONTINUATION_KIND,
+        "format": MANIFEST_FORMAT,
+        "state": "complete",
+        "fingerprint": job.fingerprint(),
         "job": job,
         "job_file": job_file,
         "engine": Engine::this(),

@@ -1,35 +1,9 @@
 //! Errors of the sweep: a bad job file or request (the user's to fix, exit code 2) and
 //! everything else (exit code 1).
 
-use std::fmt;
 use std::path::PathBuf;
 
-/// A problem with a job file, located as precisely as the file allows.
-#[derive(Debug, Clone, PartialEq)]
-pub struct JobError {
-    /// The job file (or `<job>` for text that came from no file).
-    pub file: PathBuf,
-    /// The key path, such as `sweep."model.stiffness.sigma_k".linspace`, where there is one.
-    pub key: Option<String>,
-    /// 1-based line and column, where there is one.
-    pub position: Option<(usize, usize)>,
-    pub message: String,
-}
-
-impl fmt::Display for JobError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file.display())?;
-        if let Some((line, col)) = self.position {
-            write!(f, ":{line}:{col}")?;
-        }
-        if let Some(key) = &self.key {
-            write!(f, ": {key}")?;
-        }
-        write!(f, ": {}", self.message)
-    }
-}
-
-impl std::error::Error for JobError {}
+pub use gearbif_job::JobError;
 
 /// A failure of `check` or `run`.
 #[derive(Debug, thiserror::Error)]
@@ -57,6 +31,16 @@ pub enum SweepError {
     /// The system would not start the worker threads.
     #[error("cannot start {threads} worker threads: {source}")]
     Threads { threads: usize, source: rayon::ThreadPoolBuildError },
+}
+
+/// A refused or failed claim on the output directory (its lock, what it holds).
+impl From<gearbif_rundir::DirError> for SweepError {
+    fn from(e: gearbif_rundir::DirError) -> Self {
+        match e {
+            gearbif_rundir::DirError::Refused(m) => SweepError::Refused(m),
+            gearbif_rundir::DirError::Io { path, source } => SweepError::Io { path, source },
+        }
+    }
 }
 
 impl SweepError {

@@ -6,29 +6,21 @@
 //! every output file, and its hash ([`Job::fingerprint`]) tells whether two runs are the same job.
 
 use crate::axis::{AxisSpec, InitialSpec};
-use crate::error::JobError;
-use crate::locate::{Located, display_path, line_col};
 use crate::plot_section::{PlotSection, RawPlot};
-use gearbif_model::{Integrator, Method, ModelParams};
+use gearbif_job::JobKind;
+use gearbif_job::sections::{RawRun, model_section};
+use gearbif_model::ModelParams;
 use serde::{Deserialize, Serialize};
-use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
+
+pub use gearbif_job::sections::{CHUNK_ROWS, MAX_CHUNK, default_chunk};
+pub use gearbif_job::{
+    IntegratorSection, JobError, Reader, RunSection, check_integrator, fnv1a64, validate_name,
+};
 
 /// The most model points (the product of the sweep axes' lengths) whose every combination is
 /// validated up front; past this only each value alone and the corners of the box are.
 pub const FULL_VALIDATION_POINTS: u64 = 10_000;
-
-/// The largest `chunk`.
-pub const MAX_CHUNK: u64 = 1 << 20;
-
-/// Strobe rows that a default-sized chunk holds at most (see [`default_chunk`]).
-pub const CHUNK_ROWS: u64 = 1 << 19;
-
-/// The default chunk size: 64 tasks, fewer when `record` is long, so that a chunk's strobe
-/// rows stay under [`CHUNK_ROWS`] (about 15 MB in memory). A function of the job alone.
-pub fn default_chunk(record: u64) -> u64 {
-    (CHUNK_ROWS / record.max(1)).clamp(1, 64)
-}
 
 /// A validated, normalised job.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,66 +36,6 @@ pub struct Job {
     /// `[plot]`: the figures and how to draw them (see `plot_section`).
     #[serde(default)]
     pub plot: PlotSection,
-}
-
-/// `[integrator]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct IntegratorSection {
-    /// `"dopri5"` (the default) or `"exact"`. Left out of the normalised job when it is the
-    /// default, so jobs written before the exact method keep their fingerprint.
-    #[serde(skip_serializing_if = "is_default_method")]
-    pub method: Method,
-    pub rtol: f64,
-    pub atol: f64,
-    /// A trajectory has escaped once `|x|` or `|v|` exceeds this.
-    pub escape: f64,
-}
-
-fn is_default_method(m: &Method) -> bool {
-    *m == Method::default()
-}
-
-impl Default for IntegratorSection {
-    fn default() -> Self {
-        IntegratorSection { method: Method::default(), rtol: 1e-8, atol: 1e-8, escape: 1e6 }
-    }
-}
-
-impl IntegratorSection {
-    /// The method and tolerances the tasks are integrated with.
-    pub fn integrator(&self) -> Integrator {
-        Integrator::new(self.method, self.rtol, self.atol)
-    }
-}
-
-/// `[run]` as written; `chunk` may be left out.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-struct RawRun {
-    transient: u64,
-    record: u64,
-    section_phase: f64,
-    chunk: Option<u64>,
-}
-
-impl Default for RawRun {
-    fn default() -> Self {
-        RawRun { transient: 500, record: 1000, section_phase: 0.0, chunk: None }
-    }
-}
-
-/// `[run]`, normalised.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunSection {
-    /// Forcing periods discarded before the first strobe point.
-    pub transient: u64,
-    /// Strobe points kept per trajectory.
-    pub record: u64,
-    /// The section is at `τ = 2πn + section_phase`.
-    pub section_phase: f64,
-    /// Tasks per chunk: the unit of parallel work, of output files and of resume.
-    pub chunk: u64,
 }
 
 /// One sweep axis: a numeric model parameter by its dotted path, and its values.
@@ -223,101 +155,27 @@ struct RawJob {
 
 const AXIS_TAGS: [&str; 3] = ["list", "linspace", "logspace"];
 
-/// Reading one job file: its text, its spans, and how to blame a key. Other kinds of job file
-/// (`gearbif continue`'s) read their sections through it too, so their errors look the same.
-pub struct Reader<'a> {
-    file: &'a Path,
-    doc: Located<'a>,
-}
-
-impl<'a> Reader<'a> {
-    /// The reader of `text`, the contents of `file`.
-    pub fn new(file: &'a Path, text: &'a str) -> Self {
-        Reader { file, doc: Located::new(text) }
-    }
-}
-
-impl Reader<'_> {
-    /// An error at the key `path` (its line, or its nearest ancestor's).
-    pub fn error<S: AsRef<str>>(&self, path: &[S], message: impl Into<String>) -> JobError {
-        JobError {
-            file: self.file.to_path_buf(),
-            key: (!path.is_empty()).then(|| display_path(path)),
-            position: self.doc.position_of(path),
-            message: message.into(),
-        }
-    }
-
-    /// A deserializer error, located at the key its span falls in.
-    pub fn toml_error(&self, e: &toml::de::Error) -> JobError {
-        let span = e.span();
-        let path = span.as_ref().map(|s| self.doc.path_at(s.start)).unwrap_or_default();
-        JobError {
-            file: self.file.to_path_buf(),
-            key: (!path.is_empty()).then(|| display_path(&path)),
-            position: span.map(|s| self.doc.line_col(s.start)),
-            message: e.message().trim().to_string(),
-        }
-    }
-
-    /// A model parameter error (its path is `model.…`) located at that key.
-    pub fn param_error(&self, e: &gearbif_model::ParamError) -> JobError {
-        let path: Vec<&str> = e.path.split('.').collect();
-        self.error(&path, e.message.clone())
-    }
-}
-
 impl Job {
     /// Reads and validates a job file. A file that cannot be read, is not UTF-8, is not TOML,
     /// or breaks a rule is an error naming the file, the key and the line.
     pub fn load(path: &Path) -> Result<Job, JobError> {
-        let bytes = std::fs::read(path).map_err(|e| JobError {
-            file: path.to_path_buf(),
-            key: None,
-            position: None,
-            message: format!("cannot read the job file: {e}"),
-        })?;
-        let text = String::from_utf8(bytes).map_err(|e| {
-            let valid = e.utf8_error().valid_up_to();
-            let prefix = std::str::from_utf8(&e.as_bytes()[..valid]).unwrap_or("");
-            JobError {
-                file: path.to_path_buf(),
-                key: None,
-                position: Some(line_col(prefix, prefix.len())),
-                message: format!("not UTF-8 text (invalid byte at offset {valid}); job files are UTF-8 TOML"),
-            }
-        })?;
-        Job::parse(&text, path)
+        Job::parse(&gearbif_job::read_text(path)?, path)
     }
 
     /// Parses and validates the text of a job file; `file` names it in errors.
     pub fn parse(text: &str, file: &Path) -> Result<Job, JobError> {
-        let r = Reader { file, doc: Located::new(text) };
+        let r = Reader::new(file, text);
+        if JobKind::declared(text) == Some(JobKind::Continuation) {
+            return Err(JobKind::Continuation.refusal(&r, JobKind::Sweep));
+        }
         let raw: RawJob = toml::from_str(text).map_err(|e| r.toml_error(&e))?;
 
         validate_name(&raw.name).map_err(|m| r.error(&["name"], m))?;
-        let model = raw.model.normalized().map_err(|e| r.param_error(&e))?;
-        model.validate().map_err(|e| r.param_error(&e))?;
+        let model = model_section(&r, raw.model)?;
 
         let integ = raw.integrator;
         check_integrator(&r, &integ)?;
-
-        let run = raw.run;
-        if !(0.0..TAU).contains(&run.section_phase) {
-            return Err(
-                r.error(&["run", "section_phase"], format!("must be in [0, 2π), got {}", run.section_phase))
-            );
-        }
-        if run.transient.checked_add(run.record).is_none_or(|t| t > u32::MAX as u64) {
-            return Err(r.error(
-                &["run", "record"],
-                "transient + record must be below 2^32 (the strobe index n is a u32)",
-            ));
-        }
-        let chunk = run.chunk.unwrap_or_else(|| default_chunk(run.record));
-        if !(1..=MAX_CHUNK).contains(&chunk) {
-            return Err(r.error(&["run", "chunk"], format!("must be in 1..={MAX_CHUNK} tasks, got {chunk}")));
-        }
+        let run = raw.run.normalise(&r)?;
 
         let a = &raw.analysis;
         if a.label_periods == 0 {
@@ -345,12 +203,7 @@ impl Job {
             seed: raw.seed,
             model,
             integrator: integ,
-            run: RunSection {
-                transient: run.transient,
-                record: run.record,
-                section_phase: run.section_phase,
-                chunk,
-            },
+            run,
             sweep,
             analysis: raw.analysis,
             plot: PlotSection::default(),
@@ -369,7 +222,7 @@ impl Job {
     /// A 64-bit FNV-1a hash of [`Job::to_json`], as 16 hex digits: equal for equal normalised
     /// jobs. It identifies a job; it is not a cryptographic hash.
     pub fn fingerprint(&self) -> String {
-        format!("{:016x}", fnv1a64(self.to_json().as_bytes()))
+        gearbif_job::fingerprint(&self.to_json())
     }
 
     /// The paths of the sweep axes, in column order.
@@ -385,18 +238,6 @@ impl Job {
     }
 }
 
-/// Checks `[integrator]`: positive, finite tolerances and escape bound.
-pub fn check_integrator(r: &Reader<'_>, integ: &IntegratorSection) -> Result<(), JobError> {
-    for (key, v) in [("rtol", integ.rtol), ("atol", integ.atol), ("escape", integ.escape)] {
-        if !(v > 0.0 && v.is_finite()) {
-            return Err(
-                r.error(&["integrator", key], format!("must be a positive, finite number, got {v:?}"))
-            );
-        }
-    }
-    Ok(())
-}
-
 /// The integration method can integrate every point of the sweep (the exact method needs `ζ > 0`).
 fn check_method(r: &Reader<'_>, job: &Job) -> Result<(), JobError> {
     let method = job.integrator.method;
@@ -408,26 +249,6 @@ fn check_method(r: &Reader<'_>, job: &Job) -> Result<(), JobError> {
         method.supports_zeta(zeta).map_err(|m| r.error(&["integrator", "method"], m))?;
     }
     Ok(())
-}
-
-/// 64-bit FNV-1a.
-pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
-}
-
-/// Whether `name` can name a job (and its output directory `results/<name>/`).
-pub fn validate_name(name: &str) -> Result<(), String> {
-    let ok = !name.is_empty()
-        && name.len() <= 200
-        && !name.starts_with('.')
-        && name.chars().all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'));
-    if ok {
-        Ok(())
-    } else {
-        Err(format!(
-            "{name:?} is not a usable job name: use letters, digits, '-', '_' and '.', not starting with '.' (it names the output directory results/<name>/)"
-        ))
-    }
 }
 
 /// Applies one axis value to a model: as a float, or as an integer for integer parameters.
@@ -501,7 +322,7 @@ fn parse_sweep(r: &Reader<'_>, table: &toml::Table, model: &ModelParams) -> Resu
     })?;
 
     // File order, whether a path was written as one quoted key or as nested tables.
-    axes.sort_by_key(|(_, _, at)| r.doc.span_of(at).map_or(usize::MAX, |s| s.start));
+    axes.sort_by_key(|(_, _, at)| r.span_of(at).map_or(usize::MAX, |s| s.start));
     for (i, (path, _, at)) in axes.iter().enumerate() {
         if axes[..i].iter().any(|(p, _, _)| p == path) {
             return Err(r.error(at, format!("the axis {path} is given twice")));

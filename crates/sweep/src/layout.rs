@@ -32,17 +32,7 @@ use std::path::{Path, PathBuf};
 /// The manifest's format tag.
 pub const MANIFEST_FORMAT: &str = "gearbif-run/1";
 
-/// The engine's version.
-pub const ENGINE_VERSION: &str = env!("CARGO_PKG_VERSION");
-
-/// The git commit the engine was built from, or `unknown`.
-pub const GIT_COMMIT: &str = match option_env!("GEARBIF_GIT_COMMIT") {
-    Some(c) => c,
-    None => "unknown",
-};
-
-/// The name of the directory's lock file.
-pub const LOCK_FILE: &str = "gearbif.lock";
+pub use gearbif_rundir::{ENGINE_VERSION, Engine, GIT_COMMIT, LOCK_FILE, SOURCES, unix_now};
 
 /// Paths inside an output directory.
 #[derive(Debug, Clone)]
@@ -55,7 +45,7 @@ impl Layout {
         Layout { dir: dir.to_path_buf() }
     }
     pub fn manifest(&self) -> PathBuf {
-        self.dir.join("manifest.json")
+        self.dir.join(gearbif_rundir::MANIFEST_FILE)
     }
     pub fn tasks(&self) -> PathBuf {
         self.dir.join("tasks.parquet")
@@ -94,7 +84,7 @@ impl Layout {
     }
     /// `shards/`: the manifests of the shards of a sharded run.
     pub fn shard_dir(&self) -> PathBuf {
-        self.dir.join("shards")
+        self.dir.join(gearbif_rundir::SHARD_DIR)
     }
     /// `shards/shard-IIII-of-NNNN.json`.
     pub fn shard_manifest(&self, shard: Shard) -> PathBuf {
@@ -122,29 +112,6 @@ pub fn chunk_number(name: &str, prefix: &str) -> Option<u64> {
 pub enum RunState {
     Running,
     Complete,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Engine {
-    pub name: String,
-    pub version: String,
-    pub git_commit: String,
-}
-
-impl Engine {
-    pub fn this() -> Self {
-        Engine { name: "gearbif".into(), version: ENGINE_VERSION.into(), git_commit: GIT_COMMIT.into() }
-    }
-
-    /// Whether two builds compute the same rows: the same version and commit.
-    pub fn same_build(&self, other: &Engine) -> bool {
-        (&self.version, &self.git_commit) == (&other.version, &other.git_commit)
-    }
-
-    /// `gearbif 0.1.0 (commit abc123)`.
-    pub fn describe(&self) -> String {
-        format!("{} {} (commit {})", self.name, self.version, self.git_commit)
-    }
 }
 
 /// Writes `bytes` to `path` atomically: to a [`gearbif_store::temporary_path`], synced, then
@@ -351,11 +318,6 @@ pub fn ranges(flags: &[bool]) -> Vec<[u64; 2]> {
         }
     }
     out
-}
-
-/// Seconds since the Unix epoch.
-pub fn unix_now() -> f64 {
-    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64())
 }
 
 #[cfg(test)]

@@ -3,7 +3,8 @@
 //! Turns a job file into seeded trajectories on every core and streams their results to
 //! Parquet, resumably.
 //!
-//! - [`Job`]: a job file (SPEC §4) read with located errors and normalised;
+//! - [`Job`]: a job file (SPEC §4) read with located errors and normalised, through the reader
+//!   every kind of job shares (`gearbif-job`);
 //! - [`TaskList`]: the tasks, a pure function of the job: the cartesian product of the model
 //!   axes (file order, first slowest), the initial conditions and the realizations (fastest),
 //!   each task seeded by [`seed::task_seed`]`(master, task_id)`;
@@ -55,7 +56,6 @@ pub mod estimate;
 pub mod hysteresis;
 pub mod job;
 pub mod layout;
-mod locate;
 pub mod plot_section;
 mod response_row;
 pub mod runner;
@@ -67,10 +67,10 @@ pub use axis::{AxisSpec, InitialSpec};
 pub use chains::{ChainLayout, Link};
 pub use error::{JobError, SweepError};
 pub use estimate::{Calibration, Estimate, estimate};
+pub use gearbif_rundir::DirLock;
 pub use job::{Axis, Direction, Follow, Job, default_out_dir};
 pub use layout::{Layout, Manifest, RunState, StatusCounts};
 pub use plot_section::{ColourBy, Figure, PlotSection, TimeAxis};
-pub use runner::lock::DirLock;
 pub use runner::{MergeOptions, MergeSummary, NoProgress, Progress, RunOptions, RunSummary, merge, run};
 pub use shard::Shard;
 pub use tasks::{Task, TaskList};

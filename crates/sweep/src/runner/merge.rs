@@ -3,7 +3,6 @@
 
 use super::assemble::complete;
 use super::execute::worker_pool;
-use super::lock::DirLock;
 use super::state::remove_partials;
 use crate::analysis::{self, Basin};
 use crate::error::SweepError;
@@ -11,6 +10,7 @@ use crate::job::Job;
 use crate::layout::{Engine, Layout, Manifest, RunState, StatusCounts, Timings, unix_now};
 use crate::shard::Shard;
 use crate::tasks::TaskList;
+use gearbif_rundir::DirLock;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -121,7 +121,7 @@ pub fn merge(opts: &MergeOptions) -> Result<MergeSummary, SweepError> {
     let show = dir.display();
     // A directory with neither is no run: left untouched, and refused below.
     let _lock = match layout.manifest().is_file() || layout.shard_dir().is_dir() {
-        true => Some(DirLock::exclusive(&layout, "merge")?),
+        true => Some(DirLock::exclusive(&layout.dir, "merge")?),
         false => None,
     };
     let found = read_shards(&layout)?;

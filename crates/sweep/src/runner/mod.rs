@@ -14,7 +14,6 @@
 
 pub mod assemble;
 pub mod execute;
-pub mod lock;
 pub mod merge;
 pub mod plan;
 pub mod state;

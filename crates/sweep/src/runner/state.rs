@@ -9,18 +9,13 @@
 //! partial files.
 
 use super::RunOptions;
-use super::lock::DirLock;
 use crate::error::SweepError;
 use crate::job::Job;
-use crate::layout::{Engine, LOCK_FILE, Layout, Manifest, RunState, chunk_number};
+use crate::layout::{Engine, Layout, Manifest, RunState, chunk_number};
 use crate::shard::Shard;
+use gearbif_rundir::{DirLock, Holds, is_scratch};
 use std::collections::HashSet;
 use std::path::Path;
-
-/// Whether a directory entry is one that any run may leave behind: a temporary file or the lock.
-fn is_scratch(name: &str) -> bool {
-    name.ends_with(".partial") || name == LOCK_FILE
-}
 
 /// Creates `layout.dir` unless it is there; refuses a path that is not a directory.
 fn create_dir(layout: &Layout) -> Result<(), SweepError> {
@@ -63,7 +58,8 @@ fn different_job(dir: &Path, theirs: &Manifest, job: &Job, opts: &RunOptions) ->
 
 /// Checks what `out` holds, locks it, and returns the lock and its manifest, if any. A missing
 /// or empty directory is created; a directory with a manifest is accepted only with `resume`
-/// and the same job; any other non-empty directory is refused (before the lock file is made).
+/// and the same job; a continuation's output and any other non-empty directory are refused
+/// (before the lock file is made).
 pub(super) fn prepare_dir(
     job: &Job,
     opts: &RunOptions,
@@ -71,8 +67,8 @@ pub(super) fn prepare_dir(
 ) -> Result<(DirLock, Option<Manifest>), SweepError> {
     let dir = &layout.dir;
     create_dir(layout)?;
-    if !layout.manifest().exists() {
-        if layout.shard_dir().is_dir() {
+    match Holds::of(dir)? {
+        Holds::Shards => {
             let count = std::fs::read_dir(layout.shard_dir())
                 .map_err(SweepError::io(layout.shard_dir()))?
                 .find_map(|e| Shard::from_file_name(&e.ok()?.file_name().to_string_lossy()))
@@ -83,16 +79,24 @@ pub(super) fn prepare_dir(
                 dir.display()
             )));
         }
-        let mut entries = std::fs::read_dir(dir).map_err(SweepError::io(dir))?;
-        let other = entries.any(|e| e.is_ok_and(|e| !is_scratch(&e.file_name().to_string_lossy())));
-        if other {
+        Holds::Other(_) => {
             return Err(SweepError::Refused(format!(
                 "{}: the directory is not empty and holds no gearbif manifest.json; refusing to write into it (choose another --out)",
                 dir.display()
             )));
         }
+        held @ Holds::Continuation(_) => {
+            return Err(SweepError::Refused(format!(
+                "refusing to write: {} holds {}, not a run of {} ('{}'); choose another --out",
+                dir.display(),
+                held.describe(),
+                opts.job_file.display(),
+                job.name
+            )));
+        }
+        Holds::Nothing | Holds::Sweep(_) | Holds::NotAManifest(_) => {}
     }
-    let lock = DirLock::exclusive(layout, "run")?;
+    let lock = DirLock::exclusive(dir, "run")?;
     let Some(m) = Manifest::read(&layout.manifest())? else { return Ok((lock, None)) };
     if m.fingerprint != job.fingerprint() {
         return Err(different_job(dir, &m, job, opts));
@@ -189,7 +193,7 @@ pub(super) fn prepare_shard_dir(
             foreign.map_or(String::new(), |f| format!(" (it holds {f})"))
         )));
     }
-    let lock = DirLock::shared(layout)?;
+    let lock = DirLock::shared(dir)?;
     let shard_dir = layout.shard_dir();
     std::fs::create_dir_all(&shard_dir).map_err(SweepError::io(&shard_dir))?;
     for entry in std::fs::read_dir(&shard_dir).map_err(SweepError::io(&shard_dir))? {
@@ -211,7 +215,7 @@ pub(super) fn prepare_shard_dir(
             return Err(different_job(dir, &m, job, opts));
         }
     }
-    let lock = lock.and_shard(layout, shard)?;
+    let lock = lock.and_shard(dir, &layout.shard_lock(shard), &format!("run --shard {shard}"))?;
     let own = Manifest::read(&layout.shard_manifest(shard))?;
     if let Some(m) = &own {
         if m.fingerprint != fingerprint {

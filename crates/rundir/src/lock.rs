@@ -9,9 +9,8 @@
 //! *shared* (with the other shards; an unsharded run, a merge or a plot is kept out) and its own
 //! `shards/shard-IIII-of-NNNN.lock` exclusively (the same shard twice is kept out).
 
-use crate::error::SweepError;
-use crate::layout::{Layout, unix_now};
-use crate::shard::Shard;
+use crate::contents::{LOCK_FILE, SHARD_DIR};
+use crate::error::DirError;
 use serde::{Deserialize, Serialize};
 use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Seek, Write};
@@ -35,46 +34,46 @@ struct Holder {
 }
 
 impl DirLock {
-    /// The whole directory `layout.dir` (which must exist), for `command` (`run`, `merge`,
-    /// `plot`): refused, as the user's to resolve (exit 2), while any other gearbif holds it or
-    /// runs a shard in it.
-    pub fn exclusive(layout: &Layout, command: &str) -> Result<DirLock, SweepError> {
-        let path = layout.lock();
+    /// The whole directory `dir` (which must exist), for `command` (`run`, `merge`, `plot`,
+    /// `continue`): refused, as the user's to resolve (exit 2), while any other gearbif holds
+    /// it or runs a shard in it.
+    pub fn exclusive(dir: &Path, command: &str) -> Result<DirLock, DirError> {
+        let path = dir.join(LOCK_FILE);
         let mut file = open(&path)?;
         match file.try_lock() {
             Ok(()) => {}
-            Err(TryLockError::WouldBlock) => return Err(in_use(layout)),
-            Err(TryLockError::Error(e)) => return Err(SweepError::io(&path)(e)),
+            Err(TryLockError::WouldBlock) => return Err(in_use(dir)),
+            Err(TryLockError::Error(e)) => return Err(DirError::io(&path)(e)),
         }
         write_holder(&mut file, &path, command)?;
         Ok(DirLock { own: Some(file), _held: Vec::new() })
     }
 
-    /// The directory `layout.dir` (which must exist) shared with the shards of one run: refused
+    /// The directory `dir` (which must exist) shared with the shards of one run: refused
     /// while an unsharded run, a merge or a plot holds it. A shard then adds its own lock
     /// ([`DirLock::and_shard`]).
-    pub fn shared(layout: &Layout) -> Result<DirLock, SweepError> {
-        let path = layout.lock();
+    pub fn shared(dir: &Path) -> Result<DirLock, DirError> {
+        let path = dir.join(LOCK_FILE);
         let file = open(&path)?;
         match file.try_lock_shared() {
             Ok(()) => {}
-            Err(TryLockError::WouldBlock) => return Err(in_use(layout)),
-            Err(TryLockError::Error(e)) => return Err(SweepError::io(&path)(e)),
+            Err(TryLockError::WouldBlock) => return Err(in_use(dir)),
+            Err(TryLockError::Error(e)) => return Err(DirError::io(&path)(e)),
         }
         Ok(DirLock { own: None, _held: vec![file] })
     }
 
-    /// Adds shard `shard`'s own lock (in `shards/`, which must exist): refused while another
-    /// process runs the same shard.
-    pub fn and_shard(mut self, layout: &Layout, shard: Shard) -> Result<DirLock, SweepError> {
-        let path = layout.shard_lock(shard);
-        let mut file = open(&path)?;
+    /// Adds a shard's own lock, the file `shard_lock` in `dir/shards/` (which must exist), held
+    /// for `command` (`run --shard I/N`): refused while another process runs the same shard.
+    pub fn and_shard(mut self, dir: &Path, shard_lock: &Path, command: &str) -> Result<DirLock, DirError> {
+        let path = shard_lock;
+        let mut file = open(path)?;
         match file.try_lock() {
             Ok(()) => {}
-            Err(TryLockError::WouldBlock) => return Err(in_use(layout)),
-            Err(TryLockError::Error(e)) => return Err(SweepError::io(&path)(e)),
+            Err(TryLockError::WouldBlock) => return Err(in_use(dir)),
+            Err(TryLockError::Error(e)) => return Err(DirError::io(path)(e)),
         }
-        write_holder(&mut file, &path, &format!("run --shard {shard}"))?;
+        write_holder(&mut file, path, command)?;
         self.own = Some(file);
         Ok(self)
     }
@@ -90,17 +89,17 @@ impl Drop for DirLock {
     }
 }
 
-fn open(path: &Path) -> Result<File, SweepError> {
+fn open(path: &Path) -> Result<File, DirError> {
     OpenOptions::new()
         .read(true)
         .write(true)
         .create(true)
         .truncate(false)
         .open(path)
-        .map_err(SweepError::io(path))
+        .map_err(DirError::io(path))
 }
 
-fn write_holder(file: &mut File, path: &Path, command: &str) -> Result<(), SweepError> {
+fn write_holder(file: &mut File, path: &Path, command: &str) -> Result<(), DirError> {
     let holder = Holder { pid: std::process::id(), started_unix: unix_now(), command: command.to_string() };
     let text = serde_json::to_string(&holder).expect("plain data serializes");
     (|| {
@@ -109,13 +108,13 @@ fn write_holder(file: &mut File, path: &Path, command: &str) -> Result<(), Sweep
         file.write_all(text.as_bytes())?;
         file.write_all(b"\n")
     })()
-    .map_err(SweepError::io(path))
+    .map_err(DirError::io(path))
 }
 
 /// The refusal of a directory another gearbif holds, naming the live holders found.
-fn in_use(layout: &Layout) -> SweepError {
-    let mut files: Vec<PathBuf> = vec![layout.lock()];
-    if let Ok(entries) = std::fs::read_dir(layout.shard_dir()) {
+fn in_use(dir: &Path) -> DirError {
+    let mut files: Vec<PathBuf> = vec![dir.join(LOCK_FILE)];
+    if let Ok(entries) = std::fs::read_dir(dir.join(SHARD_DIR)) {
         let mut shards: Vec<PathBuf> = entries
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.extension().is_some_and(|x| x == "lock"))
@@ -130,10 +129,15 @@ fn in_use(layout: &Layout) -> SweepError {
         .map(|h| format!("pid {}, started {}: gearbif {}", h.pid, utc(h.started_unix), h.command))
         .collect();
     let who = if holders.is_empty() { "another process".to_string() } else { holders.join("; ") };
-    SweepError::Refused(format!(
+    DirError::Refused(format!(
         "{} is in use by gearbif ({who}); wait until it ends, or choose another directory",
-        layout.dir.display()
+        dir.display()
     ))
+}
+
+/// Seconds since the Unix epoch.
+pub fn unix_now() -> f64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64())
 }
 
 /// Whether process `pid` exists (always true where there is no `/proc` to ask).
@@ -175,9 +179,9 @@ mod tests {
     #[test]
     fn exclusive_and_shared() {
         let dir = tempfile::tempdir().unwrap();
-        let layout = Layout::new(dir.path());
-        let a = DirLock::exclusive(&layout, "run").unwrap();
-        let e = DirLock::exclusive(&layout, "run").unwrap_err().to_string();
+        let dir = dir.path();
+        let a = DirLock::exclusive(dir, "run").unwrap();
+        let e = DirLock::exclusive(dir, "run").unwrap_err().to_string();
         // The holder is this process, which is not named.
         assert!(
             e.ends_with(
@@ -185,15 +189,17 @@ mod tests {
             ),
             "{e}"
         );
-        let shard =
-            |i| DirLock::shared(&layout).and_then(|l| l.and_shard(&layout, Shard::new(i, 2).unwrap()));
-        std::fs::create_dir(layout.shard_dir()).unwrap();
+        let shard = |i: u32| {
+            let own = dir.join(SHARD_DIR).join(format!("shard-{i:04}-of-0002.lock"));
+            DirLock::shared(dir).and_then(|l| l.and_shard(dir, &own, "run --shard"))
+        };
+        std::fs::create_dir(dir.join(SHARD_DIR)).unwrap();
         assert!(shard(0).is_err());
         drop(a);
         let s0 = shard(0).unwrap();
         let _s1 = shard(1).unwrap();
         assert!(shard(0).is_err());
-        assert!(DirLock::exclusive(&layout, "merge").is_err());
+        assert!(DirLock::exclusive(dir, "merge").is_err());
         drop(s0);
         assert!(shard(0).is_ok());
     }

@@ -1,12 +1,14 @@
 //! `gearbif continue` job files: `[model]`, `[integrator]`, `[run]` and `[continuation]`
-//! (SPEC §9), read with the sweep's located errors (file, line, key).
+//! (SPEC §9), read with the located errors every job shares (file, line, key).
 
+use crate::error::JobError;
+use crate::identity::{fingerprint, validate_name};
+use crate::kind::JobKind;
 use crate::parameter::Parameter;
+use crate::reader::{Reader, read_text};
+use crate::sections::{IntegratorSection, check_integrator, check_section_phase, model_section};
 use gearbif_model::ModelParams;
-use gearbif_sweep::JobError;
-use gearbif_sweep::job::{IntegratorSection, Reader, check_integrator, validate_name};
 use serde::{Deserialize, Serialize};
-use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
 
 /// The default tolerances of a continuation: tighter than a sweep's, because the Newton
@@ -132,24 +134,21 @@ struct RawJob {
 }
 
 impl ContinuationJob {
-    /// Reads and validates a continuation job file.
+    /// Reads and validates a continuation job file. A file that cannot be read, is not UTF-8,
+    /// is not TOML, or breaks a rule is an error naming the file, the key and the line.
     pub fn load(path: &Path) -> Result<ContinuationJob, JobError> {
-        let text = std::fs::read_to_string(path).map_err(|e| JobError {
-            file: path.to_path_buf(),
-            key: None,
-            position: None,
-            message: format!("cannot read the job file: {e}"),
-        })?;
-        ContinuationJob::parse(&text, path)
+        ContinuationJob::parse(&read_text(path)?, path)
     }
 
     /// Parses and validates the text of a continuation job; `file` names it in errors.
     pub fn parse(text: &str, file: &Path) -> Result<ContinuationJob, JobError> {
         let r = Reader::new(file, text);
+        if JobKind::declared(text) == Some(JobKind::Sweep) {
+            return Err(JobKind::Sweep.refusal(&r, JobKind::Continuation));
+        }
         let raw: RawJob = toml::from_str(text).map_err(|e| r.toml_error(&e))?;
         validate_name(&raw.name).map_err(|m| r.error(&["name"], m))?;
-        let model = raw.model.normalized().map_err(|e| r.param_error(&e))?;
-        model.validate().map_err(|e| r.param_error(&e))?;
+        let model = model_section(&r, raw.model)?;
         refuse_noise(&r, &model)?;
 
         let mut integ = raw.integrator;
@@ -161,12 +160,7 @@ impl ContinuationJob {
             .map_err(|e: toml::de::Error| r.error(&["integrator"], e.message().trim().to_string()))?;
         check_integrator(&r, &integrator)?;
 
-        if !(0.0..TAU).contains(&raw.run.section_phase) {
-            return Err(r.error(
-                &["run", "section_phase"],
-                format!("must be in [0, 2π), got {}", raw.run.section_phase),
-            ));
-        }
+        check_section_phase(&r, raw.run.section_phase)?;
         let continuation = parse_section(&r, raw.continuation, &model)?;
         Ok(ContinuationJob {
             name: raw.name,
@@ -176,7 +170,7 @@ impl ContinuationJob {
             continuation,
             source: Source {
                 file: file.to_path_buf(),
-                start_position: position_of(&r, &["continuation", "start"]),
+                start_position: r.position_of(&["continuation", "start"]),
             },
         })
     }
@@ -184,6 +178,11 @@ impl ContinuationJob {
     /// The normalised job as compact JSON: what `gearbif.job` holds in every output file.
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).expect("a job serializes")
+    }
+
+    /// [`fingerprint`] of [`ContinuationJob::to_json`]: equal for equal normalised jobs.
+    pub fn fingerprint(&self) -> String {
+        fingerprint(&self.to_json())
     }
 
     /// The continued parameter.
@@ -202,11 +201,6 @@ impl ContinuationJob {
             message: message.into(),
         }
     }
-}
-
-/// The line of a key, through the reader's error (the only way it exposes positions).
-fn position_of(r: &Reader<'_>, path: &[&str]) -> Option<(usize, usize)> {
-    r.error(path, "").position
 }
 
 /// A noisy stiffness has no periodic orbits: name the key that makes it noisy.
