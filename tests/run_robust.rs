@@ -165,6 +165,58 @@ fn a_resume_by_another_build_is_refused_unless_allowed_and_then_recorded() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+#[test]
+fn a_resume_by_a_build_from_other_sources_of_the_same_commit_is_refused_unless_allowed() {
+    let (dir, reference, out, job, _) = killed_run("robust-sources");
+    let this = manifest(&out)["engine"].clone();
+    let sources = this["sources"].as_str().expect("the engine records its sources").to_string();
+    assert!(
+        sources == "clean"
+            || sources.starts_with("modified-")
+            || (sources == "unknown" && this["git_commit"] == "unknown"),
+        "{this}"
+    );
+    let s = out.to_str().unwrap();
+    let other_dirty = if sources == "modified-0123456789abcdef" {
+        "modified-fedcba9876543210"
+    } else {
+        "modified-0123456789abcdef"
+    };
+    // As if the run had been started by a build of this commit and version from other sources:
+    // clean where this one is modified and the other way round, another modification, or a
+    // build that did not record its sources.
+    let fakes: Vec<Option<&str>> =
+        vec![Some(if sources == "clean" { other_dirty } else { "clean" }), Some(other_dirty), None];
+    for fake in fakes {
+        let mut m = manifest(&out);
+        match fake {
+            Some(f) => m["engine"]["sources"] = f.into(),
+            None => {
+                m["engine"].as_object_mut().unwrap().remove("sources");
+            }
+        }
+        std::fs::write(out.join("manifest.json"), serde_json::to_string_pretty(&m).unwrap()).unwrap();
+        let before = chunk_count(&out);
+        let err = refused(
+            &gearbif(&["run", &job, "--out", s, "--resume", "--quiet"]),
+            &["cannot resume", "--allow-engine-change"],
+        );
+        let said = match fake {
+            Some("clean") => format!("(commit {}), and this is", this["git_commit"].as_str().unwrap()),
+            Some(f) => format!("from modified sources ({})", f.strip_prefix("modified-").unwrap()),
+            None => "(sources unrecorded)".to_string(),
+        };
+        assert!(err.contains(&said), "{fake:?}: stderr lacks {said:?}: {err}");
+        assert_eq!(chunk_count(&out), before, "a refused resume computed chunks");
+    }
+    ok(&gearbif(&["run", &job, "--out", s, "--resume", "--allow-engine-change", "--quiet", "--no-plots"]));
+    let m = manifest(&out);
+    assert_eq!(m["engine"], this, "the manifest names the build that finished the run");
+    assert_eq!(m["previous_engines"][0]["sources"], "unrecorded", "{m}");
+    assert_eq!(tables_bytes(&out), tables_bytes(&reference));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Sends `signal` to the run once it has written a few chunks; it must exit `code`, keep every
 /// finished chunk (and no partial file), say how to resume, and resume to the reference tables.
 fn stopped_by(signal: &str, code: i32, name: &str) {
