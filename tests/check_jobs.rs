@@ -83,17 +83,8 @@ fn check_of_a_continuation_says_what_from_where_over_which_range_and_how() {
     assert!(det.parse::<f64>().unwrap() < 1e-8, "{det}");
 }
 
-const LINEAR: &str = r#"name = "check-linear"
-[model]
-b0 = 20.0
-omega = 1.2
-[continuation]
-parameter = "model.b1"
-range = [3.8, 4.2]
-start = { x0 = 30.0, v0 = 0.0 }
-step = 0.05
-max_step = 0.1
-"#;
+/// A quick continuation job (see `run_support`).
+const LINEAR: &str = LINEAR_CONTINUATION;
 
 #[test]
 fn a_bad_continuation_job_gets_the_message_continue_gives() {

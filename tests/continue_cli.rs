@@ -6,17 +6,8 @@ mod run_support;
 use run_support::*;
 use std::path::Path;
 
-const LINEAR: &str = r#"name = "continue-linear"
-[model]
-b0 = 20.0
-omega = 1.2
-[continuation]
-parameter = "model.b1"
-range = [3.8, 4.2]
-start = { x0 = 30.0, v0 = 0.0 }
-step = 0.05
-max_step = 0.1
-"#;
+/// A quick continuation job (see `run_support`).
+const LINEAR: &str = LINEAR_CONTINUATION;
 
 fn write_job(dir: &Path, text: &str) -> String {
     let path = dir.join("job.toml");

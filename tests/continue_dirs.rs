@@ -11,17 +11,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
-const LINEAR: &str = r#"name = "continue-linear"
-[model]
-b0 = 20.0
-omega = 1.2
-[continuation]
-parameter = "model.b1"
-range = [3.8, 4.2]
-start = { x0 = 30.0, v0 = 0.0 }
-step = 0.05
-max_step = 0.1
-"#;
+/// A quick continuation job (see `run_support`).
+const LINEAR: &str = LINEAR_CONTINUATION;
 
 /// Every file and directory under `dir`: its contents (none for a directory) and mtime.
 fn snapshot(dir: &Path) -> BTreeMap<PathBuf, (Vec<u8>, SystemTime)> {

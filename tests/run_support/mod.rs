@@ -40,6 +40,20 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// A continuation job that takes a second: the period-1 orbit of a gear under a static load
+/// that keeps the teeth in contact (a linear oscillator), continued in B1.
+pub const LINEAR_CONTINUATION: &str = r#"name = "continue-linear"
+[model]
+b0 = 20.0
+omega = 1.2
+[continuation]
+parameter = "model.b1"
+range = [3.8, 4.2]
+start = { x0 = 30.0, v0 = 0.0 }
+step = 0.05
+max_step = 0.1
+"#;
+
 /// A test job file, by name, in tests/jobs/.
 pub fn job(name: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/jobs").join(name).display().to_string()

@@ -2,7 +2,7 @@
 //! (SPEC §9), read with the located errors every job shares (file, line, key).
 
 use crate::error::JobError;
-use crate::identity::{fingerprint, validate_name};
+use crate::identity::fingerprint;
 use crate::kind::JobKind;
 use crate::parameter::Parameter;
 use crate::reader::{Reader, read_text};
@@ -143,11 +143,8 @@ impl ContinuationJob {
     /// Parses and validates the text of a continuation job; `file` names it in errors.
     pub fn parse(text: &str, file: &Path) -> Result<ContinuationJob, JobError> {
         let r = Reader::new(file, text);
-        if JobKind::declared(text) == Some(JobKind::Sweep) {
-            return Err(JobKind::Sweep.refusal(&r, JobKind::Continuation));
-        }
-        let raw: RawJob = toml::from_str(text).map_err(|e| r.toml_error(&e))?;
-        validate_name(&raw.name).map_err(|m| r.error(&["name"], m))?;
+        let raw: RawJob = r.sections(JobKind::Continuation)?;
+        r.check_name(&raw.name)?;
         let model = model_section(&r, raw.model)?;
         refuse_noise(&r, &model)?;
 

@@ -2,7 +2,10 @@
 //! every kind of job look the same (`FILE:LINE:COL: KEY: message`).
 
 use crate::error::JobError;
+use crate::identity::validate_name;
+use crate::kind::JobKind;
 use crate::locate::{Located, display_path, line_col};
+use serde::de::DeserializeOwned;
 use std::ops::Range;
 use std::path::Path;
 
@@ -30,17 +33,32 @@ pub fn read_text(path: &Path) -> Result<String, JobError> {
 /// A job file being read: its name, and the spans of its keys.
 pub struct Reader<'a> {
     file: &'a Path,
+    text: &'a str,
     doc: Located<'a>,
 }
 
 impl<'a> Reader<'a> {
     /// The reader of `text`, the contents of `file`.
     pub fn new(file: &'a Path, text: &'a str) -> Self {
-        Reader { file, doc: Located::new(text) }
+        Reader { file, text, doc: Located::new(text) }
     }
 }
 
 impl Reader<'_> {
+    /// The file as the sections of a job of `kind`, as written: a job of the other kind is
+    /// refused by name; anything else that does not deserialize is located at its key.
+    pub fn sections<T: DeserializeOwned>(&self, kind: JobKind) -> Result<T, JobError> {
+        if let Some(other) = JobKind::declared(self.text).filter(|&k| k != kind) {
+            return Err(other.refusal(self, kind));
+        }
+        toml::from_str(self.text).map_err(|e| self.toml_error(&e))
+    }
+
+    /// Checks the job's `name`, which names its output directory.
+    pub fn check_name(&self, name: &str) -> Result<(), JobError> {
+        validate_name(name).map_err(|m| self.error(&["name"], m))
+    }
+
     /// The job file.
     pub fn file(&self) -> &Path {
         self.file

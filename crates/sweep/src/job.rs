@@ -165,12 +165,8 @@ impl Job {
     /// Parses and validates the text of a job file; `file` names it in errors.
     pub fn parse(text: &str, file: &Path) -> Result<Job, JobError> {
         let r = Reader::new(file, text);
-        if JobKind::declared(text) == Some(JobKind::Continuation) {
-            return Err(JobKind::Continuation.refusal(&r, JobKind::Sweep));
-        }
-        let raw: RawJob = toml::from_str(text).map_err(|e| r.toml_error(&e))?;
-
-        validate_name(&raw.name).map_err(|m| r.error(&["name"], m))?;
+        let raw: RawJob = r.sections(JobKind::Sweep)?;
+        r.check_name(&raw.name)?;
         let model = model_section(&r, raw.model)?;
 
         let integ = raw.integrator;
