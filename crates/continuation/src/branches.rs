@@ -4,12 +4,12 @@
 use crate::error::ContinuationError;
 use crate::job::{ContinuationJob, Start};
 use crate::locate::Kind;
-use crate::point::{Failure, Point, correct};
-use crate::problem::{Problem, base_period};
-use crate::walk::{EndReason, Steps, dist, walk};
+use crate::locate::locate_on;
+use crate::point::{Failure, Point, as_period, correct, correct_split};
+use crate::problem::{Problem, base_period_over};
+use crate::walk::{EndReason, Found, Steps, Walk, changes, walk};
 use gearbif_analysis::periodic::{OrbitError, detect_period};
 use gearbif_model::{RunSpec, Sample, simulate};
-use gearbif_ode::Options;
 use std::ops::ControlFlow;
 
 /// A branch: its points in order along the curve.
@@ -47,7 +47,8 @@ pub struct Continuation {
 
 /// The problem a job poses.
 pub fn problem(job: &ContinuationJob) -> Result<Problem, ContinuationError> {
-    let m = base_period(&job.model).ok_or_else(|| {
+    let parameter = job.parameter();
+    let m = base_period_over(&job.model, &parameter).ok_or_else(|| {
         ContinuationError::Job(job.error_at(
             &["model", "stiffness", "period"],
             "the meshing stiffness does not repeat after a whole number of forcing periods (up to 10000), so the strobe map has no fixed points to continue",
@@ -55,8 +56,8 @@ pub fn problem(job: &ContinuationJob) -> Result<Problem, ContinuationError> {
     })?;
     Ok(Problem {
         base: job.model.clone(),
-        parameter: job.parameter(),
-        opts: Options::with_tolerances(job.integrator.rtol, job.integrator.atol),
+        parameter,
+        integrator: job.integrator.integrator(),
         section_phase: job.run.section_phase,
         base_period: m,
         escape: job.integrator.escape,
@@ -92,7 +93,7 @@ pub fn start_point(job: &ContinuationJob, prob: &Problem) -> Result<Point, Conti
             };
             let mut points = Vec::new();
             // Only strobe points at multiples of the base period see the same gear.
-            let end = simulate::<2, _>(&prob.base, 0, &spec, &prob.opts, &mut |s: Sample<2>| {
+            let end = simulate::<2, _>(&prob.base, 0, &spec, &prob.integrator, &mut |s: Sample<2>| {
                 if s.index.is_multiple_of(m as u64) {
                     points.push(s.y);
                 }
@@ -146,7 +147,9 @@ pub fn continue_job(job: &ContinuationJob) -> Result<Continuation, ContinuationE
     let start = start_point(job, &prob)?;
     let steps = steps(job);
     let mut out = Continuation { problem: prob, branches: Vec::new(), special: Vec::new() };
-    follow(&mut out, start, None, &steps, true);
+    let walked = walk(&out.problem, start.clone(), 1.0, &steps);
+    let minus = (walked.end != EndReason::Closed).then(|| walk(&out.problem, start, -1.0, &steps));
+    record(&mut out, Walked { head: Vec::new(), minus, plus: walked }, None);
     // Switch at period doublings, breadth first.
     let mut next = 0;
     while next < out.special.len() {
@@ -155,25 +158,24 @@ pub fn continue_job(job: &ContinuationJob) -> Result<Continuation, ContinuationE
         if sp.kind != "period-doubling" || !job.continuation.switch {
             continue;
         }
-        let parent = &out.branches[sp.branch as usize];
-        let pd = parent.points[sp.point].clone();
-        let detail = if 2 * pd.period > job.continuation.max_period as usize {
+        let pd = out.branches[sp.branch as usize].points[sp.point].clone();
+        let detail = if let Some(b) = doubled_at(&out, &pd) {
+            format!("switched: branch {b}, period {}, begins or ends here", 2 * pd.period)
+        } else if 2 * pd.period > job.continuation.max_period as usize {
             format!("not switched: period {} is above max_period", 2 * pd.period)
         } else if out.branches.len() >= job.continuation.max_branches as usize {
             "not switched: max_branches reached".to_string()
-        } else if let Some(b) = out.branches.iter().find(|b| {
-            b.parent == Some(parent.id)
-                && b.period == 2 * pd.period
-                && b.points.iter().any(|q| dist(q.u(), pd.u()) < 2.0 * steps.max_step)
-        }) {
-            format!("the doubled orbit is branch {} (switched to at another doubling)", b.id)
-        } else if let Some(child) = doubled_start(&out.problem, &pd, &steps) {
-            let id = out.branches.len() as u32;
-            let child_steps = Steps { half: Some(pd.period), ..steps };
-            follow(&mut out, child, Some(sp.branch), &child_steps, false);
-            format!("switched to branch {id}, period {}", 2 * pd.period)
         } else {
-            "not switched: no orbit of doubled period found near it".to_string()
+            match doubled_start(&out.problem, &pd, &steps) {
+                Ok((head, first)) => {
+                    let id = out.branches.len() as u32;
+                    let child_steps = Steps { half: Some(pd.period), ..steps };
+                    let plus = walk(&out.problem, first, 1.0, &child_steps);
+                    record(&mut out, Walked { head, minus: None, plus }, Some(sp.branch));
+                    format!("switched to branch {id}, period {}", 2 * pd.period)
+                }
+                Err(why) => format!("not switched: the doubled branch could not be started ({why})"),
+            }
         };
         out.special[next - 1].detail = detail;
     }
@@ -181,47 +183,151 @@ pub fn continue_job(job: &ContinuationJob) -> Result<Continuation, ContinuationE
     Ok(out)
 }
 
-/// The first point of the doubled branch at a period doubling: the orbit of period `2p`
-/// perturbed along the eigenvector of the multiplier −1, where the doubled branch leaves
-/// tangent to it.
-fn doubled_start(prob: &Problem, pd: &Point, steps: &Steps) -> Option<Point> {
-    let e = pd.flip_vector();
-    let p = 2 * pd.period;
-    let half = pd.period;
+/// A doubling and a branch end are the same point: the parameter to this, the orbit to
+/// [`SAME_ORBIT`] (relative to `1 + |y|`).
+pub const SAME_LAMBDA: f64 = 1e-8;
+pub const SAME_ORBIT: f64 = 1e-6;
+
+/// The branch of doubled period that begins or ends at the doubling `pd`, if one does.
+fn doubled_at(out: &Continuation, pd: &Point) -> Option<u32> {
     let scale = 1.0 + pd.y[0].abs().max(pd.y[1].abs());
-    (0..4).find_map(|k| {
-        let s = steps.step * 3f64.powi(k);
-        let t = [e[0], e[1], 0.0];
-        let pred = [pd.y[0] + s * e[0], pd.y[1] + s * e[1], pd.lambda];
-        let c = correct(prob, p, pred, t).ok()?;
-        let split = gearbif_analysis::periodic::distance(c.survey.points[0], c.survey.points[half]);
-        (split > 1e-6 * scale).then_some(c)
-    })
+    let same = |q: &Point| {
+        (q.lambda - pd.lambda).abs() <= SAME_LAMBDA
+            && pd.survey.points.iter().all(|&a| {
+                q.survey
+                    .points
+                    .iter()
+                    .any(|&b| gearbif_analysis::periodic::distance(a, b) < SAME_ORBIT * scale)
+            })
+    };
+    out.branches
+        .iter()
+        .filter(|b| b.period == 2 * pd.period)
+        .find(|b| same(&b.points[0]) || same(&b.points[b.points.len() - 1]))
+        .map(|b| b.id)
 }
 
-/// Follows the branch through `start` (both directions for the first branch, away from the
-/// doubling for a switched one) and records it and its special points.
-fn follow(out: &mut Continuation, start: Point, parent: Option<u32>, steps: &Steps, both: bool) {
-    let id = out.branches.len() as u32;
-    let period = start.period;
-    let plus = walk(&out.problem, start.clone(), 1.0, steps);
-    let minus = (both && plus.end != EndReason::Closed).then(|| walk(&out.problem, start, -1.0, steps));
-    let whys = [minus.as_ref().and_then(|w| w.why), plus.why];
-    let (points, found, ends, start_index) = match minus {
-        Some(minus) => {
-            let l = minus.points.len();
-            let mut points: Vec<Point> = minus.points[1..].iter().rev().cloned().collect();
-            points.extend(plus.points);
-            let mut found: Vec<(usize, Kind)> = minus.found.iter().map(|f| (l - 1 - f.at, f.kind)).collect();
-            found.extend(plus.found.iter().map(|f| (l - 1 + f.at, f.kind)));
-            (points, found, [Some(minus.end), Some(plus.end)], l - 1)
-        }
-        None => {
-            let found = plus.found.iter().map(|f| (f.at, f.kind)).collect();
-            let first = (plus.end == EndReason::Closed).then_some(EndReason::Closed);
-            (plus.points, found, [first, Some(plus.end)], 0)
-        }
+/// How many times the first split is quartered before a doubled branch is given up.
+const START_TRIES: i32 = 10;
+
+/// The start of the doubled branch at a period doubling `pd`: the doubling itself taken as an
+/// orbit of period `2p` (the branch's first point), the special points located between it and
+/// the next point, and that next point, on the doubled branch with split `s` along the
+/// eigenvector of the multiplier −1 ([`correct_split`]). The parameter moves along the branch's
+/// own parabola `λ ≈ λ_pd + κ s²` (the normal form's square root read the other way round),
+/// `κ` from the last try; `s` is quartered until the corrections at `s` and `s/2` agree with
+/// that parabola, so no turning point lies between the doubling and the first point. `Err`
+/// says why none could be found.
+fn doubled_start(
+    prob: &Problem,
+    pd: &Point,
+    steps: &Steps,
+) -> Result<(Vec<(Point, Option<Kind>)>, Point), String> {
+    let mut head =
+        as_period(prob, pd, 2, 0).map_err(|f| format!("the doubled orbit at the doubling: {}", reason(f)))?;
+    let e = pd.flip_vector();
+    let (y, l) = (pd.y, pd.lambda);
+    let mut kappa = 0.0;
+    let mut why = String::from("Newton's iteration on the doubled orbit failed");
+    let at = |s: f64, kappa: f64| {
+        correct_split(prob, pd, e, s, [y[0] + s * e[0], y[1] + s * e[1], l + kappa * s * s])
     };
+    for k in 0..START_TRIES {
+        let s = steps.step * 0.25f64.powi(k);
+        let (near, far) = match (at(0.5 * s, kappa), at(s, kappa)) {
+            (Ok(a), Ok(b)) => (a, b),
+            (Err(f), _) | (_, Err(f)) => {
+                why = format!("{} down to a split of {:.1e}", reason(f), s);
+                continue;
+            }
+        };
+        let (d1, d2) = (near.lambda - l, far.lambda - l);
+        kappa = d2 / (s * s);
+        let ratio = d2 / d1;
+        let quadratic =
+            (d1.abs() < 1e-14 && d2.abs() < 1e-13) || (d1 * d2 > 0.0 && (2.5..6.5).contains(&ratio));
+        if !quadratic {
+            why = format!(
+                "the doubled orbits do not follow the normal form's parabola down to a split of {s:.1e}"
+            );
+            continue;
+        }
+        // Next to the doubling the fold test has the sign it has at the nearer correction.
+        head.fold_limit = Some(near.fold_test().signum() * f64::MIN_POSITIVE);
+        let mut points = vec![(head, None)];
+        let range = steps.range;
+        let mut cur = points[0].0.clone();
+        for _ in 0..8 {
+            let probe = |m: f64| at(m, kappa).ok();
+            let found = changes(&cur, &far, range)
+                .into_iter()
+                .filter_map(|kind| {
+                    let d = cur.split(pd.period);
+                    let from = -0.5 * (d[0] * e[0] + d[1] * e[1]);
+                    let (len, shift) = (s - from, from);
+                    locate_on(|m| probe(shift + m), (&cur, &far), len, kind, range).map(|(m, p)| (m, kind, p))
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            let Some((_, kind, p)) = found else { break };
+            cur = p.clone();
+            points.push((p, Some(kind)));
+            if matches!(kind, Kind::Range(_)) {
+                break;
+            }
+        }
+        return Ok((points, far));
+    }
+    Err(why)
+}
+
+/// A failed correction in words.
+fn reason(f: Failure) -> String {
+    match f {
+        Failure::Newton => "Newton's iteration did not converge".to_string(),
+        Failure::Orbit(e) => e.to_string(),
+    }
+}
+
+/// A walked branch: points before its first walk (a doubled branch's start), and its walks.
+struct Walked {
+    head: Vec<(Point, Option<Kind>)>,
+    minus: Option<Walk>,
+    plus: Walk,
+}
+
+/// Records a branch and its special points; a doubled branch that rejoins ends on the doubling
+/// it rejoins (see [`rejoin`]).
+fn record(out: &mut Continuation, w: Walked, parent: Option<u32>) {
+    let id = out.branches.len() as u32;
+    let Walked { head, minus, mut plus } = w;
+    let period = plus.points[0].period;
+    let mut found: Vec<(usize, Kind)> = Vec::new();
+    let mut points: Vec<Point> = Vec::new();
+    for (p, kind) in head {
+        if let Some(k) = kind {
+            found.push((points.len(), k));
+        }
+        points.push(p);
+    }
+    let whys = [minus.as_ref().and_then(|w| w.why), plus.why];
+    let mut ends = [None, Some(plus.end)];
+    let mut start_index = points.len();
+    if let Some(minus) = minus {
+        let l = minus.points.len();
+        let base = points.len();
+        points.extend(minus.points[1..].iter().rev().cloned());
+        found.extend(minus.found.iter().map(|f| (base + l - 1 - f.at, f.kind)));
+        ends[0] = Some(minus.end);
+        start_index = base + l - 1;
+    } else if plus.end == EndReason::Closed {
+        ends[0] = Some(EndReason::Closed);
+    }
+    let base = points.len();
+    if plus.end == EndReason::Rejoined {
+        rejoin(out, &mut plus, period / 2);
+    }
+    found.extend(plus.found.iter().map(|f| (base + f.at, f.kind)));
+    points.extend(plus.points);
     for (at, kind) in found {
         let detail = match kind {
             Kind::Grazing(0) => "drive flank (x = 0)".to_string(),
@@ -243,6 +349,56 @@ fn follow(out: &mut Continuation, start: Point, parent: Option<u32>, steps: &Ste
         }
     }
     out.branches.push(Branch { id, parent, period, points, start: start_index, ends });
+}
+
+/// A doubled branch (period `2·half`) that rejoined an orbit of period `half`: the doubling
+/// there, among those located so far, whose orbit its last point is next to, is appended as its
+/// end (as an orbit of period `2·half`, from the strobe point nearest the last point), after
+/// the grazings located on the way to it; without one the branch ends at its last point.
+fn rejoin(out: &Continuation, w: &mut Walk, half: usize) {
+    let prob = &out.problem;
+    let a = w.points.last().expect("a walk has its start").clone();
+    let mid = [0.5 * (a.y[0] + a.survey.points[half][0]), 0.5 * (a.y[1] + a.survey.points[half][1])];
+    let d = a.split(half);
+    let near = 2.0 * d[0].abs().max(d[1].abs()) + 1e-3;
+    let m = prob.base_period.max(1);
+    let candidate = out
+        .special
+        .iter()
+        .filter(|s| s.kind == "period-doubling")
+        .map(|s| &out.branches[s.branch as usize].points[s.point])
+        .filter(|q| q.period == half)
+        .flat_map(|q| (0..half).step_by(m).map(move |k| (q, k)))
+        .map(|(q, k)| {
+            (
+                gearbif_analysis::periodic::distance(q.survey.points[k], mid) + (q.lambda - a.lambda).abs(),
+                q,
+                k,
+            )
+        })
+        .filter(|c| c.0 < near)
+        .min_by(|x, y| x.0.total_cmp(&y.0));
+    let Some((_, q, k)) = candidate else { return };
+    let (Ok(pd), Ok(mut end)) = (as_period(prob, q, 1, k), as_period(prob, q, 2, k)) else { return };
+    end.fold_limit = Some(a.fold_test().signum() * f64::MIN_POSITIVE);
+    // The grazings between the last point and the doubling, on the split coordinate.
+    let e = pd.flip_vector();
+    let s_a = -0.5 * (e[0] * d[0] + e[1] * d[1]);
+    let range = [f64::NEG_INFINITY, f64::INFINITY];
+    let probe = |m: f64| {
+        let s = s_a * (1.0 - m / s_a.abs());
+        let l = a.lambda + (pd.lambda - a.lambda) * m / s_a.abs();
+        correct_split(prob, &pd, e, s, [pd.y[0] + s * e[0], pd.y[1] + s * e[1], l]).ok()
+    };
+    for edge in 0..2 {
+        if a.survey.crossings[edge] != end.survey.crossings[edge]
+            && let Some((_, p)) = locate_on(probe, (&a, &end), s_a.abs(), Kind::Grazing(edge), range)
+        {
+            w.points.push(p);
+            w.found.push(Found { at: w.points.len() - 1, kind: Kind::Grazing(edge) });
+        }
+    }
+    w.points.push(end);
 }
 
 /// The `detail` of an `end` special point: the reason, and why the orbit could not be

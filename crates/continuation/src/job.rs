@@ -2,7 +2,7 @@
 //! (SPEC §9), read with the sweep's located errors (file, line, key).
 
 use crate::parameter::Parameter;
-use gearbif_model::ModelParams;
+use gearbif_model::{Method, ModelParams};
 use gearbif_sweep::JobError;
 use gearbif_sweep::job::{IntegratorSection, Reader, check_integrator, validate_name};
 use serde::{Deserialize, Serialize};
@@ -153,6 +153,7 @@ impl ContinuationJob {
         refuse_noise(&r, &model)?;
 
         let mut integ = raw.integrator;
+        let method_given = integ.contains_key("method");
         for key in ["rtol", "atol"] {
             integ.entry(key).or_insert(toml::Value::Float(DEFAULT_TOLERANCE));
         }
@@ -168,6 +169,7 @@ impl ContinuationJob {
             ));
         }
         let continuation = parse_section(&r, raw.continuation, &model)?;
+        let integrator = choose_method(&r, integrator, method_given, &model, &continuation)?;
         Ok(ContinuationJob {
             name: raw.name,
             model,
@@ -202,6 +204,29 @@ impl ContinuationJob {
             message: message.into(),
         }
     }
+}
+
+/// `[integrator] method`: the exact method by default wherever the gear allows it (`ζ > 0`
+/// over the whole range), Dormand–Prince otherwise; a method the gear does not allow is refused.
+fn choose_method(
+    r: &Reader<'_>,
+    mut integrator: IntegratorSection,
+    given: bool,
+    model: &ModelParams,
+    c: &ContinuationSection,
+) -> Result<IntegratorSection, JobError> {
+    let mut zetas = vec![model.zeta];
+    if c.parameter == "model.zeta" {
+        zetas.extend(c.range);
+    }
+    if !given {
+        let exact = zetas.iter().all(|&z| Method::Exact.supports_zeta(z).is_ok());
+        integrator.method = if exact { Method::Exact } else { Method::Dopri5 };
+    }
+    for z in zetas {
+        integrator.method.supports_zeta(z).map_err(|m| r.error(&["integrator", "method"], m))?;
+    }
+    Ok(integrator)
 }
 
 /// The line of a key, through the reader's error (the only way it exposes positions).
@@ -367,6 +392,20 @@ mod tests {
     fn defaults_and_normalisation() {
         let j = parse(BASE).unwrap();
         assert_eq!((j.integrator.rtol, j.integrator.atol), (1e-10, 1e-10));
+        assert_eq!(j.integrator.method, Method::Exact);
+        let j = parse(&BASE.replace("[model]\n", "[integrator]\nmethod = \"dopri5\"\n[model]\n")).unwrap();
+        assert_eq!(j.integrator.method, Method::Dopri5);
+        // Undamped, the exact method cannot be the default, and is refused when asked for.
+        let undamped = BASE.replace("omega = 1.5", "omega = 1.5\nzeta = 0.0");
+        assert_eq!(parse(&undamped).unwrap().integrator.method, Method::Dopri5);
+        let e =
+            parse(&undamped.replace("[model]\n", "[integrator]\nmethod = \"exact\"\n[model]\n")).unwrap_err();
+        assert_eq!(e.key.as_deref(), Some("integrator.method"), "{e}");
+        let zeta = BASE.replace("\"model.omega\"", "\"model.zeta\"").replace("[1.3, 1.7]", "[0.0, 0.1]");
+        assert_eq!(
+            parse(&zeta.replace("omega = 1.5", "zeta = 0.05")).unwrap().integrator.method,
+            Method::Dopri5
+        );
         assert_eq!(j.run.transient, 500);
         assert!(j.continuation.switch);
         assert_eq!(j.continuation.start, Start::Settle { x0: -9.0, v0: 1.0 });

@@ -54,6 +54,24 @@ fn same_side(kind: Kind, a: &Point, p: &Point, range: [f64; 2]) -> bool {
     }
 }
 
+/// Whether the point `p` on `b`'s side is at the special point: a fold or doubling whose
+/// multiplier is at `±1` to [`MULTIPLIER_TOL`], a grazing whose extremum is on its edge to
+/// [`MARGIN_TOL`]. Near a turning point the parameter hardly moves, so its bracket alone does
+/// not say the state is there.
+fn arrived(kind: Kind, p: &Point) -> bool {
+    match kind {
+        Kind::Fold => p.distance_to(1.0) <= MULTIPLIER_TOL,
+        Kind::PeriodDoubling => p.distance_to(-1.0) <= MULTIPLIER_TOL,
+        Kind::Grazing(e) => p.survey.margins[e].abs() <= MARGIN_TOL,
+        Kind::Range(_) => true,
+    }
+}
+
+/// A located fold or doubling has its multiplier this close to `+1` or `−1`.
+pub const MULTIPLIER_TOL: f64 = 1e-8;
+/// A located grazing has its extremum this close to the edge.
+pub const MARGIN_TOL: f64 = 1e-10;
+
 /// Locates the change of `kind` between `a` and `b` (at arclength `s` from `a` along `t`);
 /// `range` is the parameter range, for [`Kind::Range`].
 /// Returns the arclength and the point on `b`'s side (on `a`'s for the range, so a branch ends
@@ -67,18 +85,33 @@ pub fn locate(
     kind: Kind,
     range: [f64; 2],
 ) -> Option<(f64, Point)> {
+    locate_on(|m| step_to(prob, a, t, m).ok(), (a, b), s, kind, range)
+}
+
+/// [`locate`] on any parametrisation of the segment: `at(m)` is the point at `m ∈ (0, s)`,
+/// `a` and `b` those at `0` and `s`.
+pub fn locate_on(
+    mut at: impl FnMut(f64) -> Option<Point>,
+    (a, b): (&Point, &Point),
+    s: f64,
+    kind: Kind,
+    range: [f64; 2],
+) -> Option<(f64, Point)> {
     let (mut lo, mut f_lo, mut p_lo) = (0.0, value(kind, a, range), a.clone());
     let (mut hi, mut f_hi, mut p_hi) = (s, value(kind, b, range), b.clone());
     let mut kept = 0i8;
-    for _ in 0..80 {
-        if (p_hi.lambda - p_lo.lambda).abs() < LAMBDA_TOL || hi - lo < 1e-15 * s.max(1.0) {
+    for _ in 0..200 {
+        let narrow = (p_hi.lambda - p_lo.lambda).abs() < LAMBDA_TOL;
+        if (narrow && arrived(kind, &p_hi)) || hi - lo < 1e-14 * s.max(1.0) {
             break;
         }
         let mid = 0.5 * (lo + hi);
         let secant = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
         let opposite = (f_lo > 0.0) != (f_hi > 0.0);
-        let m = if opposite && secant > lo && secant < hi { secant } else { mid };
-        let p = step_to(prob, a, t, m).ok()?;
+        // The secant, unless it hugs an end (a limit value at `a` has no magnitude to trust).
+        let inside = secant > lo + 1e-3 * (hi - lo) && secant < hi - 1e-3 * (hi - lo);
+        let m = if opposite && inside && p_lo.fold_limit.is_none() { secant } else { mid };
+        let p = at(m)?;
         let f = value(kind, &p, range);
         if same_side(kind, a, &p, range) {
             (lo, f_lo, p_lo) = (m, f, p);

@@ -138,6 +138,7 @@ pub fn write(
         "job_file": job_file,
         "engine": Engine::this(),
         "base_period": c.problem.base_period,
+        "method": c.problem.integrator.method.as_str(),
         "counts": { "branches": summary.branches, "points": points, "special_points": summary.special_points },
         "max_det_error": max_det_error,
         "seconds": seconds,
@@ -156,17 +157,24 @@ pub fn write(
     Ok(summary)
 }
 
-/// The parameter intervals `[first, last]` of the runs of stable points along a branch.
+/// Multipliers within this of the unit circle count as stable in [`stable_segments`]: the
+/// located folds and doublings that end a stretch (at `±1` to 1e-8, `+1` to 2e-8 at the
+/// doubling that begins a doubled branch).
+pub const MARGINAL: f64 = 1e-6;
+
+/// The parameter intervals `[first, last]` of the runs of stable points along a branch, each
+/// closed by the located fold or doubling where it ends.
 pub fn stable_segments(points: &[Point]) -> Vec<[f64; 2]> {
     let mut out: Vec<[f64; 2]> = Vec::new();
     let mut open = false;
     for p in points {
-        match (p.stable(), open) {
+        let stable = p.stable_within(MARGINAL);
+        match (stable, open) {
             (true, true) => out.last_mut().expect("a segment is open")[1] = p.lambda,
             (true, false) => out.push([p.lambda, p.lambda]),
             _ => {}
         }
-        open = p.stable();
+        open = stable;
     }
     out
 }

@@ -3,14 +3,13 @@
 use gearbif_model::ModelParams;
 
 /// The numeric, deterministic fields of the model, by their path below `model.`.
-pub const PATHS: [&str; 12] = [
+pub const PATHS: [&str; 11] = [
     "omega",
     "zeta",
     "b0",
     "b1",
     "eta",
     "theta",
-    "stiffness.period",
     "stiffness.duty",
     "stiffness.k_max",
     "stiffness.k_min",
@@ -23,6 +22,12 @@ fn refused(rel: &str) -> Option<&'static str> {
     match rel {
         "stiffness.sigma_k" | "stiffness.sigma_delta" | "stiffness.sigma_delta_rel" => Some(
             "is a noise parameter: any value above 0 makes the strobe map random, and only a deterministic gear has periodic orbits to continue",
+        ),
+        // The strobe map is the gear's Poincaré map only where the mesh period P is a rational
+        // multiple of 2π (its base period 2πm, m the least such multiple): no interval of P
+        // keeps m, and between the rationals the gear is quasi-periodic with no fixed points.
+        "stiffness.period" => Some(
+            "changes the period of the meshing stiffness, and with it the base period of the strobe map: the gear is periodic only where P is a rational multiple of 2π, which no interval of P stays, so its orbits cannot be continued in P; continue in model.omega instead (it scales the mesh and forcing frequencies together)",
         ),
         "stiffness.wheel_teeth" | "stiffness.z" => {
             Some("is a whole number (the teeth on the wheel); a continuation needs a real parameter")
@@ -73,7 +78,6 @@ impl Parameter {
             "b1" => &mut m.b1,
             "eta" => &mut m.eta,
             "theta" => &mut m.theta,
-            "stiffness.period" => &mut s.period,
             "stiffness.duty" => &mut s.duty,
             "stiffness.k_max" => &mut s.k_max,
             "stiffness.k_min" => &mut s.k_min,
@@ -108,6 +112,7 @@ mod tests {
         assert_eq!(p.get(&p.set(&ModelParams::default(), 0.7)), 0.7);
         assert!(Parameter::new("model.stiffness.sigma_k").unwrap_err().contains("noise"));
         assert!(Parameter::new("model.omgea").unwrap_err().contains("not a numeric parameter"));
+        assert!(Parameter::new("model.stiffness.period").unwrap_err().contains("base period"));
         // Every path names a field of the model as serde spells it.
         let json = serde_json::to_value(ModelParams::default()).unwrap();
         for p in PATHS {

@@ -29,6 +29,9 @@ pub struct Point {
     /// `|F^p(y) − y|∞` at the point.
     pub residual: f64,
     pub survey: Survey,
+    /// At a period doubling taken as the first (or last) point of its doubled branch, where
+    /// `det(M − I)` vanishes, the sign it has on that branch next to the doubling.
+    pub fold_limit: Option<f64>,
 }
 
 /// Why a correction failed.
@@ -54,6 +57,9 @@ impl Point {
 
     /// `det(M − I) = (μ1 − 1)(μ2 − 1)`: changes sign where a real multiplier passes +1 (a fold).
     pub fn fold_test(&self) -> f64 {
+        if let Some(f) = self.fold_limit {
+            return f;
+        }
         let m = &self.monodromy;
         (m[0][0] - 1.0) * (m[1][1] - 1.0) - m[0][1] * m[1][0]
     }
@@ -72,6 +78,25 @@ impl Point {
     /// Every multiplier inside the unit circle.
     pub fn stable(&self) -> bool {
         self.multipliers.iter().all(|&(re, im)| re.hypot(im) < 1.0)
+    }
+
+    /// Every multiplier inside the unit circle or within `tol` of it: a stable point, or the
+    /// located fold or doubling that ends a stable stretch.
+    pub fn stable_within(&self, tol: f64) -> bool {
+        self.multipliers.iter().all(|&(re, im)| re.hypot(im) < 1.0 + tol)
+    }
+
+    /// `min |μ − target|` over the real multipliers (`+∞` for a complex pair).
+    pub fn distance_to(&self, target: f64) -> f64 {
+        let real = self.multipliers.iter().filter(|m| m.1.abs() < 1e-9);
+        real.map(|m| (m.0 - target).abs()).fold(f64::INFINITY, f64::min)
+    }
+
+    /// `F^p(y) − y` along the orbit of a doubled branch (`half` its half period): zero where
+    /// it meets the orbit of half its period, and of opposite sign on either side of it.
+    pub fn split(&self, half: usize) -> [f64; 2] {
+        let (a, b) = (self.survey.points[0], self.survey.points[half]);
+        [b[0] - a[0], b[1] - a[1]]
     }
 
     /// The eigenvector of `M` for its real multiplier nearest −1, normalised.
@@ -119,6 +144,52 @@ fn tangent(m: &[[f64; 2]; 2], d: [f64; 2], along: [f64; 3]) -> [f64; 3] {
     t
 }
 
+/// The point at a converged `(y, λ)`: its survey, multipliers and tangent (along `t`).
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    prob: &Problem,
+    p: usize,
+    y: [f64; 2],
+    lambda: f64,
+    m: [[f64; 2]; 2],
+    d: [f64; 2],
+    t: [f64; 3],
+    newton_iterations: u32,
+    residual: f64,
+) -> Result<Point, Failure> {
+    Ok(Point {
+        lambda,
+        y,
+        period: p,
+        monodromy: m,
+        dparam: d,
+        multipliers: multipliers(m)?,
+        tangent: tangent(&m, d, t),
+        newton_iterations,
+        residual,
+        survey: prob.survey(y, lambda, p)?,
+        fold_limit: None,
+    })
+}
+
+/// The residual below which Newton's iteration has converged at `y`.
+fn tolerance(y: [f64; 2]) -> f64 {
+    1e-9 * (1.0 + y[0].abs().max(y[1].abs()))
+}
+
+/// Solves the 3×3 system `[[M − I, d], [row]] δ = −rhs`; `None` if the solution is not finite.
+fn newton_step(m: &[[f64; 2]; 2], d: [f64; 2], row: [f64; 3], rhs: [f64; 3]) -> Option<[f64; 3]> {
+    let a = Mat::<f64>::from_fn(3, 3, |i, j| match (i, j) {
+        (2, j) => row[j],
+        (i, 2) => d[i],
+        (i, j) => m[i][j] - if i == j { 1.0 } else { 0.0 },
+    });
+    let b = Mat::<f64>::from_fn(3, 1, |i, _| -rhs[i]);
+    let delta = a.partial_piv_lu().solve(&b);
+    let delta = [delta[(0, 0)], delta[(1, 0)], delta[(2, 0)]];
+    delta.iter().all(|v| v.is_finite()).then_some(delta)
+}
+
 /// Newton's iteration on `F^p(y; λ) − y = 0` with the arclength condition
 /// `t · (u − u_pred) = 0`: from the predictor `pred = (x, v, λ)`, along the direction `t`.
 /// With `t = (0, 0, 1)` it refines an orbit at fixed λ. The tangent of the result is oriented
@@ -133,22 +204,8 @@ pub fn correct(prob: &Problem, p: usize, pred: [f64; 3], t: [f64; 3]) -> Result<
         let (fy, m) = prob.map(y, u[2], p)?;
         let r = [fy[0] - y[0], fy[1] - y[1]];
         let res = r[0].abs().max(r[1].abs());
-        let tol = 1e-9 * (1.0 + y[0].abs().max(y[1].abs()));
-        if res < tol {
-            let survey = prob.survey(y, u[2], p)?;
-            let multipliers = multipliers(m)?;
-            return Ok(Point {
-                lambda: u[2],
-                y,
-                period: p,
-                monodromy: m,
-                dparam: d,
-                multipliers,
-                tangent: tangent(&m, d, t),
-                newton_iterations: it,
-                residual: res,
-                survey,
-            });
+        if res < tolerance(y) {
+            return finish(prob, p, y, u[2], m, d, t, it, res);
         }
         if it == MAX_NEWTON {
             break;
@@ -161,22 +218,84 @@ pub fn correct(prob: &Problem, p: usize, pred: [f64; 3], t: [f64; 3]) -> Result<
         }
         last_res = res;
         let c = dot(t, [u[0] - pred[0], u[1] - pred[1], u[2] - pred[2]]);
-        let a = Mat::<f64>::from_fn(3, 3, |i, j| match (i, j) {
-            (2, j) => t[j],
-            (i, 2) => d[i],
-            (i, j) => m[i][j] - if i == j { 1.0 } else { 0.0 },
-        });
-        let b = Mat::<f64>::from_fn(3, 1, |i, _| if i < 2 { -r[i] } else { -c });
-        let delta = a.partial_piv_lu().solve(&b);
-        let delta = [delta[(0, 0)], delta[(1, 0)], delta[(2, 0)]];
-        if !delta.iter().all(|v| v.is_finite()) {
-            break;
-        }
+        let Some(delta) = newton_step(&m, d, t, [r[0], r[1], c]) else { break };
         for k in 0..3 {
             u[k] += delta[k];
         }
     }
     Err(Failure::Newton)
+}
+
+fn mul(a: &[[f64; 2]; 2], b: &[[f64; 2]; 2]) -> [[f64; 2]; 2] {
+    [
+        [a[0][0] * b[0][0] + a[0][1] * b[1][0], a[0][0] * b[0][1] + a[0][1] * b[1][1]],
+        [a[1][0] * b[0][0] + a[1][1] * b[1][0], a[1][0] * b[0][1] + a[1][1] * b[1][1]],
+    ]
+}
+
+/// The orbit of period `2p` near a period doubling of period `p` at `pd` whose split
+/// `F^p(y) − y` is `−2s` along the doubling's eigenvector `e`: Newton's iteration on
+/// `F^{2p}(y; λ) − y = 0`, `e · (F^p(y; λ) − y) = −2s`, from `guess = (x, v, λ)`. Unlike the
+/// arclength condition, the split condition holds on no orbit of period `p`, so the iteration
+/// cannot fall back onto the parent branch however steep it is. The tangent of the result
+/// points away from the doubling.
+pub fn correct_split(
+    prob: &Problem,
+    pd: &Point,
+    e: [f64; 2],
+    s: f64,
+    guess: [f64; 3],
+) -> Result<Point, Failure> {
+    let p = pd.period;
+    let mut u = guess;
+    let mut last_res = f64::INFINITY;
+    let h = crate::problem::FD_STEP * u[2].abs().max(1.0);
+    for it in 0..=MAX_NEWTON {
+        let y = [u[0], u[1]];
+        let (z, ma) = prob.map(y, u[2], p)?;
+        let (w, mb) = prob.map(z, u[2], p)?;
+        let m2 = mul(&mb, &ma);
+        let r = [w[0] - y[0], w[1] - y[1]];
+        let res = r[0].abs().max(r[1].abs());
+        let split = e[0] * (z[0] - y[0]) + e[1] * (z[1] - y[1]) + 2.0 * s;
+        // The parameter derivatives of F^p and F^{2p}, by the same central difference.
+        let shifted = |dl: f64| -> Result<([f64; 2], [f64; 2]), Failure> {
+            let z = prob.map_only(y, u[2] + dl, p)?;
+            Ok((z, prob.map_only(z, u[2] + dl, p)?))
+        };
+        let ((zu, wu), (zd, wd)) = (shifted(h)?, shifted(-h)?);
+        let d2 = [(wu[0] - wd[0]) / (2.0 * h), (wu[1] - wd[1]) / (2.0 * h)];
+        if res < tolerance(y) && split.abs() < tolerance(y) {
+            let away = [s.signum() * e[0], s.signum() * e[1], 0.0];
+            return finish(prob, 2 * p, y, u[2], m2, d2, away, it, res);
+        }
+        if it == MAX_NEWTON || res.max(split.abs()) >= 4.0 * last_res {
+            break;
+        }
+        last_res = res.max(split.abs());
+        let dz = [(zu[0] - zd[0]) / (2.0 * h), (zu[1] - zd[1]) / (2.0 * h)];
+        let row = [
+            e[0] * (ma[0][0] - 1.0) + e[1] * ma[1][0],
+            e[0] * ma[0][1] + e[1] * (ma[1][1] - 1.0),
+            e[0] * dz[0] + e[1] * dz[1],
+        ];
+        let Some(delta) = newton_step(&m2, d2, row, [r[0], r[1], split]) else { break };
+        for k in 0..3 {
+            u[k] += delta[k];
+        }
+    }
+    Err(Failure::Newton)
+}
+
+/// The orbit of `pt` taken as one of period `k·p` (`k` turns round it), with its monodromy
+/// matrix `M^k` and survey over `k·p` periods: the first point of the branch of doubled
+/// period at a doubling (`k = 2`), or one of its strobe points as the start (`shift`).
+pub fn as_period(prob: &Problem, pt: &Point, k: usize, shift: usize) -> Result<Point, Failure> {
+    let p = k * pt.period;
+    let y = pt.survey.points[shift % pt.period];
+    let (_, m) = prob.map(y, pt.lambda, p)?;
+    let d = prob.param_derivative(y, pt.lambda, p)?;
+    finish(prob, p, y, pt.lambda, m, d, [0.0, 0.0, 1.0], 0, pt.residual)
 }
 
 #[cfg(test)]

@@ -3,16 +3,17 @@
 
 use crate::parameter::Parameter;
 use gearbif_analysis::periodic::{OrbitError, finished, flow_map};
-use gearbif_model::{Gear, Grid, ModelParams};
-use gearbif_ode::{Dense, NoObserver, Observer, Options, integrate, roots::illinois};
+use gearbif_model::{Gear, Grid, Integrator, ModelParams, Step, StepObserver, integrate_gear};
+use gearbif_ode::{NoObserver, roots::illinois};
 use std::f64::consts::TAU;
 use std::ops::ControlFlow;
 
 /// The relative step of the central difference `∂F/∂λ ≈ (F(λ+h) − F(λ−h)) / 2h`,
-/// `h = FD_STEP · max(1, |λ|)`: its truncation error `O(h²)` is far below the integration
-/// error, whose `O(rtol / h)` share is what limits it (about `1e-4` relative at `rtol = 1e-10`).
-/// The derivative only steers Newton's iteration and the tangent; the orbits it converges to
-/// and every located point are set by the map itself.
+/// `h = FD_STEP · max(1, |λ|)`, the same for both methods: its truncation error `O(h²)` is far
+/// below the map's own error over `h` (about `1e-4` relative with Dormand–Prince at
+/// `rtol = 1e-10`, round-off `1e-10` with the exact method). The derivative only steers
+/// Newton's iteration and the tangent; the orbits it converges to and every located point are
+/// set by the map itself.
 pub const FD_STEP: f64 = 1e-6;
 
 /// The largest period the gear's own forcing-and-stiffness cycle may have, in forcing periods.
@@ -23,7 +24,8 @@ pub const MAX_BASE_PERIOD: usize = 10_000;
 pub struct Problem {
     pub base: ModelParams,
     pub parameter: Parameter,
-    pub opts: Options,
+    /// The method and tolerances every map, survey and settling run uses.
+    pub integrator: Integrator,
     pub section_phase: f64,
     /// `m`: the gear is periodic with `2πm` (1 for the ideal gear; `Z` for a broken tooth on a
     /// wheel of `Z` teeth meshing once per forcing period). Orbit periods are multiples of it.
@@ -64,7 +66,7 @@ impl Problem {
 
     /// `(F^p(y), M)` at `lambda`, with the monodromy matrix from the tangent dynamics.
     pub fn map(&self, y: [f64; 2], lambda: f64, p: usize) -> Result<([f64; 2], [[f64; 2]; 2]), OrbitError> {
-        let (fy, m) = flow_map(&self.params(lambda), 0, self.section_phase, 0, p, y, &self.opts)?;
+        let (fy, m) = flow_map(&self.params(lambda), 0, self.section_phase, 0, p, y, &self.integrator)?;
         self.inside(fy, self.t1(p))?;
         Ok((fy, m))
     }
@@ -82,7 +84,7 @@ impl Problem {
     pub fn map_only(&self, y: [f64; 2], lambda: f64, p: usize) -> Result<[f64; 2], OrbitError> {
         let params = self.params(lambda);
         let mut gear = Gear::<2>::new(&params, 0, self.t0(), y[0]);
-        let out = integrate(&mut gear, self.t0(), y, self.t1(p), &self.opts, &mut NoObserver);
+        let out = integrate_gear(&mut gear, self.t0(), y, self.t1(p), &self.integrator, &mut NoObserver);
         finished(&out)?;
         self.inside(out.y, out.t)?;
         Ok(out.y)
@@ -101,7 +103,7 @@ impl Problem {
         let params = self.params(lambda);
         let mut gear = Gear::<2>::new(&params, 0, self.t0(), y[0]);
         let mut obs = SurveyObserver::new(params.eta, self.section_phase, p, y);
-        let out = integrate(&mut gear, self.t0(), y, self.t1(p), &self.opts, &mut obs);
+        let out = integrate_gear(&mut gear, self.t0(), y, self.t1(p), &self.integrator, &mut obs);
         finished(&out)?;
         self.inside(out.y, out.t)?;
         Ok(obs.finish())
@@ -121,6 +123,16 @@ pub fn base_period(model: &ModelParams) -> Option<usize> {
         let q = m as f64 * TAU / repeat;
         q >= 0.5 && (q - q.round()).abs() < 1e-9 * q.max(1.0)
     })
+}
+
+/// The base period of the gear over a continuation in `parameter`: that of the fault even
+/// where the continued severity passes 0, since a `Z`-periodic orbit stays one there.
+pub fn base_period_over(model: &ModelParams, parameter: &Parameter) -> Option<usize> {
+    if parameter.path() == "model.stiffness.fault.severity" {
+        base_period(&parameter.set(model, 1.0))
+    } else {
+        base_period(model)
+    }
 }
 
 struct SurveyObserver {
@@ -175,44 +187,54 @@ impl SurveyObserver {
     }
 }
 
-/// Nodes per step where the sign of `v` is checked for extrema of `x`.
-const NODES: usize = 4;
+/// Nodes per unit of τ (at least [`MIN_NODES`] per step) where the sign of `v` is checked for
+/// extrema of `x`: a closed-form piece can span a whole stiffness phase, a Dormand–Prince step
+/// a fraction of it, and neither may hide two turns of `x` between two nodes.
+const NODES_PER_TAU: f64 = 4.0;
+const MIN_NODES: usize = 4;
 
-impl Observer<2> for SurveyObserver {
-    fn step(&mut self, dense: &Dense<2>) -> ControlFlow<()> {
+/// A step end this close to an edge (relative to `1 + η`) is taken to be on it.
+const ON_EDGE: f64 = 1e-12;
+
+impl StepObserver<2> for SurveyObserver {
+    fn step(&mut self, step: &Step<'_, 2>) -> ControlFlow<()> {
         let points = &mut self.points;
-        let _ = self.strobes.sample(&gearbif_model::Step::Dopri5(dense), |s| {
+        let _ = self.strobes.sample(step, |s| {
             points.push(s.y);
             ControlFlow::Continue(())
         });
-        let v = |th: f64| dense.component_at_theta(1, th);
-        let mut th_a = 0.0;
-        let mut v_a = dense.y0()[1];
-        for j in 1..=NODES {
-            let th_b = j as f64 / NODES as f64;
-            let v_b = if j == NODES { dense.y1()[1] } else { v(th_b) };
+        let (t0, t1) = (step.t0(), step.t1());
+        let nodes = ((t1 - t0) * NODES_PER_TAU).ceil().max(MIN_NODES as f64) as usize;
+        let v = |t: f64| step.at(t)[1];
+        let mut t_a = t0;
+        let mut v_a = step.y0()[1];
+        for j in 1..=nodes {
+            let t_b = if j == nodes { t1 } else { t0 + (t1 - t0) * j as f64 / nodes as f64 };
+            let v_b = if j == nodes { step.y1()[1] } else { v(t_b) };
             // An extremum of x where v changes sign: a minimum from v < 0, a maximum from v > 0.
             if (v_a < 0.0 && v_b >= 0.0) || (v_a > 0.0 && v_b <= 0.0) {
                 let minimum = v_a < 0.0;
                 let s = if minimum { -1.0 } else { 1.0 };
-                let (lo, hi) =
-                    illinois(|th| s * v(th), th_a, th_b, s * v_a, s * v_b - f64::MIN_POSITIVE, 1e-15);
-                let x = dense.component_at_theta(0, 0.5 * (lo + hi));
+                let tol = 1e-15 * t1.abs().max(1.0);
+                let (lo, hi) = illinois(|t| s * v(t), t_a, t_b, s * v_a, s * v_b - f64::MIN_POSITIVE, tol);
+                let x = step.at(0.5 * (lo + hi))[0];
                 self.extremum(x, minimum);
             }
-            th_a = th_b;
+            t_a = t_b;
             v_a = v_b;
         }
-        let x1 = dense.y1()[0];
+        let x1 = step.y1()[0];
         self.x_min = self.x_min.min(x1);
         self.x_max = self.x_max.max(x1);
+        // A step that ends on an edge (a located crossing) leaves the side as it was: round-off
+        // there must not count a crossing and its return; the next step end counts it.
         let now = sides(x1, self.eta);
-        for (count, (now, before)) in self.crossings.iter_mut().zip(now.iter().zip(self.side)) {
-            if *now != before {
-                *count += 1;
+        for (e, edge) in [0.0, -self.eta].into_iter().enumerate() {
+            if now[e] != self.side[e] && (x1 - edge).abs() > ON_EDGE * (1.0 + self.eta) {
+                self.crossings[e] += 1;
+                self.side[e] = now[e];
             }
         }
-        self.side = now;
         ControlFlow::Continue(())
     }
 }

@@ -16,8 +16,9 @@ pub struct Steps {
     pub max_points: usize,
     pub range: [f64; 2],
     /// For a branch switched to at a period doubling: half its period. Such a branch that
-    /// comes back to an orbit of half its period (another doubling of its parent) ends there,
-    /// since beyond it lies the same orbits shifted by half a period.
+    /// comes back to an orbit of half its period (another doubling) ends there
+    /// ([`EndReason::Rejoined`], its last point the one before), since beyond it lie the same
+    /// orbits shifted by half a period.
     pub half: Option<usize>,
 }
 
@@ -102,7 +103,7 @@ pub fn step_to(prob: &Problem, from: &Point, t: [f64; 3], s: f64) -> Result<Poin
 }
 
 /// The special points that lie between two neighbouring points.
-fn changes(a: &Point, b: &Point, range: [f64; 2]) -> Vec<Kind> {
+pub fn changes(a: &Point, b: &Point, range: [f64; 2]) -> Vec<Kind> {
     let mut kinds = Vec::new();
     if (a.fold_test() > 0.0) != (b.fold_test() > 0.0) {
         kinds.push(Kind::Fold);
@@ -124,14 +125,25 @@ fn changes(a: &Point, b: &Point, range: [f64; 2]) -> Vec<Kind> {
     kinds
 }
 
-/// Whether `p` is back at `start` (at one of its orbit's points, a cyclic shift by a multiple
-/// of the base period), within `tol`.
-fn closes(prob: &Problem, start: &Point, p: &Point, tol: f64) -> bool {
+/// The strobe point of `start`'s orbit (a cyclic shift by a multiple of the base period) that
+/// `p` is back at, within `tol`.
+fn closes(prob: &Problem, start: &Point, p: &Point, tol: f64) -> Option<usize> {
     let m = prob.base_period.max(1);
-    (0..start.period).step_by(m).any(|k| {
+    (0..start.period).step_by(m).find(|&k| {
         let q = start.survey.points[k];
         dist([q[0], q[1], start.lambda], p.u()) < tol
     })
+}
+
+/// Whether a step is one the branch can be trusted to have taken: the tangent turns by less
+/// than `acos 0.9`, and the chord from `a` to `b` runs along both tangents (a corrector that
+/// jumped across a turning point onto the branch's other leg, or onto another branch, lands
+/// beside the predictor, not ahead of it).
+fn trusted(a: &Point, b: &Point, t: [f64; 3]) -> bool {
+    let chord = sub(b.u(), a.u());
+    let len = dist(b.u(), a.u()).max(f64::MIN_POSITIVE);
+    let along = |v: [f64; 3]| cosine(chord, v) / len;
+    cosine(b.tangent, t) > 0.9 && along(t) > 0.9 && along(b.tangent) > 0.9
 }
 
 /// Follows the branch from `start` along `direction · start.tangent`.
@@ -151,7 +163,7 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
         let next = match step_to(prob, cur, t, s) {
             // Refuse a step that turns the branch sharply or skips a whole crossing pattern:
             // it may have jumped to another branch, or hide two special points in one step.
-            Ok(p) if cosine(p.tangent, t) > 0.9 && (s_ok(cur, &p) || s < 4.0 * steps.min_step) => Some(p),
+            Ok(p) if trusted(cur, &p, t) && (s_ok(cur, &p) || s < 4.0 * steps.min_step) => Some(p),
             Ok(_) => None,
             Err(f) => {
                 last_failure = f;
@@ -167,6 +179,14 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
             }
             continue;
         };
+        // A doubled branch whose split changes sign has passed an orbit of half its period:
+        // it rejoins there (its continuation is its own orbit shifted by half a period).
+        if let Some(h) = steps.half {
+            let (a, b) = (cur.split(h), next.split(h));
+            if a[0] * b[0] + a[1] * b[1] < 0.0 {
+                break EndReason::Rejoined;
+            }
+        }
         let kinds = changes(cur, &next, steps.range);
         if kinds.is_empty() {
             travelled += dist(cur.u(), next.u());
@@ -175,14 +195,11 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
             points.push(next);
             s = (s * (3.0 / iterations).clamp(0.5, 1.5)).clamp(steps.min_step, steps.max_step);
             let p = points.last().expect("just pushed");
-            if travelled > 20.0 * s && closes(prob, &points[0], p, s) {
-                break EndReason::Closed;
-            }
-            if let Some(h) = steps.half
-                && rejoins(&points, h, s)
+            if travelled > 20.0 * s
+                && let Some(k) = closes(prob, &points[0], p, s)
             {
-                points.pop();
-                break EndReason::Rejoined;
+                close(prob, &mut points, &mut found, k, steps.range);
+                break EndReason::Closed;
             }
             continue;
         }
@@ -210,16 +227,25 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
     Walk { points, found, end, why }
 }
 
-/// Whether the last three points pass an orbit of half their period: the distance between
-/// strobe points half a period apart has a minimum at the middle one, within a step of zero.
-fn rejoins(points: &[Point], half: usize, s: f64) -> bool {
-    let n = points.len();
-    if n < 3 {
-        return false;
+/// The last segment of a closed branch, from its last point back to its start (at the strobe
+/// point `k` of the start's orbit): its special points are located like any other's.
+fn close(prob: &Problem, points: &mut Vec<Point>, found: &mut Vec<Found>, k: usize, range: [f64; 2]) {
+    let first = if k == 0 { Ok(points[0].clone()) } else { crate::point::as_period(prob, &points[0], 1, k) };
+    let Ok(first) = first else { return };
+    for _ in 0..8 {
+        let cur = points.last().expect("a walk has its start");
+        let s = dist(cur.u(), first.u());
+        let t = cur.tangent;
+        let located = changes(cur, &first, range)
+            .into_iter()
+            .filter_map(|kind| {
+                locate(prob, (cur, &first), t, s, kind, range).map(|(sigma, p)| (sigma, kind, p))
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        let Some((_, kind, point)) = located else { return };
+        points.push(point);
+        found.push(Found { at: points.len() - 1, kind });
     }
-    let split = |p: &Point| gearbif_analysis::periodic::distance(p.survey.points[0], p.survey.points[half]);
-    let (a, b, c) = (split(&points[n - 3]), split(&points[n - 2]), split(&points[n - 1]));
-    b < a && b < c && b < 2.0 * s
 }
 
 /// A step keeps each edge's crossing count or changes it by one grazing (two crossings).
