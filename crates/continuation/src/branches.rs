@@ -215,8 +215,9 @@ const START_TRIES: i32 = 10;
 /// the next point, and that next point, on the doubled branch with split `s` along the
 /// eigenvector of the multiplier −1 ([`correct_split`]). The parameter moves along the branch's
 /// own parabola `λ ≈ λ_pd + κ s²` (the normal form's square root read the other way round),
-/// `κ` from the last try; `s` is quartered until the corrections at `s` and `s/2` agree with
-/// that parabola, so no turning point lies between the doubling and the first point. `Err`
+/// `κ` from the last try; `s`, a quarter of the first step at first, is quartered until the
+/// corrections at `s/4`, `s/2` and `s` agree with that parabola and in the sign of the fold
+/// test, so no turning point lies between the doubling and the first point. `Err`
 /// says why none could be found.
 fn doubled_start(
     prob: &Problem,
@@ -233,19 +234,20 @@ fn doubled_start(
         correct_split(prob, pd, e, s, [y[0] + s * e[0], y[1] + s * e[1], l + kappa * s * s])
     };
     for k in 0..START_TRIES {
-        let s = steps.step * 0.25f64.powi(k);
-        let (near, far) = match (at(0.5 * s, kappa), at(s, kappa)) {
-            (Ok(a), Ok(b)) => (a, b),
-            (Err(f), _) | (_, Err(f)) => {
+        let s = 0.25 * steps.step * 0.25f64.powi(k);
+        let (nearest, near, far) = match (at(0.25 * s, kappa), at(0.5 * s, kappa), at(s, kappa)) {
+            (Ok(a), Ok(b), Ok(c)) => (a, b, c),
+            (Err(f), _, _) | (_, Err(f), _) | (_, _, Err(f)) => {
                 why = format!("{} down to a split of {:.1e}", reason(f), s);
                 continue;
             }
         };
-        let (d1, d2) = (near.lambda - l, far.lambda - l);
+        let (d0, d1, d2) = (nearest.lambda - l, near.lambda - l, far.lambda - l);
         kappa = d2 / (s * s);
-        let ratio = d2 / d1;
-        let quadratic =
-            (d1.abs() < 1e-14 && d2.abs() < 1e-13) || (d1 * d2 > 0.0 && (2.5..6.5).contains(&ratio));
+        let parabola = |a: f64, b: f64| a * b > 0.0 && (3.0..5.4).contains(&(b / a));
+        let flat = d0.abs().max(d1.abs()).max(d2.abs()) < 1e-13;
+        let same_fold = [&near, &far].iter().all(|p| p.fold_test() * nearest.fold_test() > 0.0);
+        let quadratic = flat || (parabola(d0, d1) && parabola(d1, d2) && same_fold);
         if !quadratic {
             why = format!(
                 "the doubled orbits do not follow the normal form's parabola down to a split of {s:.1e}"
@@ -253,7 +255,7 @@ fn doubled_start(
             continue;
         }
         // Next to the doubling the fold test has the sign it has at the nearer correction.
-        head.fold_limit = Some(near.fold_test().signum() * f64::MIN_POSITIVE);
+        head.fold_limit = Some(nearest.fold_test().signum() * f64::MIN_POSITIVE);
         let mut points = vec![(head, None)];
         let range = steps.range;
         let mut cur = points[0].0.clone();

@@ -193,7 +193,7 @@ impl SurveyObserver {
 const NODES_PER_TAU: f64 = 4.0;
 const MIN_NODES: usize = 4;
 
-/// A step end this close to an edge (relative to `1 + η`) is taken to be on it.
+/// A step's middle this close to an edge (relative to `1 + η`) says nothing of its side.
 const ON_EDGE: f64 = 1e-12;
 
 impl StepObserver<2> for SurveyObserver {
@@ -226,11 +226,13 @@ impl StepObserver<2> for SurveyObserver {
         let x1 = step.y1()[0];
         self.x_min = self.x_min.min(x1);
         self.x_max = self.x_max.max(x1);
-        // A step that ends on an edge (a located crossing) leaves the side as it was: round-off
-        // there must not count a crossing and its return; the next step end counts it.
-        let now = sides(x1, self.eta);
+        // No step straddles an edge (both methods stop at each crossing), so the side of its
+        // middle is the side of the whole step; its ends may lie on the edge, either side of it
+        // by round-off, and must not count a crossing and its return.
+        let x_mid = step.at(0.5 * (t0 + t1))[0];
+        let now = sides(x_mid, self.eta);
         for (e, edge) in [0.0, -self.eta].into_iter().enumerate() {
-            if now[e] != self.side[e] && (x1 - edge).abs() > ON_EDGE * (1.0 + self.eta) {
+            if now[e] != self.side[e] && (x_mid - edge).abs() > ON_EDGE * (1.0 + self.eta) {
                 self.crossings[e] += 1;
                 self.side[e] = now[e];
             }

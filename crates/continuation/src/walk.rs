@@ -143,7 +143,23 @@ fn trusted(a: &Point, b: &Point, t: [f64; 3]) -> bool {
     let chord = sub(b.u(), a.u());
     let len = dist(b.u(), a.u()).max(f64::MIN_POSITIVE);
     let along = |v: [f64; 3]| cosine(chord, v) / len;
-    cosine(b.tangent, t) > 0.9 && along(t) > 0.9 && along(b.tangent) > 0.9
+    cosine(b.tangent, t) > 0.9 && along(t) > 0.9 && along(b.tangent) > 0.9 && monotone(a, b, len)
+}
+
+/// Whether the parameter along the step can be monotone: the cubic Hermite interpolant of
+/// `λ(σ)` from both ends' tangents and the chord keeps the sign of its slope when both ends'
+/// slopes agree. A step across two turning points (an S too narrow in λ for the tangents to
+/// turn much) leaves the slopes at both ends alike and the chord against them.
+fn monotone(a: &Point, b: &Point, len: f64) -> bool {
+    let (qa, qb, c) = (a.tangent[2] * len, b.tangent[2] * len, b.lambda - a.lambda);
+    if qa * qb <= 0.0 {
+        return true;
+    }
+    // q(u) = qa + k1 u + k2 u² is λ' on u ∈ [0, 1], with q(0) = qa, q(1) = qb, ∫q = c.
+    let (k1, k2) = (6.0 * c - 4.0 * qa - 2.0 * qb, 3.0 * qa + 3.0 * qb - 6.0 * c);
+    let vertex = if k2 != 0.0 { -k1 / (2.0 * k2) } else { -1.0 };
+    let q = if (0.0..=1.0).contains(&vertex) { qa + k1 * vertex + k2 * vertex * vertex } else { qa };
+    q * qa > 0.0
 }
 
 /// Follows the branch from `start` along `direction · start.tangent`.
@@ -153,6 +169,10 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
     let mut found = Vec::new();
     let mut s = steps.step;
     let mut travelled = 0.0;
+    let mut widest = steps.half.map_or(0.0, |h| {
+        let d = points[0].split(h);
+        d[0].hypot(d[1])
+    });
     let mut last_failure = Failure::Newton;
     let mut why = None;
     let end = loop {
@@ -181,11 +201,21 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
         };
         // A doubled branch whose split changes sign has passed an orbit of half its period:
         // it rejoins there (its continuation is its own orbit shifted by half a period).
+        // It must have come back towards that orbit (half its largest split): a step across
+        // the tight parabola next to its own doubling flips the split too, onto its mirror.
         if let Some(h) = steps.half {
             let (a, b) = (cur.split(h), next.split(h));
             if a[0] * b[0] + a[1] * b[1] < 0.0 {
-                break EndReason::Rejoined;
+                if a[0].hypot(a[1]) <= 0.5 * widest {
+                    break EndReason::Rejoined;
+                }
+                s *= 0.5;
+                if s < steps.min_step {
+                    break EndReason::NewtonFailed;
+                }
+                continue;
             }
+            widest = widest.max(b[0].hypot(b[1]));
         }
         let kinds = changes(cur, &next, steps.range);
         if kinds.is_empty() {
