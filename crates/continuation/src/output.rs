@@ -1,10 +1,11 @@
 //! The output directory: `branches.parquet`, `special_points.parquet` (each written under a
 //! temporary name and renamed, with the job's JSON in its metadata) and `manifest.json`.
 
-use crate::branches::{Continuation, continue_job};
+use crate::branches::{Branch, Continuation, continue_job};
 use crate::error::ContinuationError;
 use crate::job::ContinuationJob;
 use crate::point::{Point, liouville_det};
+use crate::walk::EndReason;
 use gearbif_model::Regime;
 use gearbif_store::{BranchRow, BranchRows, OrbitColumns, ParquetSink, SpecialPointRows, temporary_path};
 use gearbif_sweep::layout::Engine;
@@ -113,7 +114,7 @@ pub fn write(
             let lo = b.points.iter().map(|p| p.lambda).fold(f64::INFINITY, f64::min);
             let hi = b.points.iter().map(|p| p.lambda).fold(f64::NEG_INFINITY, f64::max);
             serde_json::json!({
-                "stable_segments": stable_segments(&b.points),
+                "stable_segments": stable_stretches(b),
                 "branch_id": b.id,
                 "parent_branch": b.parent,
                 "period": b.period,
@@ -175,6 +176,22 @@ pub fn stable_segments(points: &[Point]) -> Vec<[f64; 2]> {
             _ => {}
         }
         open = stable;
+    }
+    out
+}
+
+/// [`stable_segments`] of a branch; on a closed one the stretch through its first point,
+/// split there, is one stretch.
+pub fn stable_stretches(b: &Branch) -> Vec<[f64; 2]> {
+    let mut out = stable_segments(&b.points);
+    let ends_stable = |i: usize| b.points[i].stable_within(MARGINAL);
+    if b.ends[1] == Some(EndReason::Closed)
+        && out.len() > 1
+        && ends_stable(0)
+        && ends_stable(b.points.len() - 1)
+    {
+        let last = out.pop().expect("more than one");
+        out[0] = [out[0][0].min(last[0]), out[0][1].max(last[1])];
     }
     out
 }
