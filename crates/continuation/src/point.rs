@@ -205,6 +205,9 @@ pub fn correct(prob: &Problem, p: usize, pred: [f64; 3], t: [f64; 3]) -> Result<
         let r = [fy[0] - y[0], fy[1] - y[1]];
         let res = r[0].abs().max(r[1].abs());
         if res < tolerance(y) {
+            // The tangent needs the derivative at the point itself, not at the predictor: where
+            // the branch turns fast the two tangents differ by more than the step's own turn.
+            let d = if it == 0 { d } else { prob.param_derivative(y, u[2], p)? };
             return finish(prob, p, y, u[2], m, d, t, it, res);
         }
         if it == MAX_NEWTON {

@@ -128,7 +128,6 @@ fn the_period_3_branch_in_b1_is_step_invariant() {
 }
 
 #[test]
-#[ignore = "open: the period-8 branch started at the doubling at omega = 1.66622 ends newton-failed at 1.66562 with (step, max_step) = (0.01, 0.05) and (0.01, 0.03), where the other settings follow it to its rejoin at 1.22956"]
 fn the_period_1_cascade_is_step_invariant() {
     invariant("continue-period1-omega");
 }
@@ -151,4 +150,9 @@ fn both_methods_find_the_same_special_points_of_the_period_3_isola() {
 #[test]
 fn both_methods_find_the_same_special_points_in_b1() {
     both_methods("continue-period3-b1");
+}
+
+#[test]
+fn both_methods_find_the_same_special_points_of_the_cascade() {
+    both_methods("continue-period1-omega");
 }
