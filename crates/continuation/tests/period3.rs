@@ -10,6 +10,7 @@ use gearbif_analysis::features::same_orbit;
 use gearbif_analysis::periodic::{distance, refine_orbit};
 use gearbif_analysis::{MapperSettings, Watch, map_trajectory};
 use gearbif_continuation::point::liouville_det;
+use gearbif_continuation::walk::EndReason;
 use gearbif_continuation::{Continuation, ContinuationJob, Point, continue_job};
 use gearbif_model::{ModelParams, RunSpec, Sample, simulate};
 use gearbif_ode::Options;
@@ -55,13 +56,47 @@ fn params_at(c: &Continuation, p: &Point) -> ModelParams {
 }
 
 #[test]
-fn the_branch_is_an_isola_with_folds_and_grazings_and_liouville_holds_everywhere() {
+fn the_isolas_special_points_are_the_pinned_ones_and_liouville_holds_everywhere() {
     let c = continuation();
     let b = &c.branches[0];
     assert_eq!(b.period, 3);
-    let kinds: Vec<&str> = c.special.iter().filter(|s| s.branch == 0).map(|s| s.kind).collect();
-    assert!(kinds.iter().filter(|&&k| k == "fold").count() >= 2, "{kinds:?}");
-    assert!(kinds.contains(&"grazing"), "{kinds:?}");
+    // Every special point of the job, pinned with the values of an independent computation:
+    // the same job on Dormand–Prince at rtol = atol = 1e-12 (these are the exact method's;
+    // the two agree to 5e-11 or better, see docs/continuation.md).
+    let pinned: [(usize, &str, f64); 14] = [
+        (3, "fold", 1.4062688951006848),
+        (3, "fold", 1.506218588293166),
+        (3, "fold", 1.5363795838467025),
+        (3, "fold", 1.6730507186799344),
+        (3, "grazing", 1.407632830582499),
+        (3, "grazing", 1.4224504866782821),
+        (3, "grazing", 1.5178806266336662),
+        (3, "grazing", 1.5362474028993436),
+        (3, "period-doubling", 1.517513840163114),
+        (3, "period-doubling", 1.556973625094344),
+        // The period-6 bubble: born unstable at the subcritical doubling at 1.51751, it turns at
+        // its fold (1.51745, where it becomes stable) and dies at the supercritical one.
+        (6, "end", 1.556973625094344),
+        (6, "fold", 1.517449838582028),
+        (6, "grazing", 1.5174834028091753),
+        (6, "grazing", 1.5350441663821306),
+    ];
+    let mut found: Vec<(usize, &str, f64)> = c
+        .special
+        .iter()
+        .map(|s| {
+            let p = &c.branches[s.branch as usize].points[s.point];
+            (p.period, s.kind, p.lambda)
+        })
+        .collect();
+    found.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)).then(a.2.total_cmp(&b.2)));
+    assert_eq!(found.len(), pinned.len(), "{found:#?}");
+    for (f, p) in found.iter().zip(&pinned) {
+        assert!(f.0 == p.0 && f.1 == p.1 && (f.2 - p.2).abs() < 1e-8, "{f:?} against the pinned {p:?}");
+    }
+    assert_eq!(c.branches.len(), 2);
+    assert_eq!(c.branches[0].ends, [Some(EndReason::Closed); 2]);
+    assert_eq!(c.branches[1].ends, [None, Some(EndReason::Rejoined)]);
     for b in &c.branches {
         for p in &b.points {
             let m = params_at(c, p);
@@ -165,4 +200,49 @@ fn the_start_is_the_mappers_orbit() {
     for (a, b) in orbit.multipliers.iter().zip(&start.multipliers) {
         assert!((a.0 - b.0).abs() < 1e-6 && (a.1.abs() - b.1.abs()).abs() < 1e-6, "{a:?} vs {b:?}");
     }
+}
+
+/// A doubling is subcritical or supercritical as direct simulation says: next to each end of
+/// the period-6 bubble, its orbit is an attractor (the gear settles on it from the period-3
+/// orbit it left) if and only if the branch is stable there, and is left otherwise.
+#[test]
+fn the_bubbles_ends_are_sub_or_supercritical_as_simulation_says() {
+    let c = continuation();
+    let bubble = &c.branches[1];
+    assert_eq!(bubble.period, 6);
+    let n = bubble.points.len();
+    let ends: [(&Point, Vec<usize>); 2] =
+        [(&bubble.points[0], (1..n).collect()), (&bubble.points[n - 1], (0..n - 1).rev().collect())];
+    let mut seen = [false; 2];
+    for (end, along) in ends {
+        // The first point along the bubble from its end at least 2e-5 from it in ω.
+        let q = along
+            .into_iter()
+            .map(|i| &bubble.points[i])
+            .find(|q| (q.lambda - end.lambda).abs() > 2e-5)
+            .unwrap();
+        let params = params_at(c, q);
+        if q.stable() {
+            // From the period-3 orbit (unstable there), nudged: the gear settles on the bubble.
+            let y0 = [end.y[0] + 1e-4, end.y[1]];
+            let pts = simulate_from(&params, y0, 6, 20_000, |_| false);
+            let last: Vec<[f64; 2]> = (0..2).map(|k| pts[pts.len() - 2 + k]).collect();
+            let d = last
+                .iter()
+                .map(|&y| distance(y, q.y).min(distance(y, q.survey.points[3])))
+                .fold(0.0, f64::max);
+            assert!(d < 1e-5, "ω = {}: the stable period-6 orbit does not attract: {d}", q.lambda);
+            seen[0] = true;
+        } else {
+            let y0 = [q.y[0] + 1e-9, q.y[1]];
+            let pts = simulate_from(&params, y0, 6, 5_000, |y| distance(y, q.y) > 1e-3);
+            let d = distance(*pts.last().unwrap(), q.y);
+            assert!(d > 1e-3, "ω = {}: the unstable period-6 orbit is not left: {d}", q.lambda);
+            seen[1] = true;
+        }
+    }
+    // The doubling at 1.51751 is subcritical (the bubble begins unstable), the one at 1.55697
+    // supercritical (it ends stable).
+    assert_eq!(seen, [true, true]);
+    assert!(!bubble.points[1].stable() && bubble.points[n - 2].stable());
 }
