@@ -68,6 +68,9 @@ fn a_continuation_writes_its_tables_manifest_and_figure() {
     let manifest: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(manifest["counts"]["branches"], 1);
+    // The method that computed the branches: the exact one, the default where zeta > 0.
+    assert_eq!(manifest["method"], "exact");
+    assert_eq!(manifest["job"]["integrator"]["method"], "exact");
     assert!(manifest["max_det_error"].as_f64().unwrap() < 1e-10);
     assert!(out.join("figures/branches.png").is_file());
     // `gearbif plot DIR` redraws it.
@@ -112,6 +115,20 @@ fn bad_input_exits_2_naming_file_and_key() {
         &LINEAR.replace("model.b1", "model.b2"),
         "continuation.parameter",
         "not a numeric parameter",
+    );
+    refused(
+        "continue-mesh-period",
+        &LINEAR.replace("model.b1", "model.stiffness.period").replace("[3.8, 4.2]", "[6.0, 6.5]"),
+        "continuation.parameter",
+        "base period of the strobe map",
+    );
+    refused(
+        "continue-exact-undamped",
+        &LINEAR
+            .replace("omega = 1.2", "omega = 1.2\nzeta = 0.0")
+            .replace("[model]", "[integrator]\nmethod = \"exact\"\n[model]"),
+        "integrator.method",
+        "zeta > 0",
     );
     refused(
         "continue-empty",

@@ -219,11 +219,7 @@ const START_TRIES: i32 = 10;
 /// corrections at `s/4`, `s/2` and `s` agree with that parabola and in the sign of the fold
 /// test, so no turning point lies between the doubling and the first point. `Err`
 /// says why none could be found.
-fn doubled_start(
-    prob: &Problem,
-    pd: &Point,
-    steps: &Steps,
-) -> Result<(Vec<(Point, Option<Kind>)>, Point), String> {
+fn doubled_start(prob: &Problem, pd: &Point, steps: &Steps) -> Result<(Vec<Marked>, Point), String> {
     let mut head =
         as_period(prob, pd, 2, 0).map_err(|f| format!("the doubled orbit at the doubling: {}", reason(f)))?;
     let e = pd.flip_vector();
@@ -290,9 +286,12 @@ fn reason(f: Failure) -> String {
     }
 }
 
+/// A point, and the kind of special point it is, if it is one.
+type Marked = (Point, Option<Kind>);
+
 /// A walked branch: points before its first walk (a doubled branch's start), and its walks.
 struct Walked {
-    head: Vec<(Point, Option<Kind>)>,
+    head: Vec<Marked>,
     minus: Option<Walk>,
     plus: Walk,
 }
