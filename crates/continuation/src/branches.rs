@@ -45,6 +45,23 @@ pub struct Continuation {
     pub special: Vec<SpecialPoint>,
 }
 
+impl Continuation {
+    /// Every special point as `(period, kind, parameter)`, sorted: what two continuations of
+    /// one job must agree on whatever their step settings or method.
+    pub fn special_keys(&self) -> Vec<(usize, &'static str, f64)> {
+        let mut v: Vec<_> = self
+            .special
+            .iter()
+            .map(|s| {
+                let p = &self.branches[s.branch as usize].points[s.point];
+                (p.period, s.kind, p.lambda)
+            })
+            .collect();
+        v.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)).then(a.2.total_cmp(&b.2)));
+        v
+    }
+}
+
 /// The problem a job poses.
 pub fn problem(job: &ContinuationJob) -> Result<Problem, ContinuationError> {
     let parameter = job.parameter();

@@ -81,15 +81,7 @@ fn the_isolas_special_points_are_the_pinned_ones_and_liouville_holds_everywhere(
         (6, "grazing", 1.5174834028091753),
         (6, "grazing", 1.5350441663821306),
     ];
-    let mut found: Vec<(usize, &str, f64)> = c
-        .special
-        .iter()
-        .map(|s| {
-            let p = &c.branches[s.branch as usize].points[s.point];
-            (p.period, s.kind, p.lambda)
-        })
-        .collect();
-    found.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)).then(a.2.total_cmp(&b.2)));
+    let found = c.special_keys();
     assert_eq!(found.len(), pinned.len(), "{found:#?}");
     for (f, p) in found.iter().zip(&pinned) {
         assert!(f.0 == p.0 && f.1 == p.1 && (f.2 - p.2).abs() < 1e-8, "{f:?} against the pinned {p:?}");

@@ -37,19 +37,6 @@ fn branches(c: &Continuation) -> Vec<BranchKey> {
         .collect()
 }
 
-fn special(c: &Continuation) -> Vec<(usize, &'static str, f64)> {
-    let mut v: Vec<_> = c
-        .special
-        .iter()
-        .map(|s| {
-            let p = &c.branches[s.branch as usize].points[s.point];
-            (p.period, s.kind, p.lambda)
-        })
-        .collect();
-    v.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)).then(a.2.total_cmp(&b.2)));
-    v
-}
-
 fn close(a: &[f64; 2], b: &[f64; 2], tol: f64) -> bool {
     (a[0] - b[0]).abs() <= tol && (a[1] - b[1]).abs() <= tol
 }
@@ -85,7 +72,12 @@ fn same_branches(a: &Continuation, b: &Continuation, what: &str) {
 }
 
 fn same_special(a: &Continuation, b: &Continuation, what: &str) {
-    same_sets(&special(a), &special(b), |x, y| x.0 == y.0 && x.1 == y.1 && (x.2 - y.2).abs() <= 1e-8, what);
+    same_sets(
+        &a.special_keys(),
+        &b.special_keys(),
+        |x, y| x.0 == y.0 && x.1 == y.1 && (x.2 - y.2).abs() <= 1e-8,
+        what,
+    );
 }
 
 /// The located points are where they say they are.
