@@ -284,11 +284,11 @@ fn doubled_start(prob: &Problem, pd: &Point, steps: &Steps) -> Result<(Vec<Marke
                 })
                 .min_by(|a, b| a.0.total_cmp(&b.0));
             let Some((_, kind, p)) = found else { break };
+            if matches!(kind, Kind::Range(_)) {
+                return Err(format!("its first split of {s:.1e} already leaves the range"));
+            }
             cur = p.clone();
             points.push((p, Some(kind)));
-            if matches!(kind, Kind::Range(_)) {
-                break;
-            }
         }
         return Ok((points, far));
     }
@@ -341,9 +341,7 @@ fn record(out: &mut Continuation, w: Walked, parent: Option<u32>) {
         ends[0] = Some(EndReason::Closed);
     }
     let base = points.len();
-    if plus.end == EndReason::Rejoined {
-        rejoin(out, &mut plus, period / 2);
-    }
+    let located = plus.end != EndReason::Rejoined || rejoin(out, &mut plus, period / 2);
     found.extend(plus.found.iter().map(|f| (base + f.at, f.kind)));
     points.extend(plus.points);
     for (at, kind) in found {
@@ -362,7 +360,14 @@ fn record(out: &mut Continuation, w: Walked, parent: Option<u32>) {
         if let Some(reason) = end
             && !matches!(reason, EndReason::Range | EndReason::Closed)
         {
-            let detail = end_detail(reason, why, parent);
+            let detail = if located {
+                end_detail(reason, why, parent)
+            } else {
+                format!(
+                    "rejoined: meets an orbit of period {} whose doubling is on no followed branch; the branch ends at its last point before it",
+                    period / 2
+                )
+            };
             out.special.push(SpecialPoint { branch: id, point: at, kind: "end", detail });
         }
     }
@@ -372,8 +377,9 @@ fn record(out: &mut Continuation, w: Walked, parent: Option<u32>) {
 /// A doubled branch (period `2·half`) that rejoined an orbit of period `half`: the doubling
 /// there, among those located so far, whose orbit its last point is next to, is appended as its
 /// end (as an orbit of period `2·half`, from the strobe point nearest the last point), after
-/// the grazings located on the way to it; without one the branch ends at its last point.
-fn rejoin(out: &Continuation, w: &mut Walk, half: usize) {
+/// the grazings located on the way to it; without one (`false`) the branch ends at its last
+/// point.
+fn rejoin(out: &Continuation, w: &mut Walk, half: usize) -> bool {
     let prob = &out.problem;
     let a = w.points.last().expect("a walk has its start").clone();
     let mid = [0.5 * (a.y[0] + a.survey.points[half][0]), 0.5 * (a.y[1] + a.survey.points[half][1])];
@@ -396,8 +402,8 @@ fn rejoin(out: &Continuation, w: &mut Walk, half: usize) {
         })
         .filter(|c| c.0 < near)
         .min_by(|x, y| x.0.total_cmp(&y.0));
-    let Some((_, q, k)) = candidate else { return };
-    let (Ok(pd), Ok(mut end)) = (as_period(prob, q, 1, k), as_period(prob, q, 2, k)) else { return };
+    let Some((_, q, k)) = candidate else { return false };
+    let (Ok(pd), Ok(mut end)) = (as_period(prob, q, 1, k), as_period(prob, q, 2, k)) else { return false };
     end.fold_limit = Some(a.fold_test().signum() * f64::MIN_POSITIVE);
     // The grazings between the last point and the doubling, on the split coordinate.
     let e = pd.flip_vector();
@@ -417,6 +423,7 @@ fn rejoin(out: &Continuation, w: &mut Walk, half: usize) {
         }
     }
     w.points.push(end);
+    true
 }
 
 /// The `detail` of an `end` special point: the reason, and why the orbit could not be

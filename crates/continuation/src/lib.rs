@@ -4,15 +4,22 @@
 //! broken teeth allowed) across one model parameter, `gearbif continue` (SPEC §9):
 //!
 //! - [`job`]: the job file's `[continuation]` section, read with the sweep's located errors;
-//! - [`problem`]: the p-fold strobe map `F^p(y; λ)`, its monodromy matrix from the tangent
-//!   dynamics, `∂F^p/∂λ` by a central difference, and a survey of the continuous orbit (its
-//!   extremes, its crossings of each backlash edge, the extremum nearest each edge);
-//! - [`point`]: Newton's corrector on `F^p(y) − y = 0` with the arclength condition, the
+//! - [`problem`]: the p-fold strobe map `F^p(y; λ)` on the job's method (the exact one by
+//!   default), its monodromy matrix from the tangent dynamics, `∂F^p/∂λ` by a central
+//!   difference, and a survey of the continuous orbit (its extremes, its crossings of each
+//!   backlash edge, the extremum nearest each edge);
+//! - [`point`]: Newton's corrector on `F^p(y) − y = 0` with the arclength condition (or, next to
+//!   a period doubling, with the split condition that no orbit of half the period meets), the
 //!   multipliers, and the test functions `det(M − I)` (fold) and `det(M + I)` (period doubling);
-//! - [`walk`]: one direction of a branch, with an adaptive step; [`locate`]: its special points
-//!   (folds, period doublings, grazings, the ends of the range) to 1e-10 in the parameter;
-//! - [`branches`]: the first orbit, its branch both ways, and the doubled branches switched to;
+//! - [`walk`]: one direction of a branch, with a step control that cannot jump a turning point
+//!   and its closing segment tested; [`locate`]: its special points (folds, period doublings,
+//!   grazings, the ends of the range), each at its condition and to 1e-10 in the parameter;
+//! - [`branches`]: the first orbit, its branch both ways, and the doubled branches, started at
+//!   their doubling and counted as switched by identity (a branch begins or ends at it);
 //! - [`output`]: `branches.parquet`, `special_points.parquet` and `manifest.json`.
+//!
+//! What it finds does not depend on the step settings or the method
+//! (`tests/step_invariance.rs`).
 //!
 //! ```
 //! use gearbif_continuation::{ContinuationJob, continue_job};
