@@ -2,10 +2,11 @@
 //! temporary name and renamed, with the job's JSON in its metadata) and `manifest.json`, last.
 //! The directory is claimed first ([`crate::OutDir`]).
 
-use crate::branches::{Continuation, continue_job};
+use crate::branches::{Branch, Continuation, continue_job};
 use crate::error::ContinuationError;
 use crate::job::ContinuationJob;
 use crate::point::{Point, liouville_det};
+use crate::walk::EndReason;
 use gearbif_model::Regime;
 use gearbif_rundir::Engine;
 use gearbif_store::{BranchRow, BranchRows, OrbitColumns, ParquetSink, SpecialPointRows, temporary_path};
@@ -127,7 +128,7 @@ pub fn write(
             let lo = b.points.iter().map(|p| p.lambda).fold(f64::INFINITY, f64::min);
             let hi = b.points.iter().map(|p| p.lambda).fold(f64::NEG_INFINITY, f64::max);
             serde_json::json!({
-                "stable_segments": stable_segments(&b.points),
+                "stable_segments": stable_stretches(b),
                 "branch_id": b.id,
                 "parent_branch": b.parent,
                 "period": b.period,
@@ -155,6 +156,7 @@ pub fn write(
         "job_file": job_file,
         "engine": Engine::this(),
         "base_period": c.problem.base_period,
+        "method": c.problem.integrator.method.as_str(),
         "counts": { "branches": summary.branches, "points": points, "special_points": summary.special_points },
         "max_det_error": max_det_error,
         "seconds": seconds,
@@ -173,17 +175,40 @@ pub fn write(
     Ok(summary)
 }
 
-/// The parameter intervals `[first, last]` of the runs of stable points along a branch.
+/// Multipliers within this of the unit circle count as stable in [`stable_segments`]: the
+/// located folds and doublings that end a stretch (at `±1` to 1e-8, `+1` to 2e-8 at the
+/// doubling that begins a doubled branch).
+pub const MARGINAL: f64 = 1e-6;
+
+/// The parameter intervals `[first, last]` of the runs of stable points along a branch, each
+/// closed by the located fold or doubling where it ends.
 pub fn stable_segments(points: &[Point]) -> Vec<[f64; 2]> {
     let mut out: Vec<[f64; 2]> = Vec::new();
     let mut open = false;
     for p in points {
-        match (p.stable(), open) {
+        let stable = p.stable_within(MARGINAL);
+        match (stable, open) {
             (true, true) => out.last_mut().expect("a segment is open")[1] = p.lambda,
             (true, false) => out.push([p.lambda, p.lambda]),
             _ => {}
         }
-        open = p.stable();
+        open = stable;
+    }
+    out
+}
+
+/// [`stable_segments`] of a branch; on a closed one the stretch through its first point,
+/// split there, is one stretch.
+pub fn stable_stretches(b: &Branch) -> Vec<[f64; 2]> {
+    let mut out = stable_segments(&b.points);
+    let ends_stable = |i: usize| b.points[i].stable_within(MARGINAL);
+    if b.ends[1] == Some(EndReason::Closed)
+        && out.len() > 1
+        && ends_stable(0)
+        && ends_stable(b.points.len() - 1)
+    {
+        let last = out.pop().expect("more than one");
+        out[0] = [out[0][0].min(last[0]), out[0][1].max(last[1])];
     }
     out
 }
