@@ -2,7 +2,9 @@
 """A 40-digit arbiter for the ideal gear: the same piecewise-linear closed forms as the exact
 method, written the textbook way (particular solution plus homogeneous modes) in mpmath, where
 cancellation cannot hurt. Crossings are bracketed on a fine sample of each piece and solved to
-full precision. Prints the final state and the last strobe points as JSON.
+full precision. Prints the final state and the last strobe points as JSON; --strobe-out FILE
+also writes every strobe point n = 1 ... periods to 25 digits (the oracle of
+crates/model/tests/arbiter.rs, crates/model/tests/data/arbiter-fig4-300.txt).
 
     python3 scripts/exact_arbiter.py --x0 -9 --v0 1 --periods 300
 """
@@ -17,6 +19,7 @@ def main():
     ap.add_argument("--v0", type=float, required=True)
     ap.add_argument("--periods", type=int, required=True)
     ap.add_argument("--samples", type=int, default=256)
+    ap.add_argument("--strobe-out", help="also write every strobe point (n x v, 25 digits) to this file")
     args = ap.parse_args()
     omega, zeta, b0, b1, eta = mp.mpf("1.5"), mp.mpf("0.08"), mp.mpf(1), mp.mpf(4), mp.mpf(10)
     duty, kmax, kmin = mp.mpf("0.6"), mp.mpf(1), mp.mpf("0.5")
@@ -37,6 +40,7 @@ def main():
     tau = mp.mpf(0)
     contact = "drive" if x > 0 else ("back" if x < -eta else "gap")
     strobe = []
+    digits = []
     events = 0
     k = kmax
     for idx in range(len(switches) - 1):
@@ -85,9 +89,16 @@ def main():
                     contact = "drive" if e_ == 0 else "back"
         if t1 == f64(args.periods * P) or idx % 2 == 1:
             strobe.append([float(x), float(v)])
+            digits.append([mp.nstr(x, 25), mp.nstr(v, 25)])
         if t1 == f64(args.periods * P):
             break
-    print(json.dumps({"final": {"x": mp.nstr(x, 25), "v": mp.nstr(v, 25)}, "events": events, "strobe_tail": strobe[-8:]}))
+    out = {"final": {"x": mp.nstr(x, 25), "v": mp.nstr(v, 25)}, "events": events, "strobe_tail": strobe[-8:]}
+    if args.strobe_out:
+        with open(args.strobe_out, "w") as f:
+            f.write(f"# scripts/exact_arbiter.py --x0 {args.x0} --v0 {args.v0} --periods {args.periods}: n x v\n")
+            for n, (xs, vs) in enumerate(digits, 1):
+                f.write(f"{n} {xs} {vs}\n")
+    print(json.dumps(out))
 
 def piece(a, c, f0, f1, tau0, x0, v0):
     den = (a - 1) ** 2 + c ** 2

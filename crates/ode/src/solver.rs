@@ -189,7 +189,11 @@ impl<'a, const N: usize, S: System<N>> Integrator<'a, N, S> {
             let (h, t_new, clipped) = if self.t + 1.01 * h_proposed >= stop_at {
                 (stop_at - self.t, stop_at, true)
             } else {
-                (h_proposed, self.t + h_proposed, false)
+                // The step the stages take is the one the clock makes: `t + h` rounds, and a
+                // step of `h` booked as `fl(t + h) − t` would shift the forcing's phase against
+                // the state by up to half an ulp of `t` every step (the floor near 1e-11).
+                let t_new = self.t + h_proposed;
+                (t_new - self.t, t_new, false)
             };
             let resolution = 8.0 * f64::EPSILON * self.t.abs().max(1.0);
             if h <= resolution {
@@ -263,6 +267,7 @@ impl<'a, const N: usize, S: System<N>> Integrator<'a, N, S> {
                         {
                             h_ev -= e / rate;
                             t_ev = self.t + h_ev;
+                            h_ev = t_ev - self.t;
                             (y_ev, f_ev, _) = self.stage(h_ev, t_ev);
                         }
                         // The state handed on must be just past the boundary, as the system and
@@ -276,6 +281,7 @@ impl<'a, const N: usize, S: System<N>> Integrator<'a, N, S> {
                             let push = if rate < 0.0 { e / -rate } else { 0.0 };
                             h_ev = (h_ev + push + 4.0 * f64::EPSILON * t_ev.abs().max(1.0)).min(h);
                             t_ev = self.t + h_ev;
+                            h_ev = t_ev - self.t;
                             (y_ev, f_ev, _) = self.stage(h_ev, t_ev);
                         }
                         dense = self.dense_output(h_ev, t_ev, &y_ev, &f_ev);

@@ -82,3 +82,37 @@ fn work_grows_like_the_fifth_root_of_the_tolerance() {
     let ratio = e2 as f64 / e1 as f64;
     assert!((7.0..13.0).contains(&ratio), "work ratio {ratio:.2} over five decades, expected about 10");
 }
+
+/// `y' = cos t`, solution `sin t`: a forcing whose phase is read off the clock.
+struct Forced;
+impl System<1> for Forced {
+    fn rhs(&self, t: f64, _y: &[f64; 1], dy: &mut [f64; 1]) {
+        dy[0] = t.cos();
+    }
+}
+
+#[test]
+fn far_from_the_origin_the_steps_are_those_the_clock_makes() {
+    // At τ ≈ 2000 an ulp of τ is 2.3e-13. Each step must integrate exactly the span its clock
+    // advances, `fl(t + h) − t`, or the forcing's phase slips against the state by up to half
+    // an ulp per step, a random walk that floors the error near 1e-11 at tight tolerances.
+    for (t0, tol) in [(2000.0, 1e-12), (2000.0, 1e-13), (20000.0, 1e-13)] {
+        let t_end = t0 + 300.0;
+        let mut steps_ok = true;
+        let out = integrate(
+            &mut Forced,
+            t0,
+            [f64::sin(t0)],
+            t_end,
+            &Options::with_tolerances(tol, tol),
+            &mut |d: &gearbif_ode::Dense<1>| {
+                steps_ok &= d.h() == d.t1() - d.t0();
+                std::ops::ControlFlow::Continue(())
+            },
+        );
+        let err = (out.y[0] - t_end.sin()).abs();
+        // 1.2 and 3 times the tolerance; 12.5 times at 1e-12 when the clock slipped.
+        assert!(err < 5.0 * tol, "t0 {t0} tol {tol:e}: error {err:e}");
+        assert!(steps_ok, "every step's h is its clock span");
+    }
+}
