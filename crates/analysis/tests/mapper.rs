@@ -98,11 +98,14 @@ fn windows_of_a_noisy_run_are_labelled_against_the_ideal_gear() {
         stiffness: StiffnessParams { sigma_k: 0.1, ..Default::default() },
         ..Default::default()
     };
+    // Which windows jump is a property of one chaotic path, which any change of an integrator's
+    // rounding moves (realization 3 at Dormand–Prince's 1e-8 jumped until its steps were booked
+    // as the clock makes them): the exact method follows the path to round-off.
     let m = map_trajectory(
         &noisy,
-        3,
+        4,
         &spec(-9.0, -1.0, 100),
-        Options::default(),
+        gearbif_model::Integrator::exact(),
         &settings(true, 1000),
         Watch { early_stop: None, references: &references },
         |_, _, _| {},
