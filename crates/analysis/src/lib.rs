@@ -17,7 +17,7 @@
 //! - [`windows`]: windows of noisy trajectories labelled against the ideal gear's attractors,
 //!   and their jumps;
 //! - [`response`]: the impact regime, contact fractions, impacts, RMS and range of `x` over the
-//!   continuous trajectory (SPEC §10).
+//!   continuous trajectory (SPEC §10), summed from the [`moments`] of each step or piece.
 //!
 //! ```
 //! use gearbif_analysis::{label, tangent::run_tangent, Label, Thresholds};
@@ -44,6 +44,7 @@ pub mod features;
 pub mod label;
 pub mod mapper;
 pub mod matching;
+pub mod moments;
 pub mod periodic;
 pub mod response;
 pub mod tangent;

@@ -8,6 +8,8 @@
 //!   kind of piece (underdamped, critical, overdamped, gap), and its transition matrix;
 //! - [`piece`]: one piece's solution as an increment from its start;
 //! - [`crossing`]: the first edge crossing on a piece, by steps that cannot pass a root;
+//! - [`taylor`]: the Taylor expansion of a piece about a point, from the equation alone, for
+//!   the moments and extrema of `x` at the cost of one evaluation;
 //! - [`propagate`]: the driver, which walks the pieces, lands on every time event, switches
 //!   the contact at every crossing, carries the tangent dynamics as the product of the pieces'
 //!   transition matrices, and hands each piece to the observer as a [`Span`].
@@ -18,9 +20,11 @@ pub mod crossing;
 pub mod kernel;
 pub mod piece;
 mod propagate;
+pub mod taylor;
 
 pub use crossing::{Edge, Search, first_crossing};
 pub use kernel::Kernel;
 pub use piece::{Coefficients, Piece, PointOnPiece};
 pub use propagate::Span;
 pub(crate) use propagate::propagate;
+pub use taylor::Expansion;

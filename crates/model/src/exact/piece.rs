@@ -75,6 +75,11 @@ impl Piece {
         &self.kernel
     }
 
+    /// The constant and harmonic forcing `(f₀, f₁)` of the piece's equation.
+    pub fn forcing(&self) -> (f64, f64) {
+        (self.f0, self.f1)
+    }
+
     /// The amplitude `√(α² + β²)` of the harmonic part, which bounds `|x_h''|` and `|x_h'''|`.
     pub fn harmonic_amplitude(&self) -> f64 {
         self.alpha.hypot(self.beta)
@@ -90,6 +95,12 @@ impl Piece {
     /// The solution at `τ₀ + t` with its acceleration and homogeneous part.
     #[inline]
     pub fn point(&self, t: f64) -> PointOnPiece {
+        self.point_and_phase(t).0
+    }
+
+    /// [`Piece::point`] and `(cos φ, sin φ)` of the forcing's phase `φ = τ₀ + t + Θ` there.
+    #[inline]
+    pub(crate) fn point_and_phase(&self, t: f64) -> (PointOnPiece, [f64; 2]) {
         let k = &self.kernel;
         let (a, c) = (k.a, k.c);
         let (h, p) = k.hp(t);
@@ -104,12 +115,12 @@ impl Piece {
         let dvh = -self.alpha * dsin + self.beta * dcos;
         let x = self.x0 + ((h + c * p) * w0 + p * w1 + dxh);
         let v = self.v0 + ((-a * p * w0 + h * w1) + dvh);
-        let cos_phi = self.cos0 + dcos;
+        let (cos_phi, sin_phi) = (self.cos0 + dcos, self.sin0 + dsin);
         let acc = self.f0 + self.f1 * cos_phi - a * x - c * v;
         // z_v = v − v_h and z_v' = x'' + x_h.
-        let xh = self.alpha * (self.cos0 + dcos) + self.beta * (self.sin0 + dsin);
-        let vh = -self.alpha * (self.sin0 + dsin) + self.beta * (self.cos0 + dcos);
-        PointOnPiece { x, v, acc, w: [v - vh, acc + xh] }
+        let xh = self.alpha * cos_phi + self.beta * sin_phi;
+        let vh = -self.alpha * sin_phi + self.beta * cos_phi;
+        (PointOnPiece { x, v, acc, w: [v - vh, acc + xh] }, [cos_phi, sin_phi])
     }
 
     /// The solution at the start, from the initial state alone (no closed-form evaluation).
