@@ -63,3 +63,15 @@ fn dopri5_error_follows_its_tolerance_down_to_1e_13() {
         previous = err;
     }
 }
+#[test]
+fn the_exact_method_is_accurate_to_round_off() {
+    let reference = arbiter();
+    let exact = strobes(&Integrator::exact());
+    let (all, orbit, tail) =
+        (error(&exact, &reference, 1), error(&exact, &reference, 201), error(&exact, &reference, 293));
+    // A few ulps of |x| ≈ 10 on the orbit (the last 8 points: 8.9e-15); the transient amplifies
+    // the rounding about tenfold near n = 14 (2.5e-14).
+    assert!(tail <= 2e-14, "the last 8 points: {tail:e}");
+    assert!(orbit <= 1e-14, "on the orbit: {orbit:e}");
+    assert!(all <= 3e-14, "over all 300 periods: {all:e}");
+}

@@ -45,3 +45,27 @@ fn a_dip_costs_few_evaluations() {
     let out = flow::<2>(&p, 0, 1.2, [x, v], 1.8, Integrator::exact());
     assert!(out.stats.rhs_evals < 60, "{} evaluations for one near miss", out.stats.rhs_evals);
 }
+
+#[test]
+fn the_fig4_orbit_costs_at_most_11_evaluations_per_period() {
+    // 3000 periods from [−9, 1]: about 4 pieces and 2 edge crossings per period. The end of
+    // each piece is evaluated once and serves as its end state; the cubic bounds clear most
+    // pieces from their two ends and bracket most roots from a piece's start, and a Halley step
+    // whose error bound is below the time axis's resolution is taken without another
+    // evaluation. (17.3 per period before.)
+    let spec = gearbif_model::RunSpec {
+        x0: -9.0,
+        v0: 1.0,
+        transient: 0,
+        record: 3000,
+        section_phase: 0.0,
+        escape: 1e6,
+    };
+    let end =
+        gearbif_model::simulate::<2, _>(&ModelParams::default(), 0, &spec, Integrator::exact(), &mut |_| {
+            std::ops::ControlFlow::Continue(())
+        });
+    assert_eq!((end.stats.steps, end.stats.events), (11_989, 5_989), "the same pieces and crossings");
+    let per_period = end.stats.rhs_evals as f64 / 3000.0;
+    assert!(per_period <= 11.0, "{per_period} closed-form evaluations per period");
+}

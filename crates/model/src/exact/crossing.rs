@@ -63,31 +63,102 @@ fn edge_at(e: &Edge, p: &PointOnPiece) -> (f64, f64, f64) {
     (e.sign * (p.x - e.at), e.sign * p.v, e.sign * p.acc)
 }
 
+/// A step `s` after which `H` is certainly not positive, with `H'` negative all the way, from
+/// the cubic bounds `H(t+s) ≤ h + h1 s + h2 s²/2 + m3 s³/6` and
+/// `H'(t+s) ≤ h1 + h2 s + m3 s²/2` (`h1 < 0`); `None` if the local quadratic's root does not
+/// give one.
+fn cubic_bracket(h: f64, h1: f64, h2: f64, m3: f64) -> Option<f64> {
+    let newton = -h / h1;
+    let disc = 1.0 - 2.0 * h * h2 / (h1 * h1);
+    let guess = if disc > 0.0 { 2.0 * newton / (1.0 + disc.sqrt()) } else { newton };
+    [1.0, 1.02, 1.1, 1.3].into_iter().map(|f| f * guess).find(|&s| {
+        // H' ≤ h1 + h2 s + m3 s²/2 is convex in s: negative at both ends, negative between.
+        let upper = h + s * (h1 + s * (0.5 * h2 + s * m3 / 6.0));
+        let slope = h1 + s * (h2 + 0.5 * m3 * s);
+        upper <= 0.0 && slope < 0.0
+    })
+}
+
+/// A step `S ≤ rem` on which `H` has no root, from the cubic lower bound
+/// `H(t+s) ≥ h + h1 s + h2 s²/2 − m3 s³/6`: on `[0, S]` it is at least the parabola
+/// `h + h1 s − (max(−h2, 0) + m3 S/3) s²/2`, so `S` is certified where that parabola's first
+/// root reaches it. Where the trajectory curves away from the edge (`h2 > 0`) this steps much
+/// further than the bound on `|x''|` alone.
+fn cubic_step(h: f64, h1: f64, h2: f64, m3: f64, rem: f64) -> f64 {
+    let reach = |big: f64| parabola_step(h, h1, (-h2).max(0.0) + m3 * big / 3.0);
+    let first = reach(rem);
+    if first >= rem {
+        return rem;
+    }
+    // reach(S) falls as S grows: the largest S with reach(S) ≥ S lies in [first, rem].
+    let (mut lo, mut hi) = (first, rem);
+    for _ in 0..6 {
+        let mid = (lo * hi).sqrt();
+        if reach(mid) >= mid { lo = mid } else { hi = mid }
+    }
+    lo
+}
+
 /// The first positive root of `h + h1 s − m s²/2` (`h ≥ 0`): how far no root can lie.
 fn parabola_step(h: f64, h1: f64, m: f64) -> f64 {
     let disc = (h1 * h1 + 2.0 * m * h).sqrt();
     if h1 >= 0.0 { if m > 0.0 { (h1 + disc) / m } else { f64::INFINITY } } else { 2.0 * h / (disc - h1) }
 }
 
+/// What the search found, and its last evaluation: the state at the piece's end or at the
+/// crossing, which the caller would otherwise evaluate again.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Found {
+    pub search: Search,
+    /// `(t, point)` of the search's evaluation at the time it returns (the end for `Clear`, the
+    /// root for `Crossing`), if it made one there.
+    pub at: Option<(f64, PointOnPiece)>,
+}
+
+/// An edge function's value and slope at the piece's end, for the cover from the end.
+#[derive(Debug, Clone, Copy)]
+struct AtEnd {
+    h: f64,
+    h1: f64,
+}
+
 struct Searcher<'a> {
     piece: &'a Piece,
     evals: &'a mut u64,
+    /// `|x''| ≤ m2` on the whole piece (from its start, where the energy is largest).
+    m2: f64,
+    last: Option<(f64, PointOnPiece)>,
 }
 
 impl Searcher<'_> {
     fn eval(&mut self, t: f64) -> PointOnPiece {
         *self.evals += 1;
-        self.piece.point(t)
+        let p = self.piece.point(t);
+        self.last = Some((t, p));
+        p
     }
 
-    /// The root of a monotonically falling `H` on `[lo, hi]` (`H(lo) ≥ 0 ≥ H(hi)`), by Newton
-    /// safeguarded with bisection.
-    fn polish(&mut self, e: &Edge, mut lo: f64, mut hi: f64, mut t: f64) -> f64 {
-        let res = 2.0 * f64::EPSILON * (self.piece.tau0 + hi).abs().max(1.0);
-        t = t.clamp(lo, hi);
+    /// The resolution of the time axis near local time `t`.
+    fn res(&self, t: f64) -> f64 {
+        2.0 * f64::EPSILON * (self.piece.tau0 + t).abs().max(1.0)
+    }
+
+    /// The root of a monotonically falling `H` on `[lo, hi]` (`H(lo) ≥ 0 ≥ H(hi)`, `H' < 0`
+    /// throughout), starting from the point `p` at `t ∈ [lo, hi]`. Halley's step (the root of
+    /// the local quadratic) converges cubically; a step whose error bound
+    /// `M₃ s³ / (6 min|H'|)` is below the resolution of the time axis is accepted without
+    /// evaluating there: the caller's evaluation at the root is the state it needs anyway.
+    fn polish(
+        &mut self,
+        e: &Edge,
+        mut lo: f64,
+        mut hi: f64,
+        mut t: f64,
+        mut p: PointOnPiece,
+        m3: f64,
+    ) -> f64 {
         for _ in 0..100 {
-            let p = self.eval(t);
-            let (h, h1, _) = edge_at(e, &p);
+            let (h, h1, h2) = edge_at(e, &p);
             if h > 0.0 {
                 lo = t;
             } else if h < 0.0 {
@@ -95,30 +166,45 @@ impl Searcher<'_> {
             } else {
                 return t;
             }
-            let newton = t - h / h1;
-            let next = if h1 < 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
-            if (next - t).abs() <= res || hi - lo <= res {
-                return if h > 0.0 { next.min(hi) } else { t };
+            let res = self.res(hi);
+            if hi - lo <= res {
+                return if h < 0.0 { t } else { hi };
+            }
+            // The root of h + h1 s + h2 s²/2 next to Newton's (Newton's where it has none).
+            let newton = -h / h1;
+            let disc = 1.0 - 2.0 * h * h2 / (h1 * h1);
+            let s = if disc > 0.0 { 2.0 * newton / (1.0 + disc.sqrt()) } else { newton };
+            let next = t + s;
+            if !(h1 < 0.0 && next > lo && next < hi) {
+                t = 0.5 * (lo + hi);
+                p = self.eval(t);
+                continue;
+            }
+            // |H'| ≥ |h1| − M₂|Δt| across the bracket.
+            let slope = -h1 - self.m2 * (hi - lo);
+            if slope > 0.0 && m3 * s.abs().powi(3) / (6.0 * slope) <= 0.5 * res {
+                return next;
             }
             t = next;
+            p = self.eval(t);
         }
         hi
     }
 
     /// The minimum of a convex `H` on `[lo, hi]` with `H'(lo) < 0 < H'(hi)`: Newton on `H'`,
-    /// safeguarded with bisection.
-    fn minimum(&mut self, e: &Edge, mut lo: f64, mut hi: f64) -> (f64, f64) {
-        let res = 2.0 * f64::EPSILON * (self.piece.tau0 + hi).abs().max(1.0);
+    /// safeguarded with bisection. Returns `(t, H(t), point)` at the smallest value seen.
+    fn minimum(&mut self, e: &Edge, mut lo: f64, mut hi: f64) -> (f64, f64, PointOnPiece) {
+        let res = self.res(hi);
         let mut t = 0.5 * (lo + hi);
-        let mut best = (t, f64::INFINITY);
+        let mut best: Option<(f64, f64, PointOnPiece)> = None;
         for _ in 0..100 {
             let p = self.eval(t);
             let (h, h1, h2) = edge_at(e, &p);
-            if h < best.1 {
-                best = (t, h);
+            if best.is_none_or(|b| h < b.1) {
+                best = Some((t, h, p));
             }
             if h < 0.0 {
-                return (t, h);
+                break;
             }
             if h1 < 0.0 {
                 lo = t;
@@ -132,11 +218,14 @@ impl Searcher<'_> {
             }
             t = next;
         }
-        best
+        best.expect("one evaluation")
     }
 
     /// From the point `p` at `t` (with `rem` of the piece left): either a first root of edge
-    /// `e` (`Err(t_root)`), or a step `s` such that `e` has no root in `[t, t + s]`.
+    /// `e` (`Err(t_root)`), or a step `s` such that `e` has no root in `[t, t + s]`. `end` is
+    /// the edge at the piece's end, if evaluated: no root lies within the backward parabola's
+    /// reach of it.
+    #[allow(clippy::too_many_arguments)]
     fn advance(
         &mut self,
         e: &Edge,
@@ -145,93 +234,173 @@ impl Searcher<'_> {
         m2: f64,
         m3: f64,
         rem: f64,
+        end: Option<AtEnd>,
     ) -> Result<f64, f64> {
         let (h_raw, h1, h2) = edge_at(e, p);
         if h_raw <= 0.0 && (h1 < 0.0 || (h1 == 0.0 && h2 <= 0.0 && h_raw < 0.0)) {
             return Err(t); // On the edge and going through.
         }
         let h = h_raw.max(0.0);
-        if h1 < 0.0 && h1 * h1 >= 4.0 * m2 * h {
-            // Certified: H falls monotonically and is negative at t + 2H/|H'|.
-            let hi = t + 2.0 * h / -h1;
-            if hi - t > rem {
+        // Clear from the end backwards: H(L − r) ≥ H(L) − H'(L) r − M₂ r²/2 (M₂ of the start
+        // bounds |x''| on the whole piece).
+        let covered = |step: f64| match end {
+            Some(en) if en.h > 0.0 => step >= rem - parabola_step(en.h, -en.h1, self.m2),
+            _ => false,
+        };
+        if h1 < 0.0 && h1 * h1 >= 2.0 * m2 * h {
+            // Certified: H falls monotonically on [t, t + |H'|/M₂] and the upper parabola
+            // H + H's + M₂s²/2 reaches zero at s_up within it.
+            let s_up = 2.0 * h / (-h1 + (h1 * h1 - 2.0 * m2 * h).max(0.0).sqrt());
+            let s_lo = parabola_step(h, h1, m2);
+            if s_up > rem {
                 // The root lies past the piece's end only if H stays positive up to it.
-                let pe = self.eval(t + rem);
-                if edge_at(e, &pe).0 > 0.0 {
+                let h_end = match end {
+                    Some(en) => en.h,
+                    None => edge_at(e, &self.eval(t + rem)).0,
+                };
+                if h_end > 0.0 {
                     return Ok(rem);
                 }
-                return Err(self.polish(e, t, t + rem, t + h / -h1));
             }
-            return Err(self.polish(e, t, hi, t + h / -h1));
+            let hi = t + s_up.min(rem);
+            let t1 = t + s_lo.min(s_up.min(rem));
+            let first = self.halley_guess(h, h1, h2).clamp(s_lo, s_up.min(rem));
+            let start = if first > s_lo { t + first } else { t1 };
+            let q = self.eval(start);
+            return Err(self.polish(e, t + s_lo.min(rem), hi, start, q, m3));
         }
-        let step = parabola_step(h, h1, m2);
+        if h1 < 0.0
+            && let Some(s_up) = cubic_bracket(h, h1, h2, m3)
+            && s_up <= rem
+        {
+            // Certified by the cubic bounds: H falls monotonically on [t, t + s_up] and is not
+            // positive at its end, so the first root lies in [t + s_lo, t + s_up].
+            let s_lo = parabola_step(h, h1, m2).min(s_up);
+            let guess = self.halley_guess(h, h1, h2).clamp(s_lo, s_up);
+            let q = self.eval(t + guess);
+            return Err(self.polish(e, t + s_lo, t + s_up, t + guess, q, m3));
+        }
+        let step = parabola_step(h, h1, m2).max(cubic_step(h, h1, h2, m3, rem));
+        if covered(step) {
+            return Ok(rem);
+        }
         if h2 > 0.0 {
             let window = (h2 / (2.0 * m3)).min(rem);
             if window > step {
                 if h1 >= 0.0 {
-                    return Ok(window);
+                    // Convex and rising: clear across the window.
+                    return Ok(if covered(window) { rem } else { window });
                 }
                 let pe = self.eval(t + window);
                 let (he, he1, _) = edge_at(e, &pe);
                 if he1 <= 0.0 {
                     return if he < 0.0 {
-                        Err(self.polish(e, t, t + window, t + h / -h1))
+                        Err(self.polish(e, t, t + window, t + window, pe, m3))
                     } else {
                         Ok(window)
                     };
                 }
-                let (tm, hm) = self.minimum(e, t, t + window);
-                return if hm < 0.0 { Err(self.polish(e, t, tm, t + h / -h1)) } else { Ok(window) };
+                let (tm, hm, pm) = self.minimum(e, t, t + window);
+                return if hm < 0.0 { Err(self.polish(e, t, tm, tm, pm, m3)) } else { Ok(window) };
             }
         }
-        let res = 2.0 * f64::EPSILON * (self.piece.tau0 + t).abs().max(1.0);
-        if step <= res {
+        if step <= self.res(t) {
             // A tangency at round-off level that does not curve away: take it.
             return Err(t);
         }
         Ok(step.min(rem))
     }
+
+    /// The first root of `h + h1 s + h2 s²/2` (`h ≥ 0 > h1`), or Newton's step where none.
+    fn halley_guess(&self, h: f64, h1: f64, h2: f64) -> f64 {
+        let newton = -h / h1;
+        let disc = 1.0 - 2.0 * h * h2 / (h1 * h1);
+        if disc > 0.0 { 2.0 * newton / (1.0 + disc.sqrt()) } else { newton }
+    }
 }
 
 /// The first crossing of any of `edges` on `[0, len]` of `piece`; `evals` counts the
 /// closed-form evaluations.
-pub fn first_crossing(piece: &Piece, edges: &[Edge], len: f64, evals: &mut u64) -> Search {
+///
+/// The start alone may settle an edge: a root certified ahead (then polished), or a parabola
+/// step past the end. Otherwise the piece's end is evaluated once (the caller's end state, if
+/// the piece is clear) and each edge is cleared from both ends by the two parabolas under it;
+/// only what neither covers is walked.
+pub fn first_crossing(piece: &Piece, edges: &[Edge], len: f64, evals: &mut u64) -> Found {
+    let p0 = piece.start();
+    let (m2, m3) = bounds(piece, &p0);
+    let mut s = Searcher { piece, evals, m2, last: None };
     if edges.is_empty() {
-        return Search::Clear;
+        return Found { search: Search::Clear, at: None };
     }
-    let mut s = Searcher { piece, evals };
+    let found =
+        |search: Search, s: &Searcher<'_>, t: f64| Found { search, at: s.last.filter(|(tl, _)| *tl == t) };
+    // From the start alone: does every edge clear the piece, or does one fall through it?
+    let clears_from_start = edges.iter().all(|e| {
+        let (h, h1, _) = edge_at(e, &p0);
+        h > 0.0 && parabola_step(h, h1, m2) >= len
+    });
+    let falls_from_start = edges.iter().any(|e| {
+        let (h, h1, _) = edge_at(e, &p0);
+        h1 < 0.0 && h1 * h1 >= 2.0 * m2 * h.max(0.0) && 2.0 * h.max(0.0) / -h1 <= len
+    });
+    let mut ends = [None; 2];
+    let mut end_point = None;
+    if !falls_from_start || clears_from_start {
+        let pe = s.eval(len);
+        end_point = Some((len, pe));
+        if !(pe.x.is_finite() && pe.v.is_finite()) {
+            return Found { search: Search::Failed, at: None };
+        }
+        if clears_from_start {
+            return found(Search::Clear, &s, len);
+        }
+        for (slot, e) in ends.iter_mut().zip(edges) {
+            let (h, h1, _) = edge_at(e, &pe);
+            *slot = Some(AtEnd { h, h1 });
+        }
+    }
+    let mut roots: [Option<f64>; 2] = [None; 2];
     let mut t = 0.0;
+    let mut p = p0;
+    let (mut m2_here, mut m3_here) = (m2, m3);
     for _ in 0..MAX_ITERATIONS {
-        let p = if t == 0.0 { piece.start() } else { s.eval(t) };
         if !(p.x.is_finite() && p.v.is_finite()) {
-            return Search::Failed;
+            return Found { search: Search::Failed, at: None };
         }
         let rem = len - t;
         if rem <= 0.0 {
-            return Search::Clear;
+            return Found { search: Search::Clear, at: end_point.or(s.last.filter(|l| l.0 == len)) };
         }
-        let (m2, m3) = bounds(piece, &p);
         let mut safe = rem;
-        let mut root: Option<(usize, f64)> = None;
-        for e in edges {
-            match s.advance(e, t, &p, m2, m3, rem) {
+        for (k, (e, end)) in edges.iter().zip(ends).enumerate() {
+            // An edge's first root, once found, stays its first root: the walk goes on only to
+            // clear the other edges up to it.
+            if roots[k].is_some() {
+                continue;
+            }
+            match s.advance(e, t, &p, m2_here, m3_here, rem, end) {
                 Ok(step) => safe = safe.min(step),
-                Err(tr) => {
-                    if root.is_none_or(|r| tr < r.1) {
-                        root = Some((e.index, tr));
-                    }
-                }
+                Err(tr) => roots[k] = Some(tr),
             }
         }
+        let root = edges
+            .iter()
+            .zip(roots)
+            .filter_map(|(e, r)| r.map(|tr| (e.index, tr)))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
         if let Some((index, tr)) = root
             && tr <= t + safe
         {
-            return Search::Crossing { index, t: tr.max(0.0) };
+            let tr = tr.max(0.0);
+            return found(Search::Crossing { index, t: tr }, &s, tr);
         }
         if safe >= rem {
-            return Search::Clear;
+            return Found { search: Search::Clear, at: end_point.or(s.last.filter(|l| l.0 == len)) };
         }
         t += safe;
+        p = s.eval(t);
+        (m2_here, m3_here) = bounds(piece, &p);
     }
-    Search::Failed
+    Found { search: Search::Failed, at: None }
 }

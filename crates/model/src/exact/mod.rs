@@ -22,7 +22,7 @@ pub mod piece;
 mod propagate;
 pub mod taylor;
 
-pub use crossing::{Edge, Search, first_crossing};
+pub use crossing::{Edge, Found, Search, first_crossing};
 pub use kernel::Kernel;
 pub use piece::{Coefficients, Piece, PointOnPiece};
 pub use propagate::Span;

@@ -17,9 +17,10 @@ pub struct Span<const N: usize> {
 }
 
 impl<const N: usize> Span<N> {
-    fn new(piece: Piece, t1: f64, y0: [f64; N]) -> Self {
+    /// The span to `t1`, whose `(x, v)` there is `end` if already evaluated.
+    fn new(piece: Piece, t1: f64, y0: [f64; N], end: Option<[f64; 2]>) -> Self {
         let mut s = Span { piece, t1, y0, y1: y0 };
-        s.y1 = s.state(t1 - piece.tau0);
+        s.y1 = s.state_from(t1 - piece.tau0, end);
         s
     }
 
@@ -51,7 +52,11 @@ impl<const N: usize> Span<N> {
     }
 
     fn state(&self, dt: f64) -> [f64; N] {
-        let [x, v] = self.piece.state(dt);
+        self.state_from(dt, None)
+    }
+
+    fn state_from(&self, dt: f64, xv: Option<[f64; 2]>) -> [f64; N] {
+        let [x, v] = xv.unwrap_or_else(|| self.piece.state(dt));
         let mut y = self.y0;
         y[0] = x;
         y[1] = v;
@@ -139,14 +144,18 @@ fn run<const N: usize, S: GearSystem<N>, O: StepObserver<N>>(
         if stop > *t {
             let (coef, edges, n_edges) = sys.gear().linear_piece();
             let piece = Piece::new(&coef, *t, y[0], y[1]);
-            let (t_new, event) =
-                match first_crossing(&piece, &edges[..n_edges], stop - *t, &mut stats.rhs_evals) {
-                    Search::Clear => (stop, None),
-                    Search::Crossing { index, t: dt } => ((*t + dt).min(stop), Some(index)),
-                    Search::Failed => return Status::StepUnderflow,
-                };
-            let span = Span::new(piece, t_new, *y);
-            stats.rhs_evals += 1;
+            let found = first_crossing(&piece, &edges[..n_edges], stop - *t, &mut stats.rhs_evals);
+            let (t_new, event) = match found.search {
+                Search::Clear => (stop, None),
+                Search::Crossing { index, t: dt } => ((*t + dt).min(stop), Some(index)),
+                Search::Failed => return Status::StepUnderflow,
+            };
+            // The search's last evaluation is the end state when it was made at the end.
+            let end = found.at.filter(|(dt, _)| *dt == t_new - piece.tau0).map(|(_, p)| [p.x, p.v]);
+            if end.is_none() {
+                stats.rhs_evals += 1;
+            }
+            let span = Span::new(piece, t_new, *y, end);
             stats.steps += 1;
             let flow = observer.step(&Step::Exact(&span));
             *t = t_new;
