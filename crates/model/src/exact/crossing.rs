@@ -80,21 +80,39 @@ fn cubic_bracket(h: f64, h1: f64, h2: f64, m3: f64) -> Option<f64> {
 }
 
 /// A step `S ≤ rem` on which `H` has no root, from the cubic lower bound
-/// `H(t+s) ≥ h + h1 s + h2 s²/2 − m3 s³/6`: on `[0, S]` it is at least the parabola
-/// `h + h1 s − (max(−h2, 0) + m3 S/3) s²/2`, so `S` is certified where that parabola's first
-/// root reaches it. Where the trajectory curves away from the edge (`h2 > 0`) this steps much
-/// further than the bound on `|x''|` alone.
+/// `H(t+s) ≥ h + h1 s + h2 s²/2 − m3 s³/6 ≥ C(s) = h + h1 s − m0 s²/2 − m3 s³/6`
+/// (`m0 = max(−h2, 0)`). Where the curvature is known this steps much further than the bound
+/// on `|x''|` alone.
 fn cubic_step(h: f64, h1: f64, h2: f64, m3: f64, rem: f64) -> f64 {
-    let reach = |big: f64| parabola_step(h, h1, (-h2).max(0.0) + m3 * big / 3.0);
-    let first = reach(rem);
-    if first >= rem {
+    // C is concave with C(0) = h ≥ 0: H has no root before C's one positive root. A chord under a concave function meets zero before it does, so regula falsi
+    // from the left is a certified lower bound at every iterate; Newton from the right, which
+    // stays right of the root, narrows the bracket.
+    let m0 = (-h2).max(0.0);
+    let c = |s: f64| h + s * (h1 - s * (0.5 * m0 + s * m3 / 6.0));
+    let dc = |s: f64| h1 - s * (m0 + 0.5 * m3 * s);
+    let mut hi = rem;
+    let mut c_hi = c(hi);
+    if c_hi >= 0.0 {
         return rem;
     }
-    // reach(S) falls as S grows: the largest S with reach(S) ≥ S lies in [first, rem].
-    let (mut lo, mut hi) = (first, rem);
+    let (mut lo, mut c_lo) = (0.0, h);
     for _ in 0..6 {
-        let mid = (lo * hi).sqrt();
-        if reach(mid) >= mid { lo = mid } else { hi = mid }
+        let chord = lo + c_lo * (hi - lo) / (c_lo - c_hi);
+        let c_ch = c(chord);
+        if c_ch >= 0.0 {
+            (lo, c_lo) = (chord, c_ch);
+        }
+        let slope = dc(hi);
+        if slope < 0.0 {
+            let newton = hi - c_hi / slope;
+            if newton > lo && newton < hi {
+                hi = newton;
+                c_hi = c(hi);
+            }
+        }
+        if c_hi >= 0.0 {
+            return hi;
+        }
     }
     lo
 }

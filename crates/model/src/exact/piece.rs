@@ -39,6 +39,8 @@ pub struct Piece {
     /// The harmonic particular solution `α cos φ + β sin φ`.
     alpha: f64,
     beta: f64,
+    /// `√(α² + β²)`, which every bound of the crossing search uses.
+    amplitude: f64,
     cos0: f64,
     sin0: f64,
     /// `w = z'(τ₀)`: the homogeneous part's velocity and acceleration at the start.
@@ -68,7 +70,8 @@ impl Piece {
         let vh0 = -alpha * sin0 + beta * cos0;
         let zv = v0 - vh0;
         let w = [zv, f0 - a * (x0 - xh0) - c * zv];
-        Piece { tau0, x0, v0, kernel: Kernel::new(a, c), f0, f1, alpha, beta, cos0, sin0, w }
+        let amplitude = alpha.hypot(beta);
+        Piece { tau0, x0, v0, kernel: Kernel::new(a, c), f0, f1, alpha, beta, amplitude, cos0, sin0, w }
     }
 
     pub fn kernel(&self) -> &Kernel {
@@ -82,7 +85,7 @@ impl Piece {
 
     /// The amplitude `√(α² + β²)` of the harmonic part, which bounds `|x_h''|` and `|x_h'''|`.
     pub fn harmonic_amplitude(&self) -> f64 {
-        self.alpha.hypot(self.beta)
+        self.amplitude
     }
 
     /// `(x, v)` at `τ₀ + t`.
