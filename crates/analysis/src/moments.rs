@@ -125,43 +125,53 @@ fn even_integrals(e: &Expansion) -> (f64, f64) {
 const MAX_WALK: usize = 200;
 
 /// Widens `[lo, hi]` by `x` at every root of `dx/du` inside `(−1, 1)`.
+///
+/// With `H = |p'|` from a point: `|H''| ≤ b3` gives a parabola step that cannot pass a root,
+/// and `|H'''| ≤ b4` a cubic bracket where `H` falls monotonically to one. Most stretches have
+/// no interior extremum: the parabola steps from both ends meet at once.
 fn interior_extrema(e: &Expansion, lo: &mut f64, hi: &mut f64) {
     let c = &e.coef[..e.len];
-    // |d³x/du³| ≤ b3 on |u| ≤ 1.
-    let b3 =
-        c.iter().enumerate().skip(3).map(|(k, ck)| (k * (k - 1) * (k - 2)) as f64 * ck.abs()).sum::<f64>()
-            * (1.0 + 1e-12)
-            + 1e-300;
+    let pad = 1.0 + 1e-12;
+    // |d³x/du³| ≤ b3 and |d⁴x/du⁴| ≤ b4 on |u| ≤ 1.
+    let (mut b3, mut b4) = (1e-300, 1e-300);
+    for (k, ck) in c.iter().enumerate().skip(3) {
+        let f3 = (k * (k - 1) * (k - 2)) as f64 * ck.abs();
+        b3 += f3;
+        b4 += f3 * (k as f64 - 3.0);
+    }
+    (b3, b4) = (b3 * pad, b4 * pad);
     let mut take = |u: f64| {
         let x = e.x(u);
         *lo = lo.min(x);
         *hi = hi.max(x);
     };
+    // No root within the backward parabola's reach of u = 1.
+    let [e1, e2, _] = e.derivatives(1.0);
+    let tail = if e1 != 0.0 { parabola_step(e1.abs(), -e1.signum() * e2, b3) } else { 0.0 };
     // A root closer than this to the last one is the same root, up to rounding.
     let res = 4.0 * f64::EPSILON;
     let mut u = -1.0;
     for _ in 0..MAX_WALK {
-        let (d1, d2) = e.slope_and_curvature(u);
+        let [d1, d2, d3] = e.derivatives(u);
         let sg = if d1 >= 0.0 { 1.0 } else { -1.0 };
-        let (h, h1) = (d1.abs(), sg * d2);
-        if h1 < 0.0 && h1 * h1 >= 2.0 * b3 * h {
-            // x' falls monotonically to zero within [u, u + s]: the upper parabola's root.
-            let s = h / (0.5 * (-h1 + (h1 * h1 - 2.0 * b3 * h).max(0.0).sqrt()));
-            let end = (u + s).min(1.0);
-            let he = sg * e.slope_and_curvature(end).0;
-            if he > 0.0 {
-                if u + s >= 1.0 {
-                    return; // Past the end of the stretch before it reaches zero.
-                }
-                u = end; // Rounding kept it positive: go on from there.
-                continue;
+        let (h, h1, h2) = (d1.abs(), sg * d2, sg * d3);
+        if h1 < 0.0
+            && let Some(s_up) = cubic_bracket(h, h1, h2, b4)
+        {
+            // H falls monotonically to zero within [u, u + s_up].
+            let end = u + s_up;
+            if end >= 1.0 && sg * e1 > 0.0 {
+                return; // It reaches zero only past the end of the stretch.
             }
-            let root = newton_root(e, sg, u, end);
+            let root = newton_root(e, sg, u, end.min(1.0));
             take(root);
             u = root + res;
             continue;
         }
         let step = parabola_step(h, h1, b3);
+        if u + step >= 1.0 - tail {
+            return;
+        }
         if step <= res {
             // Stationary to rounding without a certified crossing: an extremum (or a flat
             // inflection) at u.
@@ -170,10 +180,21 @@ fn interior_extrema(e: &Expansion, lo: &mut f64, hi: &mut f64) {
             continue;
         }
         u += step;
-        if u >= 1.0 {
-            return;
-        }
     }
+}
+
+/// A step `s` after which `H` is certainly not positive, with `H'` negative all the way, from
+/// `H(u+s) ≤ h + h1 s + h2 s²/2 + b s³/6` and `H'(u+s) ≤ h1 + h2 s + b s²/2` (`h1 < 0`), tried
+/// at the local quadratic's root and a little past it.
+fn cubic_bracket(h: f64, h1: f64, h2: f64, b: f64) -> Option<f64> {
+    let newton = -h / h1;
+    let disc = 1.0 - 2.0 * h * h2 / (h1 * h1);
+    let guess = if disc > 0.0 { 2.0 * newton / (1.0 + disc.sqrt()) } else { newton };
+    [1.0, 1.02, 1.1, 1.3].into_iter().map(|f| f * guess).find(|&s| {
+        let upper = h + s * (h1 + s * (0.5 * h2 + s * b / 6.0));
+        let slope = h1 + s * (h2 + 0.5 * b * s);
+        upper <= 0.0 && slope < 0.0
+    })
 }
 
 /// The root of `σ·dx/du` (positive at `lo`, not positive at `hi`, monotone between) by Newton

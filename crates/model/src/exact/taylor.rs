@@ -49,6 +49,18 @@ impl Expansion {
         // Horner on Σ k e_k u^{k−1} carries its derivative along in d2.
         (d1, d2)
     }
+
+    /// The first three derivatives `d/du`, `d²/du²`, `d³/du³` at `u`.
+    #[inline]
+    pub fn derivatives(&self, u: f64) -> [f64; 3] {
+        let (mut d1, mut d2, mut d3) = (0.0, 0.0, 0.0);
+        for k in (1..self.len).rev() {
+            d3 = d3 * u + 2.0 * d2;
+            d2 = d2 * u + d1;
+            d1 = d1 * u + k as f64 * self.coef[k];
+        }
+        [d1, d2, d3]
+    }
 }
 
 impl Piece {
