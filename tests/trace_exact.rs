@@ -53,7 +53,9 @@ fn every_variant_traces_with_the_exact_method_as_with_dopri5() {
         assert_eq!(exact["final"]["tau"], dopri["final"]["tau"]);
         for k in ["x", "v"] {
             let (a, b) = (exact["final"][k].as_f64().unwrap(), dopri["final"][k].as_f64().unwrap());
-            assert!((a - b).abs() < 1e-6 * a.abs().max(1.0), "{variant:?}: final {k} {a} vs {b}");
+            // Both to round-off or to 1e-12 after 12 periods of a chaotic start: 1e-10 leaves
+            // room for chaos's amplification, not for an error of either method.
+            assert!((a - b).abs() < 1e-10 * a.abs().max(1.0), "{variant:?}: final {k} {a} vs {b}");
         }
         assert!(
             exact["rhs_evals"].as_u64().unwrap() * 10 < dopri["rhs_evals"].as_u64().unwrap(),
@@ -104,11 +106,11 @@ fn dense_series_come_from_the_closed_form() {
         assert_eq!(s["status"], "ok");
         xs(&out)
     };
-    let (exact, dopri) = (series("exact", "1e-8"), series("dopri5", "1e-11"));
+    let (exact, dopri) = (series("exact", "1e-8"), series("dopri5", "1e-12"));
     assert_eq!(exact.len(), 629, "every 0.05 over 5 periods");
     assert_eq!(exact.len(), dopri.len());
     let worst = exact.iter().zip(&dopri).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-    assert!(worst < 1e-8, "the series differ by {worst:e}");
+    assert!(worst < 1e-10, "the series differ by {worst:e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
