@@ -130,16 +130,7 @@ const MAX_WALK: usize = 200;
 /// and `|H'''| ≤ b4` a cubic bracket where `H` falls monotonically to one. Most stretches have
 /// no interior extremum: the parabola steps from both ends meet at once.
 fn interior_extrema(e: &Expansion, lo: &mut f64, hi: &mut f64) {
-    let c = &e.coef[..e.len];
-    let pad = 1.0 + 1e-12;
-    // |d³x/du³| ≤ b3 and |d⁴x/du⁴| ≤ b4 on |u| ≤ 1.
-    let (mut b3, mut b4) = (1e-300, 1e-300);
-    for (k, ck) in c.iter().enumerate().skip(3) {
-        let f3 = (k * (k - 1) * (k - 2)) as f64 * ck.abs();
-        b3 += f3;
-        b4 += f3 * (k as f64 - 3.0);
-    }
-    (b3, b4) = (b3 * pad, b4 * pad);
+    let [b3, b4] = e.bounds;
     let mut take = |u: f64| {
         let x = e.x(u);
         *lo = lo.min(x);
@@ -317,9 +308,7 @@ mod tests {
     }
 
     fn expansion(coef: &[f64]) -> Expansion {
-        let mut e = Expansion { coef: [0.0; gearbif_model::exact::taylor::MAX_TERMS], len: coef.len() };
-        e.coef[..coef.len()].copy_from_slice(coef);
-        e
+        Expansion::from_coefficients(coef)
     }
 
     #[test]

@@ -29,9 +29,24 @@ pub const REACH: f64 = 2.0;
 pub struct Expansion {
     pub coef: [f64; MAX_TERMS],
     pub len: usize,
+    /// Bounds of `|d³x/du³|` and `|d⁴x/du⁴|` on `|u| ≤ 1`.
+    pub bounds: [f64; 2],
 }
 
 impl Expansion {
+    /// The polynomial `Σ coef[k] uᵏ`, its bounds from the coefficients themselves.
+    pub fn from_coefficients(coefficients: &[f64]) -> Expansion {
+        let mut coef = [0.0; MAX_TERMS];
+        coef[..coefficients.len()].copy_from_slice(coefficients);
+        let (mut b3, mut b4) = (0.0, 0.0);
+        for (k, ck) in coefficients.iter().enumerate().skip(3) {
+            let f3 = (k * (k - 1) * (k - 2)) as f64 * ck.abs();
+            b3 += f3;
+            b4 += f3 * (k as f64 - 3.0);
+        }
+        Expansion { coef, len: coefficients.len(), bounds: [b3 + 1e-300, b4 + 1e-300] }
+    }
+
     /// `x` at `u`.
     #[inline]
     pub fn x(&self, u: f64) -> f64 {
@@ -102,7 +117,22 @@ impl Piece {
             }
             g *= half / (kf + 3.0);
         }
-        Expansion { coef, len }
+        Expansion { coef, len, bounds: self.derivative_bounds(half) }
+    }
+
+    /// Bounds of `|d³x/du³|` and `|d⁴x/du⁴|` for `u = (τ − t*)/L`, anywhere on the piece: the
+    /// harmonic part's derivatives are at most its amplitude, and the homogeneous part's
+    /// energies `u⁽ᵏ⁺¹⁾² + a u⁽ᵏ⁾²` (`u = z_v`) only fall from the piece's start on.
+    fn derivative_bounds(&self, half: f64) -> [f64; 2] {
+        let (a, c) = (self.kernel().a, self.kernel().c);
+        let r = self.harmonic_amplitude();
+        let [u, du] = self.start().w;
+        let ddu = -c * du - a * u;
+        let dddu = -c * ddu - a * du;
+        let m3 = r + (ddu * ddu + a * du * du).sqrt();
+        let m4 = r + (dddu * dddu + a * ddu * ddu).sqrt();
+        let pad = 1.0 + 1e-12;
+        [m3 * half.powi(3) * pad + 1e-300, m4 * half.powi(4) * pad + 1e-300]
     }
 }
 
