@@ -18,6 +18,7 @@
 //! piece's stiffness.
 
 use gearbif_model::Step;
+use gearbif_model::exact::crossing::{cubic_bracket, parabola_step};
 use gearbif_model::exact::{Expansion, Span};
 use gearbif_ode::Dense;
 use gearbif_ode::roots::illinois;
@@ -174,20 +175,6 @@ fn interior_extrema(e: &Expansion, lo: &mut f64, hi: &mut f64) {
     }
 }
 
-/// A step `s` after which `H` is certainly not positive, with `H'` negative all the way, from
-/// `H(u+s) ≤ h + h1 s + h2 s²/2 + b s³/6` and `H'(u+s) ≤ h1 + h2 s + b s²/2` (`h1 < 0`), tried
-/// at the local quadratic's root and a little past it.
-fn cubic_bracket(h: f64, h1: f64, h2: f64, b: f64) -> Option<f64> {
-    let newton = -h / h1;
-    let disc = 1.0 - 2.0 * h * h2 / (h1 * h1);
-    let guess = if disc > 0.0 { 2.0 * newton / (1.0 + disc.sqrt()) } else { newton };
-    [1.0, 1.02, 1.1, 1.3].into_iter().map(|f| f * guess).find(|&s| {
-        let upper = h + s * (h1 + s * (0.5 * h2 + s * b / 6.0));
-        let slope = h1 + s * (h2 + 0.5 * b * s);
-        upper <= 0.0 && slope < 0.0
-    })
-}
-
 /// The root of `σ·dx/du` (positive at `lo`, not positive at `hi`, monotone between) by Newton
 /// safeguarded with bisection.
 fn newton_root(e: &Expansion, sg: f64, mut lo: f64, mut hi: f64) -> f64 {
@@ -208,12 +195,6 @@ fn newton_root(e: &Expansion, sg: f64, mut lo: f64, mut hi: f64) -> f64 {
         u = next;
     }
     u
-}
-
-/// The first positive root of `h + h1 s − m s²/2` (`h ≥ 0`).
-fn parabola_step(h: f64, h1: f64, m: f64) -> f64 {
-    let disc = (h1 * h1 + 2.0 * m * h).sqrt();
-    if h1 >= 0.0 { (h1 + disc) / m } else { 2.0 * h / (disc - h1) }
 }
 
 /// `∫_a^b Σ_k p_k θ^k dθ`, by Horner on the antiderivative.

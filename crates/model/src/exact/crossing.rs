@@ -67,7 +67,7 @@ fn edge_at(e: &Edge, p: &PointOnPiece) -> (f64, f64, f64) {
 /// the cubic bounds `H(t+s) ≤ h + h1 s + h2 s²/2 + m3 s³/6` and
 /// `H'(t+s) ≤ h1 + h2 s + m3 s²/2` (`h1 < 0`); `None` if the local quadratic's root does not
 /// give one.
-fn cubic_bracket(h: f64, h1: f64, h2: f64, m3: f64) -> Option<f64> {
+pub fn cubic_bracket(h: f64, h1: f64, h2: f64, m3: f64) -> Option<f64> {
     let newton = -h / h1;
     let disc = 1.0 - 2.0 * h * h2 / (h1 * h1);
     let guess = if disc > 0.0 { 2.0 * newton / (1.0 + disc.sqrt()) } else { newton };
@@ -118,7 +118,7 @@ fn cubic_step(h: f64, h1: f64, h2: f64, m3: f64, rem: f64) -> f64 {
 }
 
 /// The first positive root of `h + h1 s − m s²/2` (`h ≥ 0`): how far no root can lie.
-fn parabola_step(h: f64, h1: f64, m: f64) -> f64 {
+pub fn parabola_step(h: f64, h1: f64, m: f64) -> f64 {
     let disc = (h1 * h1 + 2.0 * m * h).sqrt();
     if h1 >= 0.0 { if m > 0.0 { (h1 + disc) / m } else { f64::INFINITY } } else { 2.0 * h / (disc - h1) }
 }
