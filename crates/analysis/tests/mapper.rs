@@ -99,17 +99,22 @@ fn windows_of_a_noisy_run_are_labelled_against_the_ideal_gear() {
         ..Default::default()
     };
     // Which windows jump is a property of one chaotic path, which any change of an integrator's
-    // rounding moves (realization 3 at Dormand–Prince's 1e-8 jumped until its steps were booked
-    // as the clock makes them): the exact method follows the path to round-off.
-    let m = map_trajectory(
-        &noisy,
-        4,
-        &spec(-9.0, -1.0, 100),
-        gearbif_model::Integrator::exact(),
-        &settings(true, 1000),
-        Watch { early_stop: None, references: &references },
-        |_, _, _| {},
-    );
+    // rounding moves: so the first of a few realizations that jumps is taken, and there must be
+    // one (the exact method follows each path to round-off).
+    let jumping = (0..8).find_map(|realization| {
+        let m = map_trajectory(
+            &noisy,
+            realization,
+            &spec(-9.0, -1.0, 100),
+            gearbif_model::Integrator::exact(),
+            &settings(true, 1000),
+            Watch { early_stop: None, references: &references },
+            |_, _, _| {},
+        );
+        let regular = m.windows.iter().filter(|w| w.kind == WindowKind::Regular).count();
+        (regular > 0 && regular < m.windows.len()).then_some(m)
+    });
+    let m = jumping.expect("one of 8 realizations at sigma_k = 0.1 jumps between the attractors");
     assert_eq!(m.windows.len(), 10);
     let j = m.jumps.unwrap();
     // σ_k = 0.1 from the chaotic side: this realization jumps between the ideal gear's chaotic
