@@ -61,7 +61,7 @@ fn the_ideal_gear_is_periodic_from_one_side_and_chaotic_from_the_other() {
     assert_eq!(label(&chaotic.points, Some(&chaotic.logs), &th), (Label::Chaotic, None));
     // λ_max against Benettin's two-trajectory estimate along the same 600 periods: a neighbour
     // 1e-8 away, followed one period at a time and pulled back to 1e-8 along the separation.
-    let b = two_trajectory_lyapunov(&p, chaotic.points[0], 600, 1e-8);
+    let b = two_trajectory_lyapunov(&p, &chaotic.points, 1e-8);
     assert!(c1 > 0.02 && (c1 - b).abs() < 3e-3, "λ_max = {c1} from QR, {b} from two trajectories");
     assert!((c2 - (-2.0 * p.zeta / p.omega - c1)).abs() < 1e-6, "λ_min = {c2}");
 }
@@ -86,16 +86,20 @@ fn one_period(p: &ModelParams, y: [f64; 2]) -> [f64; 2] {
 /// The largest Lyapunov exponent per unit τ by two nearby trajectories (Benettin et al. 1976),
 /// without the tangent dynamics: the mean log growth of a separation `d0`, renormalised every
 /// period. The first strobe point is `y0`, the first step `y0 → F(y0)`.
-fn two_trajectory_lyapunov(p: &ModelParams, y0: [f64; 2], periods: usize, d0: f64) -> f64 {
-    let (mut y, mut z) = (y0, [y0[0] + d0, y0[1]]);
+fn two_trajectory_lyapunov(p: &ModelParams, path: &[[f64; 2]], d0: f64) -> f64 {
+    // Each period starts from the tangent run's own strobe point, so that both estimates follow
+    // one path (an independent integration of a chaotic path parts from it within a few hundred
+    // periods, and its finite-time exponent differs by its sampling error).
+    let mut sep = [1.0, 0.0];
     let mut sum = 0.0;
-    for _ in 0..periods {
-        y = one_period(p, y);
-        z = one_period(p, z);
+    let periods = path.len() - 1;
+    for y0 in &path[..periods] {
+        let y = one_period(p, *y0);
+        let z = one_period(p, [y0[0] + d0 * sep[0], y0[1] + d0 * sep[1]]);
         let (dx, dv) = (z[0] - y[0], z[1] - y[1]);
         let d = dx.hypot(dv);
         sum += (d / d0).ln();
-        z = [y[0] + dx * d0 / d, y[1] + dv * d0 / d];
+        sep = [dx / d, dv / d];
     }
     sum / (periods as f64 * TAU)
 }
