@@ -80,6 +80,8 @@ pub struct Gear<const N: usize> {
     stiffness: StiffnessStream,
     piece: Segment,
     contact: Contact,
+    /// The clamps of the pieces in force so far, the current one included.
+    clamped: u64,
 }
 
 impl<const N: usize> Gear<N> {
@@ -100,6 +102,7 @@ impl<const N: usize> Gear<N> {
             eta: params.eta,
             theta: params.theta,
             stiffness,
+            clamped: piece.clamps as u64,
             piece,
             contact: Contact::of(x0, params.eta),
         }
@@ -115,9 +118,17 @@ impl<const N: usize> Gear<N> {
         self.contact
     }
 
-    /// How often amplitude noise was clamped at zero so far.
+    /// How often amplitude noise was clamped at zero in the stiffness pieces this gear has had in
+    /// force: its own clamps, from the piece that covers its start time (never those of the
+    /// cycles a continued stream draws before it, issue #19) to the current one.
     pub fn clamped(&self) -> u64 {
-        self.stiffness.clamped()
+        self.clamped
+    }
+
+    /// [`Gear::clamped`] of a trajectory that ended at `t`: a piece switched to at `t` itself
+    /// (an integration stopped on a stiffness switch) was never used.
+    pub fn clamped_until(&self, t: f64) -> u64 {
+        if self.piece.start >= t { self.clamped - self.piece.clamps as u64 } else { self.clamped }
     }
 
     /// The trace of the Jacobian, `−2ζ/ω`, whatever the mode: the sum of the Lyapunov exponents.
@@ -179,6 +190,7 @@ impl<const N: usize> System<N> for Gear<N> {
 
     fn apply_time_event(&mut self, _t: f64, _y: &mut [f64; N]) -> ControlFlow<()> {
         self.piece = self.stiffness.next_segment();
+        self.clamped += self.piece.clamps as u64;
         ControlFlow::Continue(())
     }
 

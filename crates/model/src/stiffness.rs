@@ -20,6 +20,9 @@ pub struct Segment {
     pub start: f64,
     pub end: f64,
     pub k: f64,
+    /// The high phases in it whose amplitude was clamped at zero (equal neighbours are merged,
+    /// so a piece may hold more than one).
+    pub clamps: u32,
 }
 
 /// One mesh cycle before it is cut into pieces.
@@ -28,6 +31,8 @@ struct Cycle {
     j: i64,
     start: f64,
     k_hi: f64,
+    /// `k_max + σ_k ξ_j` was negative and `k_hi` is its clamp at 0.
+    clamped: bool,
 }
 
 /// Merging equal neighbours never looks further ahead than this many pieces.
@@ -111,7 +116,7 @@ impl StiffnessStream {
         for &t in &params.fault.teeth {
             broken[t as usize] = true;
         }
-        let placeholder = Cycle { j: 0, start: 0.0, k_hi: 0.0 };
+        let placeholder = Cycle { j: 0, start: 0.0, k_hi: 0.0, clamped: false };
         let mut s = StiffnessStream {
             p: params.clone(),
             sigma_delta,
@@ -136,7 +141,9 @@ impl StiffnessStream {
         s
     }
 
-    /// How often amplitude noise drove `k_hi` below zero (and was clamped to 0).
+    /// How often amplitude noise drove `k_hi` below zero (and was clamped to 0), over every
+    /// cycle the stream has drawn (those before a continued run's start and the one drawn
+    /// ahead included; a trajectory counts its own with [`crate::Gear::clamped`]).
     pub fn clamped(&self) -> u64 {
         self.clamped
     }
@@ -167,11 +174,12 @@ impl StiffnessStream {
         // Overlapping noisy windows: a cycle starts no earlier than the previous high phase ends.
         let start = prev.map_or(nominal, |c| nominal.max(c.start + self.high_span));
         let mut k_hi = self.p.k_max + self.sigma_k * xi;
-        if k_hi < 0.0 {
+        let clamped = k_hi < 0.0;
+        if clamped {
             k_hi = 0.0;
             self.clamped += 1;
         }
-        Cycle { j, start, k_hi }
+        Cycle { j, start, k_hi, clamped }
     }
 
     fn present(&self, j: i64) -> bool {
@@ -182,32 +190,36 @@ impl StiffnessStream {
     fn cut_current(&mut self) {
         let c = self.current;
         let high_end = c.start + self.high_span;
-        let (k_high, k_low) = match self.p.fault.kind {
+        // Whether the high phase's stiffness is made from the (possibly clamped) draw.
+        let (k_high, k_low, drawn) = match self.p.fault.kind {
             FaultKind::MissingPulse => {
                 let k_high = if self.present(c.j) {
                     c.k_hi
                 } else {
                     c.k_hi - self.p.fault.severity * (c.k_hi - self.p.k_min)
                 };
-                (k_high, self.p.k_min)
+                (k_high, self.p.k_min, true)
             }
             FaultKind::MissingTooth => {
                 // Teeth j−1 and j share the high phase of cycle j; tooth j alone carries the low.
+                let both = self.present(c.j - 1) && self.present(c.j);
                 let k_high = match (self.present(c.j - 1), self.present(c.j)) {
                     (true, true) => c.k_hi,
                     (false, false) => 0.0,
                     _ => self.p.k_min,
                 };
-                (k_high, if self.present(c.j) { self.p.k_min } else { 0.0 })
+                (k_high, if self.present(c.j) { self.p.k_min } else { 0.0 }, both)
             }
         };
         let start = if self.first { f64::NEG_INFINITY } else { c.start };
         self.first = false;
-        self.pending[0] = Some(Segment { start, end: high_end, k: k_high });
+        let clamps = u32::from(c.clamped && drawn);
+        self.pending[0] = Some(Segment { start, end: high_end, k: k_high, clamps });
         self.pending[1] = (self.next.start > high_end).then_some(Segment {
             start: high_end,
             end: self.next.start,
             k: k_low,
+            clamps: 0,
         });
     }
 
@@ -232,6 +244,7 @@ impl StiffnessStream {
             let n = self.raw_next();
             if n.k == s.k {
                 s.end = n.end;
+                s.clamps += n.clamps;
             } else {
                 self.peeked = Some(n);
                 break;

@@ -221,7 +221,8 @@ pub fn simulate<const N: usize, O: TrajectoryObserver<N>>(
     let mut integrator = integrator.into();
     integrator.options = state_controlled(&integrator.options);
     let out = integrate_gear(&mut sys, 0.0, initial_state(spec), spec.end_time(), &integrator, &mut watch);
-    trajectory_end(out, watch.escaped, sys.gear.clamped())
+    let clamped = sys.gear.clamped_until(out.t);
+    trajectory_end(out, watch.escaped, clamped)
 }
 
 /// The gear with the strobe times added to its time events, so that the integration lands on
@@ -365,7 +366,8 @@ where
     {
         let _ = (sys.hook)(sys.next_n, out.t, &mut out.y);
     }
-    trajectory_end(out, watch.escaped, sys.gear.clamped())
+    let clamped = sys.gear.clamped_until(out.t);
+    trajectory_end(out, watch.escaped, clamped)
 }
 
 /// An observer of steps alone (the landed integration has no strobe grid).

@@ -81,3 +81,40 @@ fn a_run_continued_on_its_clock_agrees_with_one_run() {
     }
     assert!(worst < 1e-7, "the continued run departs from the uninterrupted one by {worst:e}");
 }
+
+/// Issue #19, item 5: a continued run counted the clamps of every cycle its stream drew from
+/// cycle 0, the cycles before its start included, so `clamped` grew along a chain. A run's
+/// clamps are those of the high phases it has in force: counted here from the stream itself,
+/// the pieces of zero stiffness (clamped amplitudes; `k_min > 0`, no faults) that start in the
+/// run's span `[t0, t_end)` (strobe times, so no high phase straddles an end).
+#[test]
+fn a_run_counts_the_clamps_of_its_own_span_only() {
+    let mut p = ModelParams::default();
+    p.stiffness.sigma_k = 0.6; // k_max + σ_k ξ < 0 for ξ < −1/0.6: about 5 % of the cycles
+    let opts = Options::with_tolerances(1e-8, 1e-8);
+    let spec = |record| RunSpec { x0: -9.0, v0: 1.0, transient: 0, record, section_phase: 0.0, escape: 1e6 };
+    let pieces = StiffnessStream::pieces_until(&p.stiffness, 7, 2.0 * std::f64::consts::PI * 700.0);
+    let own =
+        |t0: f64, t1: f64| pieces.iter().filter(|s| s.k == 0.0 && s.start >= t0 && s.start < t1).count();
+    let mut seen = 0;
+    for (offset, record) in [(0, 150), (150, 150), (300, 250), (550, 150)] {
+        let s = spec(record);
+        let end = simulate_landed_from::<2, _>(&p, 7, offset, &s, &opts, |_, _, _| ControlFlow::Continue(()));
+        let (t0, t1) = (start_time(&s, offset), s.strobe_time(offset + record));
+        let want = own(t0, t1);
+        assert!(want > 0, "the span [{t0}, {t1}) holds clamps");
+        assert_eq!(end.clamped as usize, want, "offset {offset}: the run's own clamps");
+        seen += want;
+    }
+    // The four spans tile [0, 700 periods): their clamps add up to the stream's there.
+    assert_eq!(seen, own(0.0, 2.0 * std::f64::consts::PI * 700.0));
+    // A run stopped on a strobe time (a switch too) has not used the piece starting there.
+    let s = spec(150);
+    let stop_at = 40;
+    let end = simulate_landed_from::<2, _>(&p, 7, 150, &s, &opts, |n, _, _| {
+        if n == stop_at { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+    });
+    let (t0, t1) = (start_time(&s, 150), s.strobe_time(150 + stop_at));
+    assert_eq!(end.tau, t1);
+    assert_eq!(end.clamped as usize, own(t0, t1));
+}

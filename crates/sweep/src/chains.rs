@@ -13,11 +13,14 @@
 //! ```
 //!
 //! with `L` the followed axis's length, `D` the directions (1 or 2) and `d` the direction's
-//! index. Every task of a group starts from the previous task's final state, except the
-//! group's first, which starts from the initial condition. A group's tasks share one seed,
-//! [`task_seed`]`(master, id of the group's first task)`, and its noise realization runs on one
-//! clock through the whole group (see docs/jobs.md). Chunks hold whole groups (see
-//! [`ChainLayout::chunk_size`]), so a shard or a resume never splits a chain.
+//! index. Every task of a group starts from the previous task's handover state (see
+//! docs/jobs.md), except the group's first, which starts from the initial condition. A group's
+//! tasks share one seed, [`task_seed`]`(master, i)` with `i` the id that the start's task at the
+//! followed axis's first value has in the same job without `follow` ([`ChainLayout::seed`]): it
+//! depends on the start alone, not on `direction`, so `up`, `down` and `both` see one noise
+//! realization per start. Its realization runs on one clock through the whole group. Chunks
+//! hold whole groups (see [`ChainLayout::chunk_size`]), so a shard or a resume never splits a
+//! chain.
 
 use crate::job::{Direction, Job};
 use crate::seed::task_seed;
@@ -33,6 +36,10 @@ pub struct ChainLayout {
     pub direction: Direction,
     /// Groups: points of the other axes × initial conditions × realizations.
     pub groups: u64,
+    /// The product of the lengths of the axes after the followed one.
+    pub inner: u64,
+    /// Initial conditions × realizations: the groups per point of the other axes.
+    pub per_point: u64,
 }
 
 /// A task's place in its chain.
@@ -64,8 +71,10 @@ impl ChainLayout {
             .filter(|(i, _)| *i != axis)
             .map(|(_, a)| a.spec.len())
             .product();
-        let groups = others * job.sweep.initial.len() * job.sweep.realizations as u64;
-        Some(ChainLayout { axis, len, direction: follow.direction, groups })
+        let inner: u64 = job.sweep.axes[axis + 1..].iter().map(|a| a.spec.len()).product();
+        let per_point = job.sweep.initial.len() * job.sweep.realizations as u64;
+        let groups = others * per_point;
+        Some(ChainLayout { axis, len, direction: follow.direction, groups, inner, per_point })
     }
 
     /// Directions per group: 2 for `both`, else 1.
@@ -83,9 +92,21 @@ impl ChainLayout {
         group * self.group_len()..(group + 1) * self.group_len()
     }
 
-    /// The seed of every task of a group.
+    /// The seed of every task of a group: [`task_seed`] of the id that the group's start has
+    /// at the followed axis's first value in the same job without `follow` (the other axes, the
+    /// initial condition and the realization in their places). It depends on the start alone,
+    /// never on `direction` (issue #19).
     pub fn seed(&self, master: u64, group: u64) -> u64 {
-        task_seed(master, group * self.group_len())
+        task_seed(master, self.unfollowed_id(group))
+    }
+
+    /// The id of group `group`'s task at the followed axis's first value in the task order of
+    /// the job without `follow` (SPEC §4's product: axes, initial conditions, realizations).
+    pub fn unfollowed_id(&self, group: u64) -> u64 {
+        let (other, rest) = (group / self.per_point, group % self.per_point);
+        let (before, after) = (other / self.inner, other % self.inner);
+        let point = before * self.len * self.inner + after;
+        point * self.per_point + rest
     }
 
     /// Tasks per chunk: `chunk` rounded down to whole groups, at least one.
@@ -186,5 +207,33 @@ mod tests {
         assert_eq!(t.point_values(first.point), [0.1, 1.0]);
         assert_eq!(first.link.map(|l| (l.chain, l.direction)), Some((0, Direction::Down)));
         assert_eq!(c.task_at(0, Direction::Up, 0), None);
+    }
+
+    /// Issue #19, item 6: chain seeds came from task ids, which depend on the number of
+    /// directions, so `up` and `both` gave every start but the first another noise realization.
+    #[test]
+    fn a_starts_seed_does_not_depend_on_the_direction() {
+        let seeds = |extra: &str| {
+            let j = job(&format!("follow = \"model.omega\"\n{extra}"));
+            let (t, c) = (TaskList::new(&j), ChainLayout::of(&j).unwrap());
+            (0..c.groups).map(|g| t.task(c.group_tasks(g).start).seed).collect::<Vec<u64>>()
+        };
+        let both = seeds("direction = \"both\"\n");
+        assert_eq!(both, seeds("direction = \"up\"\n"));
+        assert_eq!(both, seeds("direction = \"down\"\n"));
+        // Each is the seed of the same start at ω = 1 (the followed axis's first value) in the
+        // job without follow: ζ, then the initial condition, the last fastest.
+        let plain = TaskList::new(&job(""));
+        for (g, (zeta, ic)) in [(0.05, 0), (0.05, 1), (0.1, 0), (0.1, 1)].into_iter().enumerate() {
+            let id = (0..plain.len())
+                .find(|&id| {
+                    let t = plain.task(id);
+                    plain.point_values(t.point) == [zeta, 1.0] && plain.initial_index(id) == ic
+                })
+                .unwrap();
+            assert_eq!(both[g], plain.task(id).seed, "group {g}");
+        }
+        let distinct: std::collections::BTreeSet<_> = both.iter().collect();
+        assert_eq!(distinct.len(), 4);
     }
 }
