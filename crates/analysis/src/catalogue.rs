@@ -7,7 +7,13 @@
 //! idea); a match adds the new cells to the attractor. Ids are given in the order in which
 //! `assign` is called, so feeding trajectories in task order gives ids that do not depend on
 //! threads, chunks or shards.
+//!
+//! Only resolved trajectories (periodic, chaotic, quasiperiodic) found or match attractors. An
+//! unresolved one never joins by its cells (a transient visiting a chaotic set's cells is no
+//! evidence of being on it, issue #19): it joins an orbit only by the evidence of its own end
+//! ([`crate::ends`], [`Catalogue::join_by_end`]).
 
+use crate::ends::{Convergence, converges_to, ends_on_orbit};
 use crate::features::{Features, cell_of, overlap, same_orbit};
 use crate::label::Label;
 use crate::periodic::distance;
@@ -29,6 +35,8 @@ pub struct MatchSettings {
     pub stop_tol: f64,
     /// Early stop: this many consecutive strobe points in the cells of a catalogued attractor.
     pub stop_chaotic: u32,
+    /// When a run that is not periodic converges onto a catalogued orbit.
+    pub convergence: Convergence,
 }
 
 impl Default for MatchSettings {
@@ -40,6 +48,7 @@ impl Default for MatchSettings {
             stop_periodic: 10,
             stop_tol: 1e-3,
             stop_chaotic: 60,
+            convergence: Convergence::default(),
         }
     }
 }
@@ -113,18 +122,14 @@ impl Catalogue {
             .filter(|a| a.point == point && a.reference == reference)
             .find(|a| match f.label {
                 Label::Periodic => a.period == f.period && same_orbit(&a.orbit, &f.orbit, s.orbit_tol),
-                // Without exponents a bounded non-periodic trajectory is unresolved on its own,
-                // but its cells can still show it on a catalogued non-periodic attractor.
-                Label::Unresolved => {
-                    a.label != Label::Periodic && overlap(&a.cells, &f.cells) >= s.min_overlap
-                }
+                Label::Unresolved => false,
                 _ => a.label == f.label && overlap(&a.cells, &f.cells) >= s.min_overlap,
             })
             .map(|a| a.id)
     }
 
     /// The id of the attractor of a trajectory at `point` with features `f`: an existing one
-    /// that matches, or a new one. An unresolved trajectory may match but never founds one.
+    /// that matches, or a new one. An unresolved trajectory neither matches nor founds one.
     pub fn assign(&mut self, point: u64, f: &Features, origin: Origin) -> Option<u32> {
         self.assign_kind(point, f, origin, false)
     }
@@ -170,6 +175,53 @@ impl Catalogue {
     /// Counts one more member of attractor `id` (a trajectory stopped early on it).
     pub fn add_member(&mut self, id: u32) {
         self.attractors[id as usize].members += 1;
+    }
+
+    /// The orbit among `orbits` (periodic features of trajectories at `point`) that the end of a
+    /// trajectory which is not periodic shows it on, and how ([`Joined`]): the one it ended on
+    /// (its last `stop_periodic` points within `stop_tol`, the early-stopping evidence), else,
+    /// for an unresolved trajectory with a negative exponent, the one its last points converge
+    /// onto at the rate that exponent gives. The closest such orbit wins; its index is returned.
+    pub fn join_by_end(&self, f: &Features, orbits: &[Features]) -> Option<(usize, Joined)> {
+        if f.label == Label::Periodic || f.tail.is_empty() {
+            return None;
+        }
+        let s = &self.settings;
+        let closest = |test: &dyn Fn(&Features) -> Option<f64>| {
+            orbits
+                .iter()
+                .enumerate()
+                .filter(|(_, o)| o.label == Label::Periodic)
+                .filter_map(|(i, o)| test(o).map(|d| (d, i)))
+                .min_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(_, i)| i)
+        };
+        if let Some(o) = closest(&|o| ends_on_orbit(&f.tail, &o.orbit, s.stop_periodic as usize, s.stop_tol))
+        {
+            return Some((o, Joined::EndedOnOrbit));
+        }
+        let lmax = f.lyapunov.map(|l| l[0]).filter(|_| f.label == Label::Unresolved)?;
+        closest(&|o| converges_to(&f.tail, &o.orbit, lmax, &s.convergence)).map(|o| (o, Joined::Converging))
+    }
+}
+
+/// How a trajectory that the labeller did not call periodic was found on a periodic orbit by
+/// the evidence of its end, as the `joined_by` column spells it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Joined {
+    /// Its last points lie on the orbit (a chaotic or otherwise unsettled record that ended there).
+    EndedOnOrbit,
+    /// Its last points converge onto the orbit at the rate its exponent gives.
+    Converging,
+}
+
+impl Joined {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Joined::EndedOnOrbit => "ended-on-orbit",
+            Joined::Converging => "converging",
+        }
     }
 }
 
@@ -291,11 +343,13 @@ mod tests {
         let later = Features::new(Label::Chaotic, None, &cloud[50..], Some([0.05, -0.2]), 0.25);
         assert_eq!(c.assign(0, &later, Origin::default()), Some(2));
         assert_eq!(c.attractors[0].members, 2);
-        // Unresolved on its own, but on the catalogued cloud's cells: it joins it...
+        // Unresolved, on the catalogued cloud's cells: overlap is no evidence, it joins nothing
+        // (issue #19: transients were written chaotic this way)...
         assert_eq!(
             c.assign(0, &Features::new(Label::Unresolved, None, &cloud, None, 0.25), Origin::default()),
-            Some(2)
+            None
         );
+        assert_eq!(c.attractors[2].members, 2);
         // ...and elsewhere founds nothing.
         let far: Vec<[f64; 2]> = cloud.iter().map(|p| [p[0] + 100.0, p[1]]).collect();
         assert_eq!(

@@ -80,6 +80,10 @@ pub struct Features {
     pub cells: Vec<u64>,
     /// `[λ_max, λ_min]` per unit τ, when computed.
     pub lyapunov: Option<[f64; 2]>,
+    /// The last strobe points of a run that is not periodic, in time order: the evidence of its
+    /// end ([`crate::ends`]) by which it may join a catalogued orbit. Empty otherwise.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tail: Vec<[f64; 2]>,
 }
 
 impl Features {
@@ -92,6 +96,7 @@ impl Features {
             orbit: Vec::new(),
             cells: Vec::new(),
             lyapunov: None,
+            tail: Vec::new(),
         }
     }
 
@@ -110,10 +115,16 @@ impl Features {
                 orbit: canonical_orbit(&points[points.len() - p..]),
                 cells: Vec::new(),
                 lyapunov,
+                tail: Vec::new(),
             },
-            _ => {
-                Features { label, period: None, orbit: Vec::new(), cells: occupancy(points, cell), lyapunov }
-            }
+            _ => Features {
+                label,
+                period: None,
+                orbit: Vec::new(),
+                cells: occupancy(points, cell),
+                lyapunov,
+                tail: Vec::new(),
+            },
         }
     }
 }

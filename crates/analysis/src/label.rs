@@ -2,7 +2,7 @@
 //! unresolved one is unresolved.
 
 use crate::circle::invariant_circle;
-use crate::periodic::{detect_period, detect_revolution_period, distance};
+use crate::periodic::{detect_period, detect_revolution_period, detect_settled_period, distance};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
@@ -92,6 +92,10 @@ pub struct Thresholds {
     /// tolerances apart; closer, they are a sequence still converging with a multiplier near
     /// −1 (at a period doubling), not an orbit.
     pub orbit_separation: f64,
+    /// A run that settled on a periodic orbit late in its record (after a chaotic transient,
+    /// say) is periodic when its last `max(3p, settled_points)` points repeat `p` later, while it
+    /// contracts there: fewer than the `2·max_period + p` of the detection over the record.
+    pub settled_points: usize,
 }
 
 impl Default for Thresholds {
@@ -105,6 +109,7 @@ impl Default for Thresholds {
             batches: 10,
             circle_order: 0.95,
             orbit_separation: 100.0,
+            settled_points: 24,
         }
     }
 }
@@ -136,6 +141,20 @@ impl Verdict {
 
     fn resolved(label: Label, period: Option<usize>) -> Self {
         Verdict { label, period, reason: None }
+    }
+}
+
+/// A detected period `p > 1` is an orbit only when its points lie `orbit_separation` period
+/// tolerances apart; closer, the sequence is still converging (at a period doubling).
+fn periodic_or_converging(points: &[[f64; 2]], p: usize, th: &Thresholds) -> Verdict {
+    let orbit = &points[points.len() - p..];
+    let apart = th.orbit_separation * th.period_tol;
+    let separated =
+        orbit.iter().enumerate().all(|(i, &a)| orbit[i + 1..].iter().all(|&b| distance(a, b) >= apart));
+    if separated {
+        Verdict::resolved(Label::Periodic, Some(p))
+    } else {
+        Verdict::unresolved(Reason::SlowConvergence)
     }
 }
 
@@ -190,15 +209,19 @@ pub fn classify(
     revolution: Option<usize>,
 ) -> Verdict {
     if let Some(p) = detect_period(points, th.max_period, th.period_tol) {
-        let orbit = &points[points.len() - p..];
-        let apart = th.orbit_separation * th.period_tol;
-        let separated =
-            orbit.iter().enumerate().all(|(i, &a)| orbit[i + 1..].iter().all(|&b| distance(a, b) >= apart));
-        return if separated {
-            Verdict::resolved(Label::Periodic, Some(p))
-        } else {
-            Verdict::unresolved(Reason::SlowConvergence)
-        };
+        return periodic_or_converging(points, p, th);
+    }
+    // Settled late: the end repeats, and the run contracts there (a chaotic record can come
+    // back near an unstable orbit, but it does not contract onto it).
+    if let Some(p) = detect_settled_period(points, th.max_period, th.period_tol, th.settled_points) {
+        let need = (3 * p).max(th.settled_points);
+        let contracts = log_stretch
+            .filter(|l| l.len() >= need)
+            .and_then(|l| exponents(&l[l.len() - need..]))
+            .is_none_or(|e| e[0] < 0.0);
+        if contracts {
+            return periodic_or_converging(points, p, th);
+        }
     }
     // The revolution's orbits are near-repeats of a shorter one by nature (a small fault
     // perturbs a period-3 orbit into a period-150 one): no separation test there.

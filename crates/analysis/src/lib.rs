@@ -11,7 +11,9 @@
 //!   `quasiperiodic` needs;
 //! - [`features`] and [`catalogue`]: trajectories grouped into attractors per sweep point
 //!   (orbits up to a cyclic shift, other attractors by the overlap of their occupied cells),
-//!   with deterministic ids, and early stopping once a trajectory is certain of one;
+//!   with deterministic ids, and early stopping once a trajectory is certain of one; [`ends`]:
+//!   what a run's end says (it ended on an orbit, converges onto one, settled without a jump),
+//!   the only way a run the labeller leaves unresolved joins an attractor;
 //! - [`matching`]: those attractors joined along the sweep axes by the distance between their
 //!   sets, so an attractor that moves with the parameters keeps one id;
 //! - [`windows`]: windows of noisy trajectories labelled against the ideal gear's attractors,
@@ -40,6 +42,7 @@
 
 pub mod catalogue;
 pub mod circle;
+pub mod ends;
 pub mod features;
 pub mod label;
 pub mod mapper;
@@ -49,10 +52,11 @@ pub mod response;
 pub mod tangent;
 pub mod windows;
 
-pub use catalogue::{Attractor, Catalogue, EarlyStop, MatchSettings, Origin, StopReason};
+pub use catalogue::{Attractor, Catalogue, EarlyStop, Joined, MatchSettings, Origin, StopReason};
+pub use ends::Convergence;
 pub use features::Features;
 pub use label::{Label, Reason, Thresholds, Verdict, classify, exponents, label, lyapunov_stderr};
-pub use mapper::{Mapped, MapperSettings, Watch, map_trajectory, map_trajectory_from};
+pub use mapper::{Clock, Mapped, MapperSettings, Watch, map_link, map_trajectory, map_trajectory_from};
 pub use matching::{Matching, match_along_axes, set_distance};
 pub use periodic::{Orbit, detect_period, detect_revolution_period, refine_orbit};
 pub use response::{Response, ResponseMeter, ResponseWatch};

@@ -3,8 +3,10 @@
 //! diagrams and jump statistics are loops over [`map_trajectory`].
 
 use crate::catalogue::{Attractor, EarlyStop, MatchSettings, StopReason};
+use crate::ends::settled_smoothly;
 use crate::features::Features;
 use crate::label::{Label, Reason, Thresholds, Verdict, classify, exponents};
+use crate::periodic::trailing_repeats;
 use crate::response::{Response, ResponseWatch};
 use crate::tangent::orthonormalize;
 use crate::windows::{JumpStats, Window, WindowMatch, jump_stats, label_window};
@@ -71,13 +73,19 @@ pub struct Mapped {
     pub jumps: Option<JumpStats>,
     /// How often amplitude noise was clamped at zero.
     pub clamped: u64,
-    /// The response features over the labelled periods that ran (for a run stopped early in its
-    /// transient, over the periods that made it certain); `None` if no time was integrated.
+    /// The response features: a periodic run's over the whole orbits of its settled end (`None`
+    /// when not one orbit settled), any other's over the labelled periods that ran; `None` if
+    /// no time was measured.
     pub response: Option<Response>,
-    /// The state `(x, v)` where the run ended, at `τ = end_tau`: where the next link of a
-    /// quasi-static sweep's chain starts.
+    /// The state `(x, v)` where the run ended, at `τ = end_tau`.
     pub end_state: [f64; 2],
     pub end_tau: f64,
+    /// The state at the strobe point [`Clock::handover`] names (if the run got there): where the
+    /// next link of a quasi-static sweep's chain starts.
+    pub handover: Option<[f64; 2]>,
+    /// For a periodic run with exponents: whether it settled onto its orbit from its start
+    /// without a jump ([`settled_smoothly`]), the continuity a chain's matching relies on.
+    pub settled_smoothly: Option<bool>,
 }
 
 /// What to watch for while mapping: catalogued attractors to stop on, and the reference
@@ -121,30 +129,70 @@ pub fn map_trajectory_from(
     watch: Watch<'_>,
     on_record: impl FnMut(u64, f64, [f64; 2]),
 ) -> Mapped {
+    let clock = Clock { offset, handover: None };
+    map_link(params, seed, clock, spec, opts, settings, watch, on_record)
+}
+
+/// Where a run sits on its realization's clock, and the strobe point at which it hands its state
+/// over to the next run of a quasi-static sweep's chain.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Clock {
+    /// Periods of the clock before the run starts.
+    pub offset: u64,
+    /// The strobe index whose state [`Mapped::handover`] gives; the run never stops before it.
+    pub handover: Option<u64>,
+}
+
+/// [`map_trajectory_from`] for a link of a chain: the state at strobe `clock.handover` is kept
+/// for the next link, and early stopping waits for it, so what is handed over depends on the
+/// task's schedule alone, never on `record` or on early stopping (issue #19).
+#[allow(clippy::too_many_arguments)]
+pub fn map_link(
+    params: &ModelParams,
+    seed: u64,
+    clock: Clock,
+    spec: &RunSpec,
+    opts: impl Into<Integrator>,
+    settings: &MapperSettings,
+    watch: Watch<'_>,
+    on_record: impl FnMut(u64, f64, [f64; 2]),
+) -> Mapped {
     let opts = &opts.into();
     if settings.lyapunov {
-        drive::<6>(params, seed, offset, spec, opts, settings, watch, on_record)
+        drive::<6>(params, seed, clock, spec, opts, settings, watch, on_record)
     } else {
-        drive::<2>(params, seed, offset, spec, opts, settings, watch, on_record)
+        drive::<2>(params, seed, clock, spec, opts, settings, watch, on_record)
     }
 }
+
+/// The transient's strobe points kept for [`settled_smoothly`] (the first ones, from the start).
+const PATH_CAP: usize = 4096;
+
+/// Periods kept one by one for the response of a periodic run (at most).
+const RESPONSE_KEEP: u64 = 4096;
+
+/// A run settled onto its orbit without a jump when its distances to it stay below this many
+/// times its start's distance, shrunk at its own rate ([`settled_smoothly`]).
+const SETTLE_SLACK: f64 = 4.0;
 
 #[allow(clippy::too_many_arguments)]
 fn drive<const N: usize>(
     params: &ModelParams,
     seed: u64,
-    offset: u64,
+    clock: Clock,
     spec: &RunSpec,
     opts: &Integrator,
     settings: &MapperSettings,
     mut watch: Watch<'_>,
     mut on_record: impl FnMut(u64, f64, [f64; 2]),
 ) -> Mapped {
+    let offset = clock.offset;
     let transient = spec.transient;
     let full = RunSpec { record: spec.record.max(settings.label_periods), ..spec.clone() };
     let last_record = transient + spec.record;
-    // The recorded points are written in full; with none to write, a run may stop at once.
-    let stop_from = if spec.record == 0 { 0 } else { last_record };
+    // The recorded points are written in full and a chain's handover state is reached; with
+    // neither to wait for, a run may stop at once.
+    let stop_from = (if spec.record == 0 { 0 } else { last_record }).max(clock.handover.unwrap_or(0));
     let last_label = transient + settings.label_periods;
     // The exact method is accurate to round-off: its thresholds are those of the tightest
     // Dormand–Prince tolerance the thresholds know.
@@ -157,14 +205,17 @@ fn drive<const N: usize>(
     let mut certain = None;
     let mut points: Vec<[f64; 2]> = Vec::with_capacity(settings.label_periods.min(1 << 16) as usize);
     let mut logs: Vec<[f64; 2]> = Vec::new();
+    let mut path: Vec<[f64; 2]> = vec![[spec.x0, spec.v0]];
+    let mut handover = None;
     let mut first_label_n = None;
     let mut stopped = None;
     let mut periods = 0;
-    let keep = if watch.early_stop.is_some() {
-        settings.matching.stop_periodic.max(settings.matching.stop_chaotic) as usize
+    let stop_keep = if watch.early_stop.is_some() {
+        settings.matching.stop_periodic.max(settings.matching.stop_chaotic) as u64
     } else {
         0
     };
+    let keep = stop_keep.max(settings.label_periods.min(RESPONSE_KEEP)) as usize;
     let response = RefCell::new(ResponseWatch::new(
         params.eta,
         spec.section_phase,
@@ -188,6 +239,12 @@ fn drive<const N: usize>(
                 orthonormalize(y6)
             });
             let p = [y[0], y[1]];
+            if clock.handover == Some(n) {
+                handover = Some(p);
+            }
+            if n <= transient && path.len() <= PATH_CAP {
+                path.push(p);
+            }
             if n > transient && n <= last_record {
                 on_record(n, tau, p);
             }
@@ -214,13 +271,13 @@ fn drive<const N: usize>(
         },
         on_step,
     );
-    let tail = match stopped {
+    let response = response.into_inner();
+    let stop_tail = match stopped {
         Some((_, StopReason::OnOrbit)) => settings.matching.stop_periodic as usize,
         _ => settings.matching.stop_chaotic as usize,
     };
-    let response = response.into_inner().finish(tail);
     if let Some(reason) = failure(end.status) {
-        return failed(&end, reason, periods, response);
+        return failed(&end, reason, periods, response.finish(stop_tail), handover);
     }
 
     let logs_opt = (N == 6 && !logs.is_empty()).then_some(&logs[..]);
@@ -237,13 +294,35 @@ fn drive<const N: usize>(
         None => (classify(&points, logs_opt, &thresholds, revolution), logs_opt.and_then(exponents)),
     };
     let (label, period) = (verdict.label, verdict.period.map(|p| p as u32));
-    let features =
+    // A periodic run is measured over the whole orbits of its settled end (issue #19: an
+    // early-stopped one over 10 periods cut its orbit); any other over its labelled periods.
+    let response = match period {
+        Some(p) => response.last(orbit_window(&points, p as usize, thresholds.period_tol, response.kept())),
+        None => response.finish(stop_tail),
+    };
+    let mut features =
         Features::new(label, period.map(|p| p as usize), &points, lyapunov, settings.matching.cell);
+    if label != Label::Periodic && stopped.is_none() && !params.stiffness.is_noisy() {
+        // The evidence of its end, by which a run that is not periodic may still join an orbit.
+        let keep = if label == Label::Unresolved {
+            (4 * settings.thresholds.max_period).max(64)
+        } else {
+            settings.matching.stop_periodic as usize
+        };
+        features.tail = points[points.len().saturating_sub(keep)..].to_vec();
+    }
     let orbit_n0 = match (period, first_label_n) {
         (Some(p), Some(first)) if !features.orbit.is_empty() && stopped.is_none() => {
             let tail = &points[points.len() - p as usize..];
             let k = tail.iter().position(|q| *q == features.orbit[0]).unwrap_or(0);
             Some(first + (points.len() - p as usize + k) as u64)
+        }
+        _ => None,
+    };
+    let settled = match (period, lyapunov) {
+        (Some(p), Some(l)) if stopped.is_none() => {
+            path.extend_from_slice(&points);
+            Some(settled_smoothly(&path, p as usize, l[0], SETTLE_SLACK, thresholds.period_tol))
         }
         _ => None,
     };
@@ -284,7 +363,22 @@ fn drive<const N: usize>(
         response,
         end_state: [end.y[0], end.y[1]],
         end_tau: end.tau,
+        handover,
+        settled_smoothly: settled,
     }
+}
+
+/// The periods a periodic run of period `p` is measured over: the largest whole number of
+/// orbits among the periods between its last points that repeat `p` later within `tol` (its
+/// settled end), at most `kept`; 0 when not one orbit has settled.
+fn orbit_window(points: &[[f64; 2]], p: usize, tol: f64, kept: usize) -> usize {
+    let repeats = trailing_repeats(points, p, tol);
+    if repeats == 0 {
+        return 0;
+    }
+    // points[len − repeats − p ..] lie on the orbit: the periods between them.
+    let on_orbit = (repeats + p).min(points.len()) - 1;
+    on_orbit.min(kept) / p * p
 }
 
 /// The reason a trajectory with this status failed, if it did.
@@ -303,6 +397,7 @@ fn failed<const N: usize>(
     reason: Reason,
     periods: u64,
     response: Option<Response>,
+    handover: Option<[f64; 2]>,
 ) -> Mapped {
     Mapped {
         status: end.status,
@@ -321,5 +416,7 @@ fn failed<const N: usize>(
         response,
         end_state: [end.y[0], end.y[1]],
         end_tau: end.tau,
+        handover,
+        settled_smoothly: None,
     }
 }

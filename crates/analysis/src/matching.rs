@@ -12,11 +12,16 @@
 //! first (ties by catalogue order); matched attractors share an id. An id never holds two
 //! attractors of one point, and reference attractors match only reference attractors.
 //!
+//! Before the distances, *links* are matched: pairs known to be one attractor whatever their
+//! distance, because a quasi-static sweep's task started on the first and settled onto the
+//! second without a jump (the chain's continuity; near resonance an orbit moves further per step
+//! than any threshold that keeps neighbouring attractors apart, issue #19).
+//!
 //! Matched ids are numbered by the catalogue order of their first attractor, so they depend on
 //! the catalogue alone (and it on task order), never on threads or shards.
 
-use crate::catalogue::{Attractor, Catalogue, Origin};
-use crate::features::{Features, cell_centre};
+use crate::catalogue::{Attractor, Catalogue};
+use crate::features::cell_centre;
 use crate::periodic::distance;
 use std::collections::HashMap;
 
@@ -160,13 +165,15 @@ fn digits(mut index: u64, lens: &[u64]) -> Vec<u64> {
 }
 
 /// Matches the attractors of `catalogue` along every axis of a sweep whose axes have lengths
-/// `lens` (points numbered in their mixed radix, the last fastest), pairs closer than
-/// `threshold`. Births and deaths are read along axis `along`.
+/// `lens` (points numbered in their mixed radix, the last fastest): first the `links` (pairs of
+/// catalogue indices at neighbouring points known to be one attractor), then the pairs closer
+/// than `threshold`. Births and deaths are read along axis `along`.
 pub fn match_along_axes(
     catalogue: &Catalogue,
     lens: &[u64],
     threshold: f64,
     along: Option<usize>,
+    links: &[(usize, usize)],
 ) -> Matching {
     let all = &catalogue.attractors;
     let cell = catalogue.settings.cell;
@@ -175,6 +182,8 @@ pub fn match_along_axes(
     for (i, a) in all.iter().enumerate() {
         by_point.entry(a.point).or_default().push(i);
     }
+    let linked: std::collections::HashSet<(usize, usize)> =
+        links.iter().flat_map(|&(a, b)| [(a, b), (b, a)]).collect();
     let mut comps =
         Components { parent: (0..all.len()).collect(), points: all.iter().map(|a| vec![a.point]).collect() };
     let mut stride = 1u64;
@@ -198,20 +207,25 @@ pub fn match_along_axes(
                 continue;
             }
             let (Some(here), Some(before)) = (by_point.get(&p), by_point.get(&(p - step))) else { continue };
-            let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+            // (0 for a link, 1 for a distance; the distance; before; here)
+            let mut pairs: Vec<(u8, f64, usize, usize)> = Vec::new();
             for &b in before {
                 for &h in here {
                     if all[b].reference != all[h].reference {
                         continue;
                     }
-                    if let Some(d) = set_distance(&supports[b], &supports[h], threshold) {
-                        pairs.push((d, b, h));
+                    if linked.contains(&(b, h)) {
+                        pairs.push((0, 0.0, b, h));
+                    } else if let Some(d) = set_distance(&supports[b], &supports[h], threshold) {
+                        pairs.push((1, d, b, h));
                     }
                 }
             }
-            pairs.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)).then(x.2.cmp(&y.2)));
+            pairs.sort_by(|x, y| {
+                x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)).then(x.2.cmp(&y.2)).then(x.3.cmp(&y.3))
+            });
             let (mut used_b, mut used_h) = (Vec::new(), Vec::new());
-            for (_, b, h) in pairs {
+            for (_, _, b, h) in pairs {
                 if used_b.contains(&b) || used_h.contains(&h) {
                     continue;
                 }
@@ -247,34 +261,11 @@ pub fn match_along_axes(
     Matching { ids, born, dies, count }
 }
 
-impl Catalogue {
-    /// Founds an attractor for features that no catalogued attractor of `point` matches,
-    /// whatever their label: how a contracting trajectory that does not repeat (a periodic
-    /// orbit shaken by noise, labelled unresolved) gets an attractor to be matched along the
-    /// axes. Returns its id.
-    pub fn found(&mut self, point: u64, f: &Features, origin: Origin) -> u32 {
-        let id = self.attractors.len() as u32;
-        self.attractors.push(Attractor {
-            id,
-            point,
-            label: f.label,
-            period: f.period,
-            orbit: f.orbit.clone(),
-            cells: f.cells.clone(),
-            lyapunov_max: f.lyapunov.map(|l| l[0]),
-            multipliers: None,
-            members: 1,
-            reference: false,
-            origin,
-        });
-        id
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::catalogue::MatchSettings;
+    use crate::catalogue::{MatchSettings, Origin};
+    use crate::features::Features;
     use crate::label::Label;
 
     fn orbit(points: &[[f64; 2]]) -> Features {
@@ -314,7 +305,7 @@ mod tests {
                 c.assign(p, &orbit(&[[-5.0, 3.0]]), Origin::default());
             }
         }
-        let m = match_along_axes(&c, &[5], 0.5, Some(0));
+        let m = match_along_axes(&c, &[5], 0.5, Some(0), &[]);
         let drifting: Vec<u32> =
             c.attractors.iter().filter(|a| a.orbit.len() == 3).map(|a| m.ids[a.id as usize]).collect();
         assert_eq!(drifting, [0, 0, 0, 0, 0]);
@@ -334,7 +325,7 @@ mod tests {
         assert_eq!(dies, [(3, 1)]);
         assert_eq!(m.count, 3);
         // A threshold below the drift parts the drifting orbit at every step.
-        let m = match_along_axes(&c, &[5], 0.05, Some(0));
+        let m = match_along_axes(&c, &[5], 0.05, Some(0), &[]);
         assert_eq!(m.count as usize, c.attractors.len());
     }
 
@@ -349,7 +340,7 @@ mod tests {
         c.assign(2, &o(0.1), Origin::default());
         c.assign(3, &o(0.45), Origin::default());
         c.assign(3, &o(0.1), Origin::default());
-        let m = match_along_axes(&c, &[2, 2], 0.5, None);
+        let m = match_along_axes(&c, &[2, 2], 0.5, None, &[]);
         let at3: Vec<u32> =
             c.attractors.iter().filter(|a| a.point == 3).map(|a| m.ids[a.id as usize]).collect();
         assert_ne!(at3[0], at3[1]);

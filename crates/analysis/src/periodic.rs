@@ -26,6 +26,33 @@ pub fn detect_period(points: &[[f64; 2]], max_period: usize, tol: f64) -> Option
     })
 }
 
+/// How many of the last points repeat `p` strobes later within `tol`: the length `j` of the
+/// longest run of trailing indices `i` with `|points[i] − points[i − p]| < tol`. The last `j + p`
+/// points then lie on an orbit of period `p` (to `tol`).
+pub fn trailing_repeats(points: &[[f64; 2]], p: usize, tol: f64) -> usize {
+    if p == 0 || points.len() <= p {
+        return 0;
+    }
+    (p..points.len()).rev().take_while(|&i| distance(points[i], points[i - p]) < tol).count()
+}
+
+/// The smallest period `p ≤ max_period` of a sequence that *ended* on a periodic orbit after a
+/// transient: the last `max(3p, min_points)` points each lie within `tol` of the point `p` earlier
+/// (at least three repetitions, and never fewer than `min_points` points). [`detect_period`]
+/// asks the same of the last `2·max_period + p` points, which a run that settled late in its
+/// record does not have.
+pub fn detect_settled_period(
+    points: &[[f64; 2]],
+    max_period: usize,
+    tol: f64,
+    min_points: usize,
+) -> Option<usize> {
+    (1..=max_period).find(|&p| {
+        let need = (3 * p).max(min_points);
+        trailing_repeats(points, p, tol) >= need
+    })
+}
+
 /// The smallest period `p = q·m` (`q = 1, 2, …`) of a strobe sequence whose gear repeats
 /// every `m` strobe periods (a revolution of a faulty wheel): every point of the last `3p` lies
 /// within `tol` of the point `p` later, so three repetitions are seen. The bound is the record:

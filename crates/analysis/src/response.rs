@@ -164,8 +164,9 @@ impl ResponseMeter {
 }
 
 /// The response of one trajectory as the mapper sees it: forcing period by period, the
-/// labelled periods `first..=last` (strobe indices) summed, and the last few periods kept for a
-/// run that stops on a known attractor before its labelled periods begin.
+/// labelled periods `first..=last` (strobe indices) summed, and the last `keep` periods kept
+/// one by one, so that a periodic run is measured over a whole number of its orbits (issue
+/// #19) and a run that stops on a known attractor over the periods that made it certain.
 #[derive(Debug, Clone)]
 pub struct ResponseWatch {
     eta: f64,
@@ -224,13 +225,25 @@ impl ResponseWatch {
     /// The features over the labelled periods that ran, or, for a run that stopped before
     /// they began, over its last `tail` periods (at most `keep`).
     pub fn finish(&self, tail: usize) -> Option<Response> {
-        self.labelled.finish().or_else(|| {
-            let mut sum = ResponseMeter::new(self.eta, 0.0, 0.0);
-            for m in self.recent.iter().rev().take(tail).rev() {
-                sum.absorb(m);
-            }
-            sum.finish()
-        })
+        self.labelled.finish().or_else(|| self.last(tail.min(self.recent.len())))
+    }
+
+    /// The features over the last `periods` periods that ran (the one ending at the last strobe
+    /// point seen among them): `None` for none, or for more than were kept.
+    pub fn last(&self, periods: usize) -> Option<Response> {
+        if periods == 0 || periods > self.recent.len() {
+            return None;
+        }
+        let mut sum = ResponseMeter::new(self.eta, 0.0, 0.0);
+        for m in self.recent.iter().skip(self.recent.len() - periods) {
+            sum.absorb(m);
+        }
+        sum.finish()
+    }
+
+    /// How many of the last periods are kept.
+    pub fn kept(&self) -> usize {
+        self.recent.len()
     }
 }
 

@@ -53,13 +53,15 @@ fn a_basin_grid_shows_both_attractors_with_and_without_early_stopping() {
     let mut fast_ids = Vec::new();
     let (mut full_periods, mut fast_periods) = (0, 0);
     for &(x0, v0) in &grid {
-        // Without early stopping: label from the whole record, then look the features up.
+        // Without early stopping: label from the whole record (with exponents: a run that is
+        // not periodic is chaotic only by its exponent, never by its cells), then look the
+        // features up.
         let m = map_trajectory(
             &p,
             0,
             &spec(x0, v0, 300),
             Options::default(),
-            &settings(false, 300),
+            &settings(true, 300),
             Watch { early_stop: None, references: &[] },
             |_, _, _| {},
         );

@@ -72,8 +72,11 @@ struct EventLog {
     strobe: (f64, f64),
 }
 
-fn event_log(p: &ModelParams, x0: f64, v0: f64) -> EventLog {
-    let (from, to) = (TRANSIENT as f64 * TAU, (TRANSIENT + LABELLED) as f64 * TAU);
+/// The log over the last `periods` labelled periods (the whole orbits a periodic run is
+/// measured over).
+fn event_log(p: &ModelParams, x0: f64, v0: f64, periods: f64) -> EventLog {
+    let to = (TRANSIENT + LABELLED) as f64 * TAU;
+    let from = to - periods * TAU;
     let mut sys = Logged { gear: Gear::new(p, 0, 0.0, x0), log: Vec::new() };
     let mut sampled = (f64::INFINITY, f64::NEG_INFINITY);
     let mut observe = |d: &Dense<2>| {
@@ -120,16 +123,23 @@ fn assert_fractions_sum_to_one(r: &Response) {
     let sum = r.contact_fraction + r.gap_fraction + r.back_fraction;
     assert!((sum - 1.0).abs() < 1e-12, "fractions sum to {sum}");
     assert!([r.contact_fraction, r.gap_fraction, r.back_fraction].iter().all(|f| (0.0..=1.0).contains(f)));
-    assert!((r.periods - LABELLED as f64).abs() < 1e-9, "measured over the labelled periods: {}", r.periods);
+    // A periodic run is measured over the whole orbits of its settled end: here every labelled
+    // period has settled, so the largest multiple of its period in them.
+    let whole = r.periods.round();
+    assert!(
+        (r.periods - whole).abs() < 1e-9 && whole <= LABELLED as f64 && whole > LABELLED as f64 - 64.0,
+        "{}",
+        r.periods
+    );
 }
 
 /// Checks the meter against the event log of an independent integration.
 fn check_against_event_log(p: &ModelParams, x0: f64, v0: f64, regime: Regime) -> Response {
     let r = response_of(p, x0, v0);
-    let log = event_log(p, x0, v0);
     assert_fractions_sum_to_one(&r);
+    let periods = r.periods.round();
+    let log = event_log(p, x0, v0, periods);
     assert_eq!(r.regime, regime, "{r:?}");
-    let periods = LABELLED as f64;
     assert_eq!((r.impacts_drive * periods).round() as u64, log.entries[0], "drive impacts: {r:?}");
     assert_eq!((r.impacts_back * periods).round() as u64, log.entries[1], "back impacts: {r:?}");
     let total = periods * TAU;

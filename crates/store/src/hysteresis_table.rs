@@ -29,11 +29,14 @@ pub struct HysteresisRow<'a> {
     pub up_label: &'a str,
     pub down_attractor_id: u32,
     pub down_label: &'a str,
+    /// The period of each side's attractor (periodic ones).
+    pub up_period: Option<u32>,
+    pub down_period: Option<u32>,
 }
 
 /// Column buffers of `hysteresis.parquet`: `path`, `from`, `to`, `points`, `group`,
 /// `chain_up`, `chain_down`, `x0`, `v0`, `realization`, one f64 column per other sweep axis,
-/// `up_attractor_id`, `up_label`, `down_attractor_id`, `down_label`.
+/// `up_attractor_id`, `up_label`, `down_attractor_id`, `down_label`, `up_period`, `down_period`.
 #[derive(Debug)]
 pub struct HysteresisRows {
     schema: SchemaRef,
@@ -52,6 +55,8 @@ pub struct HysteresisRows {
     up_label: StringBuilder,
     down_attractor_id: UInt32Builder,
     down_label: StringBuilder,
+    up_period: UInt32Builder,
+    down_period: UInt32Builder,
 }
 
 impl HysteresisRows {
@@ -74,6 +79,8 @@ impl HysteresisRows {
             up_label: StringBuilder::new(),
             down_attractor_id: UInt32Builder::new(),
             down_label: StringBuilder::new(),
+            up_period: UInt32Builder::new(),
+            down_period: UInt32Builder::new(),
         }
     }
 
@@ -96,6 +103,8 @@ impl HysteresisRows {
             Field::new("up_label", DataType::Utf8, false),
             Field::new("down_attractor_id", DataType::UInt32, false),
             Field::new("down_label", DataType::Utf8, false),
+            Field::new("up_period", DataType::UInt32, true),
+            Field::new("down_period", DataType::UInt32, true),
         ]);
         Arc::new(Schema::new(fields))
     }
@@ -119,6 +128,8 @@ impl HysteresisRows {
         self.up_label.append_value(r.up_label);
         self.down_attractor_id.append_value(r.down_attractor_id);
         self.down_label.append_value(r.down_label);
+        self.up_period.append_option(r.up_period);
+        self.down_period.append_option(r.down_period);
     }
 
     pub fn take_batch(&mut self) -> RecordBatch {
@@ -137,11 +148,13 @@ impl HysteresisRows {
         for col in &mut self.axes {
             cols.push(Arc::new(col.finish()));
         }
-        cols.extend::<[ArrayRef; 4]>([
+        cols.extend::<[ArrayRef; 6]>([
             Arc::new(self.up_attractor_id.finish()),
             Arc::new(self.up_label.finish()),
             Arc::new(self.down_attractor_id.finish()),
             Arc::new(self.down_label.finish()),
+            Arc::new(self.up_period.finish()),
+            Arc::new(self.down_period.finish()),
         ]);
         RecordBatch::try_new(self.schema.clone(), cols).expect("columns match the schema")
     }

@@ -34,7 +34,7 @@ pub use continuation_tables::{BranchRow, BranchRows, OrbitColumns, SpecialPointR
 pub use encodings::strobe_encodings;
 pub use hysteresis_table::{HysteresisRow, HysteresisRows};
 pub use read::{BatchIter, ParquetSource};
-pub use response_columns::ResponseCells;
+pub use response_columns::{ResponseCells, blank_rows, response_column_names};
 pub use sink::{ParquetSink, StoreError, partial_target, temporary_path};
 pub use tables::{SeriesRows, StrobeRows};
 pub use task_table::{TaskRow, TaskRows, TaskStart};

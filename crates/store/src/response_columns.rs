@@ -4,8 +4,8 @@
 //! labelled time to measure.
 
 use crate::task_table::finite;
-use arrow_array::ArrayRef;
 use arrow_array::builder::{Float64Builder, StringBuilder};
+use arrow_array::{Array, ArrayRef, Float64Array, StringArray};
 use arrow_schema::{DataType, Field};
 use std::sync::Arc;
 
@@ -82,4 +82,22 @@ impl ResponseColumns {
         cols.extend(self.numbers.iter_mut().map(|c| Arc::new(c.finish()) as ArrayRef));
         cols
     }
+}
+
+/// The names of the response block's columns, in order.
+pub fn response_column_names() -> impl Iterator<Item = &'static str> {
+    std::iter::once("regime").chain(NUMBERS)
+}
+
+/// A response column (`regime`'s strings or the f64 of the others) with the rows where `blank`
+/// is true made null: the block of a row whose measurement does not describe its label (a run
+/// joined to an orbit by the evidence of its end). `None` for a column of another type.
+pub fn blank_rows(column: &ArrayRef, blank: &[bool]) -> Option<ArrayRef> {
+    if let Some(a) = column.as_any().downcast_ref::<Float64Array>() {
+        let out: Float64Array = a.iter().zip(blank).map(|(v, &b)| v.filter(|_| !b)).collect();
+        return Some(Arc::new(out));
+    }
+    let a = column.as_any().downcast_ref::<StringArray>()?;
+    let out: StringArray = a.iter().zip(blank).map(|(v, &b)| v.filter(|_| !b)).collect();
+    Some(Arc::new(out))
 }

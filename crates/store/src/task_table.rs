@@ -44,6 +44,10 @@ pub struct TaskRow<'a> {
     /// Why the label is `unresolved` (`slow-convergence`, `transient`, `long-period`,
     /// `escaped`, …); `None` when the label is resolved.
     pub label_reason: Option<&'a str>,
+    /// How a run that the labeller did not call periodic joined a periodic orbit by the evidence
+    /// of its end (`ended-on-orbit`, `converging`), null otherwise; set when the job's catalogue
+    /// is assembled.
+    pub joined_by: Option<&'a str>,
 }
 
 /// The columns of a task's start (SPEC §8): `direction` (`up`, `down`, null outside a chain),
@@ -103,7 +107,8 @@ impl StartColumns {
 /// `attractor_id`, `lyapunov_max`, `lyapunov_min`, `regular_fraction`, `jumps`, `rhs_evals`,
 /// `events`, and after those `periods`, `stop_reason`, `mean_dwell_regular`,
 /// `mean_dwell_chaotic`, `clamped`, then the start's columns ([`TaskStart`]), then the response
-/// block ([`ResponseCells`]), then `label_reason`. Values that were not computed are null, never NaN.
+/// block ([`ResponseCells`]), then `label_reason` and `joined_by`. Values that were not computed
+/// are null, never NaN.
 #[derive(Debug)]
 pub struct TaskRows {
     schema: SchemaRef,
@@ -131,6 +136,7 @@ pub struct TaskRows {
     start: StartColumns,
     response: ResponseColumns,
     label_reason: StringBuilder,
+    joined_by: StringBuilder,
     len: usize,
 }
 
@@ -169,6 +175,7 @@ impl TaskRows {
             start: StartColumns::default(),
             response: ResponseColumns::default(),
             label_reason: StringBuilder::new(),
+            joined_by: StringBuilder::new(),
             len: 0,
         }
     }
@@ -203,6 +210,7 @@ impl TaskRows {
         fields.extend(StartColumns::fields());
         fields.extend(ResponseColumns::fields());
         fields.push(Field::new("label_reason", DataType::Utf8, true));
+        fields.push(Field::new("joined_by", DataType::Utf8, true));
         Arc::new(Schema::new(fields))
     }
 
@@ -235,6 +243,7 @@ impl TaskRows {
         self.start.push(&row.start);
         self.response.push(row.response.as_ref());
         self.label_reason.append_option(row.label_reason);
+        self.joined_by.append_option(row.joined_by);
         self.len += 1;
     }
 
@@ -278,6 +287,7 @@ impl TaskRows {
         cols.extend(self.start.finish());
         cols.extend(self.response.finish());
         cols.push(Arc::new(self.label_reason.finish()));
+        cols.push(Arc::new(self.joined_by.finish()));
         self.len = 0;
         RecordBatch::try_new(self.schema.clone(), cols).expect("columns match the schema")
     }
@@ -326,6 +336,7 @@ mod tests {
                 x_max: 2.0,
             }),
             label_reason: None,
+            joined_by: None,
         });
         let batch = rows.take_batch();
         let names: Vec<_> = batch.schema().fields().iter().map(|f| f.name().clone()).collect();

@@ -8,9 +8,10 @@
 use crate::error::SweepError;
 use crate::job::Job;
 use crate::tasks::{Task, TaskList};
+use gearbif_analysis::features::same_orbit;
 use gearbif_analysis::{
-    Attractor, Catalogue, EarlyStop, Features, Label, Mapped, MapperSettings, MatchSettings, Matching,
-    Origin, Thresholds, Watch, map_trajectory, map_trajectory_from, match_along_axes, refine_orbit,
+    Attractor, Catalogue, Clock, EarlyStop, Features, Joined, Label, Mapped, MapperSettings, MatchSettings,
+    Matching, Origin, Thresholds, Watch, map_link, map_trajectory, match_along_axes, refine_orbit,
 };
 use gearbif_model::{FaultParams, Integrator, ModelParams, RunSpec};
 use rayon::prelude::*;
@@ -137,8 +138,9 @@ pub fn prior(tasks: &TaskList, opts: &Integrator) -> Result<Prior, SweepError> {
         }
     }
 
-    // Pilot catalogues for early stopping, on the sweep points without noise.
-    if job.analysis.early_stop {
+    // Pilot catalogues for early stopping, on the sweep points without noise. A follow job's
+    // tasks run to their handover state, which is their end: nothing to stop early for.
+    if job.analysis.early_stop && job.sweep.follow.is_none() {
         let initial = tasks.initial_count();
         for p in 0..points {
             if models[p as usize].stiffness.is_noisy() {
@@ -185,16 +187,16 @@ impl Prior {
         settings: &MapperSettings,
         on_record: impl FnMut(u64, f64, [f64; 2]),
     ) -> Mapped {
-        self.map_from(task, 0, model, spec, opts, settings, on_record)
+        self.map_from(task, Clock::default(), model, spec, opts, settings, on_record)
     }
 
-    /// Maps one task of `point` that continues its realization's clock after `offset` periods
-    /// (a link of a chain; see [`gearbif_analysis::map_trajectory_from`]).
+    /// Maps one task of `point` that continues its realization's clock (a link of a chain;
+    /// see [`gearbif_analysis::map_link`]).
     #[allow(clippy::too_many_arguments)]
     pub fn map_from(
         &self,
         task: &Task,
-        offset: u64,
+        clock: Clock,
         model: &ModelParams,
         spec: &RunSpec,
         opts: &Integrator,
@@ -206,10 +208,10 @@ impl Prior {
             self.references[p].iter().map(|&id| &self.catalogue.attractors[id as usize]).collect();
         let early_stop =
             self.early_stop[p].then(|| EarlyStop::new(&self.catalogue, task.point)).filter(|e| !e.is_empty());
-        map_trajectory_from(
+        map_link(
             model,
             task.seed,
-            offset,
+            clock,
             spec,
             opts,
             settings,
@@ -229,30 +231,91 @@ pub struct TaskFeatures {
     pub stopped: Option<u32>,
     pub orbit_n0: Option<u64>,
     pub features: Features,
+    /// Whether a periodic run with exponents settled onto its orbit from its start without a
+    /// jump (the continuity of a chain, for the matching).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settled_smoothly: Option<bool>,
+    /// Whether its regular fraction comes from its windows (noisy or faulty gears), not its label.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub windowed: bool,
 }
 
 /// A task's place in the catalogue.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Assigned {
     pub attractor_id: Option<u32>,
-    /// The label, which an unresolved run takes from the non-periodic attractor it joined.
+    /// The label: the labeller's, or `periodic` for a run that joined an orbit by its end.
     pub label: Label,
+    pub period: Option<u32>,
+    /// How a run the labeller did not call periodic joined an orbit (`None` otherwise).
+    pub joined: Option<Joined>,
 }
 
-/// Whether features are of a bounded motion that contracts but does not repeat (a periodic
-/// orbit shaken by noise, or one not yet settled): unresolved, with `λ_max < −zero`.
-fn contracting(f: &Features) -> bool {
-    f.label == Label::Unresolved
-        && !f.cells.is_empty()
-        && f.lyapunov.is_some_and(|l| l[0] < -Thresholds::default().zero)
+/// The periodic orbits of each sweep point that the end of a run which is not periodic may show
+/// it on: the prior's, and those the job's periodic runs found, each once (the first, in task
+/// order), with where each was found for its refinement.
+#[derive(Debug, Clone, Default)]
+pub struct PointOrbits {
+    by_point: HashMap<u64, (Vec<Features>, Vec<Origin>)>,
+    orbit_tol: f64,
+}
+
+impl PointOrbits {
+    /// The prior's periodic attractors (its pilots'; references are the ideal gear's, not the
+    /// job's).
+    pub fn new(prior: &Catalogue) -> Self {
+        let mut o = PointOrbits { by_point: HashMap::new(), orbit_tol: prior.settings.orbit_tol };
+        for a in prior.attractors.iter().filter(|a| !a.reference && a.label == Label::Periodic) {
+            let f = Features {
+                label: Label::Periodic,
+                period: a.period,
+                orbit: a.orbit.clone(),
+                cells: Vec::new(),
+                lyapunov: None,
+                tail: Vec::new(),
+            };
+            o.insert(a.point, f, a.origin);
+        }
+        o
+    }
+
+    /// Adds a periodic task's orbit (in task order).
+    pub fn add(&mut self, t: &TaskFeatures) {
+        if t.features.label == Label::Periodic && t.stopped.is_none() && !t.features.orbit.is_empty() {
+            let origin = Origin { seed: t.seed, n0: t.orbit_n0 };
+            self.insert(t.point, t.features.clone(), origin);
+        }
+    }
+
+    fn insert(&mut self, point: u64, f: Features, origin: Origin) {
+        let (orbits, origins) = self.by_point.entry(point).or_default();
+        let tol = self.orbit_tol;
+        if !orbits.iter().any(|o| o.period == f.period && same_orbit(&o.orbit, &f.orbit, tol)) {
+            orbits.push(f);
+            origins.push(origin);
+        }
+    }
+
+    fn at(&self, point: u64) -> (&[Features], &[Origin]) {
+        self.by_point.get(&point).map_or((&[], &[]), |(f, o)| (&f[..], &o[..]))
+    }
 }
 
 /// Adds a task to the catalogue, in task order. Features read back from a chunk file are
 /// checked against the task list: the task's seed and sweep point, and the attractor a run stopped on,
 /// which must be one of the prior's at that point. The error says what is wrong; the caller
-/// names the file. A contracting unresolved run that matches no attractor founds one of its
-/// own, so that it can be matched along the axes.
-pub fn assign(catalogue: &mut Catalogue, tasks: &TaskList, t: &TaskFeatures) -> Result<Assigned, String> {
+/// names the file.
+///
+/// A resolved run founds or matches an attractor. A run that is not periodic but whose end lies
+/// on (or converges onto) one of its point's `orbits` joins that orbit
+/// ([`Catalogue::join_by_end`]), taking its label and period; an unresolved run that does
+/// not stays unresolved, in no attractor (issue #19: it never joins by its cells or founds one).
+pub fn assign(
+    catalogue: &mut Catalogue,
+    tasks: &TaskList,
+    t: &TaskFeatures,
+    orbits: &PointOrbits,
+) -> Result<Assigned, String> {
     if t.task_id >= tasks.len() {
         return Err(format!("task {} is not a task of this job ({} tasks)", t.task_id, tasks.len()));
     }
@@ -270,29 +333,58 @@ pub fn assign(catalogue: &mut Catalogue, tasks: &TaskList, t: &TaskFeatures) -> 
             t.task_id, t.point
         ));
     }
-    let origin = Origin { seed: t.seed, n0: t.orbit_n0 };
-    let id = match t.stopped {
-        Some(id) => {
-            let known =
-                catalogue.attractors.get(id as usize).is_some_and(|a| a.point == point && !a.reference);
-            if !known {
-                return Err(format!(
-                    "task {} stopped on attractor {id}, which the prior does not hold at its sweep point",
-                    t.task_id
-                ));
-            }
-            catalogue.add_member(id);
-            Some(id)
+    if let Some(id) = t.stopped {
+        let known = catalogue.attractors.get(id as usize).is_some_and(|a| a.point == point && !a.reference);
+        if !known {
+            return Err(format!(
+                "task {} stopped on attractor {id}, which the prior does not hold at its sweep point",
+                t.task_id
+            ));
         }
-        None => catalogue
-            .assign(t.point, &t.features, origin)
-            .or_else(|| contracting(&t.features).then(|| catalogue.found(t.point, &t.features, origin))),
-    };
-    let label = match (t.features.label, id) {
-        (Label::Unresolved, Some(id)) => catalogue.attractors[id as usize].label,
-        (l, _) => l,
-    };
-    Ok(Assigned { attractor_id: id, label })
+        catalogue.add_member(id);
+        let a = &catalogue.attractors[id as usize];
+        return Ok(Assigned { attractor_id: Some(id), label: a.label, period: a.period, joined: None });
+    }
+    let (candidates, origins) = orbits.at(point);
+    if let Some((k, how)) = catalogue.join_by_end(&t.features, candidates) {
+        let orbit = &candidates[k];
+        let id = catalogue.assign(point, orbit, origins[k]);
+        return Ok(Assigned {
+            attractor_id: id,
+            label: Label::Periodic,
+            period: orbit.period,
+            joined: Some(how),
+        });
+    }
+    let origin = Origin { seed: t.seed, n0: t.orbit_n0 };
+    let id = catalogue.assign(point, &t.features, origin);
+    Ok(Assigned { attractor_id: id, label: t.features.label, period: t.features.period, joined: None })
+}
+
+/// The chain links the matching takes before distances: for each task of a follow job that
+/// started from the previous task's handover (its chain's step before, on a periodic
+/// attractor) and settled onto its own orbit without a jump, the pair of their catalogue
+/// attractors (`assigned` before matching, by task id). A continuous branch keeps its period or
+/// doubles (or halves) it at a period doubling; a run that settles fast onto an orbit of another
+/// period fell from a vanished one, so periods must agree up to that factor of 2.
+pub fn chain_links(tasks: &TaskList, assigned: &[Assigned], settled: &[Option<bool>]) -> Vec<(usize, usize)> {
+    let Some(layout) = tasks.chains() else { return Vec::new() };
+    let continuous = |p: u32, q: u32| p == q || p == 2 * q || q == 2 * p;
+    let mut links = Vec::new();
+    for id in 0..tasks.len() {
+        if layout.link(id).step == 0 || settled[id as usize] != Some(true) {
+            continue;
+        }
+        let (before, here) = (assigned[id as usize - 1], assigned[id as usize]);
+        if let (Some(a), Some(b), Some(p), Some(q)) =
+            (before.attractor_id, here.attractor_id, before.period, here.period)
+            && before.label == Label::Periodic
+            && continuous(p, q)
+        {
+            links.push((a as usize, b as usize));
+        }
+    }
+    links
 }
 
 /// Refines the periodic attractors of the catalogue by Newton shooting and records their
@@ -418,11 +510,12 @@ pub fn births_axis(job: &Job) -> Option<usize> {
         .or((!names.is_empty()).then_some(0))
 }
 
-/// The catalogue's attractors matched along the job's axes (`[analysis] match_distance`).
-pub fn match_catalogue(catalogue: &Catalogue, tasks: &TaskList) -> Matching {
+/// The catalogue's attractors matched along the job's axes (`[analysis] match_distance`), the
+/// chain `links` first.
+pub fn match_catalogue(catalogue: &Catalogue, tasks: &TaskList, links: &[(usize, usize)]) -> Matching {
     let job = tasks.job();
     let lens: Vec<u64> = job.sweep.axes.iter().map(|a| a.spec.len()).collect();
-    match_along_axes(catalogue, &lens, job.analysis.match_distance, births_axis(job))
+    match_along_axes(catalogue, &lens, job.analysis.match_distance, births_axis(job), links)
 }
 
 #[cfg(test)]

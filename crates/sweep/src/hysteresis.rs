@@ -4,7 +4,11 @@
 //! For each start (a group of [`crate::chains`]) the tasks at each index of the followed axis
 //! are paired, one going up and one going down. An interval is a maximal run of consecutive
 //! indices where both tasks have an attractor, the two attractors differ, and the pair of
-//! attractors and labels stays the same. Only `direction = "both"` has pairs.
+//! attractors, labels and periods stays the same. Only `direction = "both"` has pairs.
+//!
+//! Only resolved attractors count (SPEC §8): a task the labeller left unresolved has an
+//! attractor only if the evidence of its end put it on an orbit; otherwise the pair is no
+//! evidence of two attractors, and it is left out, never written (issue #19).
 
 use crate::analysis::Assigned;
 use crate::job::Direction;
@@ -81,6 +85,8 @@ pub fn rows(tasks: &TaskList, intervals: &[Interval]) -> Option<HysteresisRows> 
             up_label: iv.up.label.as_str(),
             down_attractor_id: iv.down.attractor_id.expect("an interval's attractors are known"),
             down_label: iv.down.label.as_str(),
+            up_period: iv.up.period,
+            down_period: iv.down.period,
         });
     }
     Some(rows)
@@ -98,8 +104,8 @@ mod tests {
         let text = "name = \"h\"\n[sweep]\n\"model.omega\" = { linspace = [1.0, 2.0, 6] }\ninitial = { list = [[-9.0, 1.0]] }\nfollow = \"model.omega\"\n";
         let job = Job::parse(text, Path::new("h.toml")).unwrap();
         let tasks = TaskList::new(&job);
-        let a = |id: u32, label| Assigned { attractor_id: Some(id), label };
-        let (p, c) = (a(0, Label::Periodic), a(1, Label::Chaotic));
+        let a = |id: u32, label, period| Assigned { attractor_id: Some(id), label, period, joined: None };
+        let (p, c) = (a(0, Label::Periodic, Some(3)), a(1, Label::Chaotic, None));
         // Up along ω: p p p c c c; down (ω reversed): c c p p p p, so by ω index down is
         // p p p p c c: they differ at ω indices 3 (up c, down p) and nowhere else...
         let up = [p, p, p, c, c, c];
@@ -117,6 +123,9 @@ mod tests {
         let from = col("from");
         let from = from.as_any().downcast_ref::<arrow_array::Float64Array>().unwrap();
         assert!((from.value(0) - 1.6).abs() < 1e-12, "{}", from.value(0));
+        let period = col("down_period");
+        let period = period.as_any().downcast_ref::<arrow_array::UInt32Array>().unwrap();
+        assert_eq!((period.value(0), col("up_period").is_null(0)), (3, true));
         // ...and an unknown attractor is no evidence of hysteresis.
         assigned[layout.task_at(0, Direction::Down, 3).unwrap() as usize].attractor_id = None;
         assert!(intervals(&tasks, &assigned).is_empty());

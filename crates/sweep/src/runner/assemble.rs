@@ -5,14 +5,17 @@
 //! job run both ways, `hysteresis.parquet` follow. The end of an unsharded run and
 //! `gearbif merge` both end the job here, through `complete`, so their tables are the same.
 
-use crate::analysis::{self, Assigned, Basin, FailedShare, Prior, TaskFeatures};
+use crate::analysis::{self, Assigned, Basin, FailedShare, PointOrbits, Prior, TaskFeatures};
 use crate::error::SweepError;
 use crate::hysteresis;
 use crate::layout::{Layout, Manifest, RunState, StatusCounts, Timings};
 use crate::tasks::TaskList;
-use arrow_array::{Array, RecordBatch, StringArray, UInt32Array};
+use arrow_array::{Array, ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array};
 use gearbif_analysis::{Catalogue, Label};
-use gearbif_store::{AttractorRow, AttractorRows, ParquetSink, ParquetSource, TaskRows, WindowRows};
+use gearbif_store::{
+    AttractorRow, AttractorRows, ParquetSink, ParquetSource, TaskRows, WindowRows, blank_rows,
+    response_column_names,
+};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -183,7 +186,15 @@ fn assemble(
         ("gearbif.version".to_string(), crate::layout::ENGINE_VERSION.to_string()),
     ];
 
+    // The orbits each point's runs found, so that a run whose end lies on one joins it
+    // whichever task founds it (ids stay in task order).
+    let mut orbits = PointOrbits::new(&catalogue);
+    for c in 0..tasks.chunks() {
+        let features: Vec<TaskFeatures> = read_json(&layout.chunk_features(c))?;
+        features.iter().for_each(|f| orbits.add(f));
+    }
     let mut assigned: Vec<Assigned> = Vec::with_capacity(tasks.len() as usize);
+    let (mut settled, mut windowed) = (Vec::new(), Vec::new());
     for c in 0..tasks.chunks() {
         let path = layout.chunk_features(c);
         let features: Vec<TaskFeatures> = read_json(&path)?;
@@ -195,9 +206,11 @@ fn assemble(
                     f.task_id
                 )));
             }
-            let a = analysis::assign(&mut catalogue, tasks, f)
+            let a = analysis::assign(&mut catalogue, tasks, f, &orbits)
                 .map_err(|e| SweepError::Corrupt(format!("{}: {e}", path.display())))?;
             assigned.push(a);
+            settled.push(f.settled_smoothly);
+            windowed.push(f.windowed);
         }
     }
     if assigned.len() as u64 != tasks.len() {
@@ -210,7 +223,8 @@ fn assemble(
     }
     analysis::refine(&mut catalogue, tasks);
     // Every attractor id written from here on is the matched one.
-    let matching = analysis::match_catalogue(&catalogue, tasks);
+    let links = analysis::chain_links(tasks, &assigned, &settled);
+    let matching = analysis::match_catalogue(&catalogue, tasks, &links);
     let matched = |id: Option<u32>| id.map(|i| matching.ids[i as usize]);
     for a in &mut assigned {
         a.attractor_id = matched(a.attractor_id);
@@ -221,9 +235,11 @@ fn assemble(
     }
 
     let schema = TaskRows::schema(&axis_names);
-    let id_col = schema.index_of("attractor_id").expect("tasks schema has attractor_id");
-    let label_col = schema.index_of("label").expect("tasks schema has label");
-    let reason_col = schema.index_of("label_reason").expect("tasks schema has label_reason");
+    let column = |name: &str| schema.index_of(name).expect("the tasks schema has its columns");
+    let (id_col, label_col, period_col) = (column("attractor_id"), column("label"), column("period"));
+    let (reason_col, joined_col, regular_col) =
+        (column("label_reason"), column("joined_by"), column("regular_fraction"));
+    let response_cols: Vec<usize> = response_column_names().map(column).collect();
     let mut failed = vec![0u64; tasks.points() as usize];
     let mut sink = ParquetSink::create(&layout.tasks(), schema.clone(), &meta)?;
     let mut strobe_rows = 0;
@@ -258,15 +274,32 @@ fn assemble(
             }
             let reasons =
                 string_column(&batch, "label_reason").ok_or_else(|| corrupt("no label_reason column"))?;
-            let these = &assigned[ids.value(0) as usize..=ids.value(ids.len() - 1) as usize];
+            let range = ids.value(0) as usize..=ids.value(ids.len() - 1) as usize;
+            let these = &assigned[range.clone()];
             let mut columns = batch.columns().to_vec();
             columns[id_col] = Arc::new(UInt32Array::from_iter(these.iter().map(|a| a.attractor_id)));
             columns[label_col] =
                 Arc::new(StringArray::from_iter_values(these.iter().map(|a| a.label.as_str())));
-            // A run that joined an attractor by its cells takes its label, and loses its reason.
+            columns[period_col] = Arc::new(UInt32Array::from_iter(these.iter().map(|a| a.period)));
+            // A run that joined an orbit by its end is periodic now, and loses its reason...
             columns[reason_col] = Arc::new(StringArray::from_iter(these.iter().enumerate().map(|(i, a)| {
                 (a.label == Label::Unresolved && reasons.is_valid(i)).then(|| reasons.value(i))
             })));
+            columns[joined_col] =
+                Arc::new(StringArray::from_iter(these.iter().map(|a| a.joined.map(|j| j.as_str()))));
+            // ...its regular fraction is that of a periodic run (unless its windows give one)...
+            let regular = batch.column(regular_col).as_any().downcast_ref::<Float64Array>();
+            let regular = regular.ok_or_else(|| corrupt("regular_fraction is not f64"))?;
+            let by_label = these.iter().zip(&windowed[range]).map(|(a, &w)| a.joined.is_some() && !w);
+            columns[regular_col] = Arc::new(Float64Array::from_iter(
+                regular.iter().zip(by_label).map(|(v, label)| if label { Some(1.0) } else { v }),
+            ));
+            // ...and its response, measured over a stretch not (all) on the orbit, is none.
+            let blank: Vec<bool> = these.iter().map(|a| a.joined.is_some()).collect();
+            for &c in &response_cols {
+                let col: &ArrayRef = batch.column(c);
+                columns[c] = blank_rows(col, &blank).ok_or_else(|| corrupt("a response column's type"))?;
+            }
             let batch = RecordBatch::try_new(schema.clone(), columns)
                 .map_err(|e| corrupt(&format!("columns differ from the tasks schema: {e}")))?;
             sink.write(&batch)?;

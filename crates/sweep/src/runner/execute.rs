@@ -12,7 +12,7 @@ use crate::analysis::{Prior, TaskFeatures};
 use crate::error::SweepError;
 use crate::layout::{Layout, Manifest, Timings, unix_now};
 use crate::tasks::{Task, TaskList};
-use gearbif_analysis::{Label, Mapped, MapperSettings};
+use gearbif_analysis::{Clock, Label, Mapped, MapperSettings};
 use gearbif_model::{Integrator, ModelParams, RunSpec};
 use gearbif_store::{ParquetSink, StrobeRows, TaskRow, TaskRows, TaskStart, WindowRows, strobe_encodings};
 use rayon::prelude::*;
@@ -100,15 +100,24 @@ struct Handover {
 }
 
 impl Handover {
-    /// The next task starts where `out` ended, on the clock after its periods; after a failed
-    /// task (escaped, step underflow, chattering) it starts again from the chain's initial
-    /// condition, the clock still running.
-    fn after(out: &TaskOutput, offset: u64) -> Handover {
+    /// The next task starts where `out` was at its handover strobe point, `at` periods after its
+    /// own start (fixed by its schedule: transient + label_periods, whatever `record` and early
+    /// stopping do, issue #19), on the clock after those periods; after a failed task (escaped,
+    /// step underflow, chattering) it starts again from the chain's initial condition, the clock
+    /// still running.
+    fn after(out: &TaskOutput, offset: u64, at: u64) -> Handover {
         let m = &out.mapped;
-        let ok = m.status == gearbif_model::TrajectoryStatus::Ok && m.end_state.iter().all(|v| v.is_finite());
-        let state = if ok { m.end_state } else { [out.task.x0, out.task.v0] };
-        Handover { state, offset: offset + m.periods }
+        let ok = m.status == gearbif_model::TrajectoryStatus::Ok;
+        let state = m.handover.filter(|s| ok && s.iter().all(|v| v.is_finite()));
+        Handover { state: state.unwrap_or([out.task.x0, out.task.v0]), offset: offset + at }
     }
+}
+
+/// The strobe point of a chain task's own schedule at which it hands over to the next: the end of
+/// its labelled periods.
+fn handover_at(tasks: &TaskList) -> u64 {
+    let job = tasks.job();
+    job.run.transient + job.analysis.label_periods
 }
 
 impl Executor<'_> {
@@ -159,7 +168,8 @@ impl Executor<'_> {
     }
 
     /// Runs task `id` from `from` (the chain's handover; `None` for a chain's first task,
-    /// which starts from its initial condition at `τ = 0`).
+    /// which starts from its initial condition at `τ = 0`). A chain task keeps its state at
+    /// [`handover_at`] for the next.
     fn run_task(&self, id: u64, model: &ModelParams, from: Option<Handover>) -> TaskOutput {
         let task = self.tasks.task(id);
         let job = self.tasks.job();
@@ -175,8 +185,9 @@ impl Executor<'_> {
         };
         let mut rows = StrobeRows::default();
         let t0 = Instant::now();
+        let clock = Clock { offset, handover: task.link.map(|_| handover_at(self.tasks)) };
         let mapped =
-            self.prior.map_from(&task, offset, model, &spec, &self.options, &self.settings, |n, tau, p| {
+            self.prior.map_from(&task, clock, model, &spec, &self.options, &self.settings, |n, tau, p| {
                 // A non-finite point is skipped, never written.
                 if tau.is_finite() && p.iter().all(|v| v.is_finite()) {
                     rows.push(id, n as u32, tau, p[0], p[1]);
@@ -200,7 +211,7 @@ impl Executor<'_> {
         for &id in chain {
             self.check_stop()?;
             let o = self.run_task(id, model_of(self.tasks.task(id).point), from);
-            from = Some(Handover::after(&o, from.map_or(0, |h| h.offset)));
+            from = Some(Handover::after(&o, from.map_or(0, |h| h.offset), handover_at(self.tasks)));
             out.push(o);
         }
         Ok(out)
@@ -287,6 +298,8 @@ impl Executor<'_> {
                 stopped: o.mapped.stopped.map(|s| s.0),
                 orbit_n0: o.mapped.orbit_n0,
                 features: o.mapped.features.clone(),
+                settled_smoothly: o.mapped.settled_smoothly,
+                windowed: o.mapped.jumps.is_some(),
             })
             .collect();
         write_json(&self.layout.chunk_features(c), &features)?;
@@ -334,6 +347,7 @@ impl Executor<'_> {
                 },
                 response: m.response.as_ref().map(crate::response_row::response_cells),
                 label_reason: m.reason.map(|r| r.as_str()),
+                joined_by: None,
             });
         }
         let mut sink = ParquetSink::create(
