@@ -199,10 +199,12 @@ fn job_file(dir: &Path, name: &str, text: &str) -> PathBuf {
 const ANALYSIS: &str = "[analysis]\nlyapunov = true\nlabel_periods = 200\nwindow = 100\n";
 
 /// The ideal gear at ω = 1.5 with B1 from 3 to 6 and back, from [−9, −1]. Going up, the gear
-/// stays on the chaotic attractor until it dies past B1 = 5.5 and the gear falls onto the
-/// period-3 orbit; going down, it stays on that orbit down to B1 = 3.5 and falls back onto
-/// chaos at 3. So on [4, 5.5] (the paper's B1 = 4 included) the two coexist, and the up chain
-/// is on the chaotic one while the down chain is on the orbit.
+/// stays on the chaotic attractor until it dies past B1 = 5 and the gear falls onto the
+/// period-3 orbit of Fig. 4; going down, it stays on that orbit down to B1 = 4, jumps at its
+/// fold (B1 = 3.705) onto a second period-3 orbit (stable on [3.2625, 3.889]) and falls back onto
+/// chaos at 3. So the chaotic attractor coexists with the Fig. 4 orbit on [4, 5] (the paper's
+/// B1 = 4 included) and with the second orbit at 3.5: the full set of rows is exactly those two,
+/// each side with its label and period, the two orbits with two ids.
 #[test]
 fn where_two_attractors_coexist_up_and_down_differ_and_hysteresis_holds_the_interval() {
     let dir = scratch("follow-hysteresis");
@@ -229,20 +231,31 @@ fn where_two_attractors_coexist_up_and_down_differ_and_hysteresis_holds_the_inte
     let (up, down) = (at(4.0, "up"), at(4.0, "down"));
     assert_eq!((up.0.as_str(), &up.1), ("chaotic", &Cell::Null), "up at B1 = 4: {up:?}");
     assert_eq!((down.0.as_str(), &down.1), ("periodic", &Cell::U32(3)), "down at B1 = 4: {down:?}");
-    assert_ne!(up.2, down.2);
+    let second = at(3.5, "down");
+    assert_eq!(second.1, Cell::U32(3));
+    assert_ne!(second.2, down.2, "the second period-3 orbit is another attractor");
     let h = table(&[out.join("hysteresis.parquet")]);
-    let row = h
+    let rows: Vec<(f64, f64, u64, String, Cell, u64, String, Cell)> = h
         .rows
         .iter()
-        .find(|r| r[h.col("from")].f64() <= 4.0 && 4.0 <= r[h.col("to")].f64())
-        .unwrap_or_else(|| panic!("no interval holds B1 = 4: {h:?}"));
-    assert_eq!(row[h.col("path")].str(), "model.b1");
-    assert_eq!((row[h.col("up_label")].str(), row[h.col("down_label")].str()), ("chaotic", "periodic"));
-    assert_eq!((row[h.col("up_attractor_id")].u64(), row[h.col("down_attractor_id")].u64()), (up.2, down.2));
-    assert!(
-        row[h.col("to")].f64() >= 5.0,
-        "the chaotic attractor lives on to B1 = 5 at least going up: {row:?}"
-    );
+        .map(|r| {
+            (
+                r[h.col("from")].f64(),
+                r[h.col("to")].f64(),
+                r[h.col("up_attractor_id")].u64(),
+                r[h.col("up_label")].str().to_string(),
+                r[h.col("up_period")].clone(),
+                r[h.col("down_attractor_id")].u64(),
+                r[h.col("down_label")].str().to_string(),
+                r[h.col("down_period")].clone(),
+            )
+        })
+        .collect();
+    let chaotic = |from, to, down_id| {
+        (from, to, up.2, "chaotic".to_string(), Cell::Null, down_id, "periodic".to_string(), Cell::U32(3))
+    };
+    assert_eq!(rows, [chaotic(3.5, 3.5, second.2), chaotic(4.0, 5.0, down.2)], "{h:?}");
+    assert!(h.rows.iter().all(|r| r[h.col("path")].str() == "model.b1"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -270,33 +283,98 @@ fn where_one_attractor_exists_up_and_down_agree() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Amplitude noise σ_k = 0 … 0.05 shakes the ideal gear's period-3 orbit (from [−9, 1]) into a
-/// small cloud around its three points, labelled unresolved (it contracts, λ_max < 0, but
-/// does not repeat): matched along σ_k, it keeps the orbit's one id at every point. A tolerance
-/// below the cells' growth parts it.
+/// Amplitude noise σ_k = 0.01 … 0.05 shakes the ideal gear's period-3 orbit (from [−9, 1]) into
+/// a small cloud around its three points: it contracts (λ_max < 0) but does not repeat, so the
+/// labeller leaves it unresolved. Issue #19: such a run founds no attractor and takes no id (it
+/// used to found one and carry the orbit's id along σ_k); its windows say where it is (regular,
+/// on the ideal gear's orbit: regular fraction 1). At σ_k = 0 the orbit is periodic with its id.
 #[test]
-fn the_period_3_orbit_keeps_one_id_along_sigma_k() {
+fn a_noisy_cloud_around_the_period_3_orbit_founds_no_attractor() {
     let dir = scratch("follow-sigma-k");
-    let text = |extra: &str| {
+    let text = "name = \"sk\"\nseed = 1\n[run]\ntransient = 300\nrecord = 0\n[sweep]\n\"model.stiffness.sigma_k\" = { linspace = [0.0, 0.05, 6] }\ninitial = { list = [[-9.0, 1.0]] }\n".to_string() + ANALYSIS;
+    let file = job_file(&dir, "sk", &text);
+    let out = dir.join("sk");
+    ok(&gearbif(&["run", s(&file), "--out", s(&out), "--quiet", "--no-plots"]));
+    let tasks = table(&[out.join("tasks.parquet")]);
+    let (label, period, id, reason, regular) = (
+        tasks.column("label"),
+        tasks.column("period"),
+        tasks.column("attractor_id"),
+        tasks.column("label_reason"),
+        tasks.column("regular_fraction"),
+    );
+    assert_eq!((label[0].str(), &period[0]), ("periodic", &Cell::U32(3)), "σ_k = 0: the period-3 orbit");
+    assert_ne!(id[0], Cell::Null);
+    for i in 1..6 {
+        assert_eq!(label[i].str(), "unresolved", "σ_k = {}: {:?}", i as f64 * 0.01, tasks.rows[i]);
+        assert_eq!(id[i], Cell::Null, "an unresolved cloud takes no id");
+        assert_ne!(reason[i], Cell::Null);
+        assert_eq!(regular[i].f64(), 1.0, "its windows are regular");
+    }
+    // The catalogue: the one orbit at σ_k = 0, and no attractor founded by the clouds.
+    let attractors: Vec<_> = attractor_rows(&out).into_iter().filter(|a| a.1 == "attractor").collect();
+    assert_eq!(attractors.len(), 1, "{attractors:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue #19, item 4: the handover took the final state, at transient + max(record,
+/// label_periods), so raising `record` changed the start of nearly every task. It is the state at
+/// transient + label_periods now: `record` = 30 and 90 (around label_periods = 60) and
+/// `early_stop` on and off give the same `x_start`, `v_start` for every task, bit for bit.
+#[test]
+fn the_handover_does_not_depend_on_record_or_early_stop() {
+    let dir = scratch("follow-handover");
+    let text = |record: u64, early: bool| {
         format!(
-            "name = \"sk\"\nseed = 1\n[run]\ntransient = 300\nrecord = 0\n[sweep]\n\"model.stiffness.sigma_k\" = {{ linspace = [0.0, 0.05, 6] }}\ninitial = {{ list = [[-9.0, 1.0]] }}\n{ANALYSIS}{extra}"
+            "name = \"ho\"\n[run]\ntransient = 40\nrecord = {record}\n[sweep]\n\"model.b1\" = {{ linspace = [3.6, 4.2, 4] }}\ninitial = {{ list = [[-9.0, 1.0], [-9.0, -1.0]] }}\nfollow = \"model.b1\"\n[analysis]\nlyapunov = true\nlabel_periods = 60\nwindow = 30\nearly_stop = {early}\n"
         )
     };
-    let ids_of = |name: &str, extra: &str| {
-        let file = job_file(&dir, name, &text(extra));
+    let starts = |name: &str, record: u64, early: bool| {
+        let file = job_file(&dir, name, &text(record, early));
         let out = dir.join(name);
         ok(&gearbif(&["run", s(&file), "--out", s(&out), "--quiet", "--no-plots"]));
-        let tasks = table(&[out.join("tasks.parquet")]);
-        assert_eq!(tasks.column("period")[0], Cell::U32(3), "σ_k = 0: the period-3 orbit");
-        (tasks.column("attractor_id"), attractor_rows(&out))
+        let t = table(&[out.join("tasks.parquet")]);
+        (t.column("x_start"), t.column("v_start"), t.column("label"))
     };
-    let (ids, attractors) = ids_of("matched", "");
-    assert!(ids.iter().all(|i| *i == ids[0] && *i != Cell::Null), "{ids:?}");
-    // Its rows in attractors.parquet: one per point, born nowhere, dying nowhere.
-    let own: Vec<_> = attractors.iter().filter(|a| Cell::U32(a.0) == ids[0]).collect();
-    assert_eq!(own.len(), 6, "{attractors:?}");
-    assert!(own.iter().all(|a| !a.2 && !a.3), "{own:?}");
-    let (parted, _) = ids_of("parted", "match_distance = 0.2\n");
-    assert!(parted.iter().any(|i| *i != parted[0]), "{parted:?}");
+    let reference = starts("r30", 30, false);
+    assert_eq!(reference.0.len(), 16);
+    assert_eq!(starts("r90", 90, false), reference, "record changed the chain");
+    assert_eq!(starts("r30-stop", 30, true), reference, "early stopping changed the chain");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue #19, item 5: `clamped` grew along a chain (32, 63, 88, …) because a continued noisy
+/// stream was regenerated from cycle 0 and the skipped cycles' clamps were counted. A chained
+/// task's `clamped` is that of its own span of the realization: counted here from the stiffness
+/// stream alone (pieces of zero stiffness, clamped amplitudes, starting in the task's span of the
+/// clock: its start after `step · (transient + label_periods)` periods of the start, its
+/// `transient + max(record, label_periods)` periods).
+#[test]
+fn a_chained_tasks_clamps_are_those_of_its_own_span() {
+    use gearbif_model::{StiffnessParams, StiffnessStream};
+    let dir = scratch("follow-clamps");
+    let (transient, record, label) = (30u64, 20u64, 40u64);
+    let text = format!(
+        "name = \"cl\"\nseed = 3\n[model.stiffness]\nsigma_k = 0.6\n[run]\ntransient = {transient}\nrecord = {record}\n[sweep]\n\"model.b1\" = {{ linspace = [3.8, 4.2, 3] }}\ninitial = {{ list = [[-9.0, 1.0]] }}\nfollow = \"model.b1\"\n[analysis]\nlabel_periods = {label}\nwindow = 20\n"
+    );
+    let file = job_file(&dir, "cl", &text);
+    let out = dir.join("out");
+    ok(&gearbif(&["run", s(&file), "--out", s(&out), "--quiet", "--no-plots"]));
+    let tasks = table(&[out.join("tasks.parquet")]);
+    let (seed, clamped) = (tasks.column("seed"), tasks.column("clamped"));
+    let stiffness = StiffnessParams { sigma_k: 0.6, ..StiffnessParams::default() };
+    let tau = |n: u64| n as f64 * std::f64::consts::TAU;
+    let span = transient + record.max(label);
+    let pieces =
+        StiffnessStream::pieces_until(&stiffness, seed[0].u64(), tau(6 * (transient + label) + span));
+    let mut counts = Vec::new();
+    for (k, c) in clamped.iter().enumerate() {
+        let t0 = tau(k as u64 * (transient + label));
+        let want = pieces.iter().filter(|p| p.k == 0.0 && p.start >= t0 && p.start < t0 + tau(span)).count();
+        assert_eq!(c.u64() as usize, want, "task {k}: its own clamps");
+        counts.push(want);
+    }
+    assert_eq!(counts.len(), 6);
+    assert!(counts.iter().sum::<usize>() > 6, "the noise clamps: {counts:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
