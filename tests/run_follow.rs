@@ -198,6 +198,9 @@ fn job_file(dir: &Path, name: &str, text: &str) -> PathBuf {
 
 const ANALYSIS: &str = "[analysis]\nlyapunov = true\nlabel_periods = 200\nwindow = 100\n";
 
+/// A row of hysteresis.parquet: from, to, then each side's attractor id, label and period.
+type HysteresisSides = (f64, f64, u64, String, Cell, u64, String, Cell);
+
 /// The ideal gear at ω = 1.5 with B1 from 3 to 6 and back, from [−9, −1]. Going up, the gear
 /// stays on the chaotic attractor until it dies past B1 = 5 and the gear falls onto the
 /// period-3 orbit of Fig. 4; going down, it stays on that orbit down to B1 = 4, jumps at its
@@ -235,7 +238,7 @@ fn where_two_attractors_coexist_up_and_down_differ_and_hysteresis_holds_the_inte
     assert_eq!(second.1, Cell::U32(3));
     assert_ne!(second.2, down.2, "the second period-3 orbit is another attractor");
     let h = table(&[out.join("hysteresis.parquet")]);
-    let rows: Vec<(f64, f64, u64, String, Cell, u64, String, Cell)> = h
+    let rows: Vec<HysteresisSides> = h
         .rows
         .iter()
         .map(|r| {

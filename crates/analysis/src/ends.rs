@@ -73,7 +73,7 @@ pub fn converges_to(
 ) -> Option<f64> {
     let p = orbit.len();
     let expected = lyapunov_max * TAU; // ln of the decay per period
-    if p == 0 || !(expected < 0.0) {
+    if p == 0 || expected.is_nan() || expected >= 0.0 {
         return None;
     }
     let block = p * c.block.div_ceil(p);
@@ -84,7 +84,7 @@ pub fn converges_to(
     let d = phase_distances(&tail[tail.len() - blocks * block..], orbit);
     let maxima: Vec<f64> = d.chunks_exact(block).map(|b| b.iter().copied().fold(0.0, f64::max)).collect();
     let last = maxima[blocks - 1];
-    if !(last < c.within) || maxima.iter().any(|&m| !(m > 0.0)) {
+    if last.is_nan() || last >= c.within || maxima.iter().any(|&m| m.is_nan() || m <= 0.0) {
         return None;
     }
     let mid = (blocks - 1) / 2;
@@ -100,7 +100,7 @@ pub fn converges_to(
 /// `d_n ≤ slack·d_0·exp(λ_max·2π·n) + tol`. A run that passed the ghost of a vanished orbit or a
 /// chaotic transient before it settled fails: it lingers far longer than its contraction allows.
 pub fn settled_smoothly(path: &[[f64; 2]], p: usize, lyapunov_max: f64, slack: f64, tol: f64) -> bool {
-    if p == 0 || path.len() < 2 * p || !(lyapunov_max < 0.0) {
+    if p == 0 || path.len() < 2 * p || lyapunov_max.is_nan() || lyapunov_max >= 0.0 {
         return false;
     }
     let orbit = &path[path.len() - p..];
