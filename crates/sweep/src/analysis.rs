@@ -561,4 +561,91 @@ mod tests {
         publish(&mut a, Some(orbit(true)));
         assert_eq!((a.multipliers, a.orbit), (Some([(0.5, 0.0), (0.2, 0.0)]), vec![[1.5, 2.5]]));
     }
+
+    fn features(label: Label, points: &[[f64; 2]], lyapunov: Option<[f64; 2]>) -> Features {
+        let period = (label == Label::Periodic).then_some(points.len());
+        Features::new(label, period, points, lyapunov, 0.25)
+    }
+
+    /// Issue #19: an unresolved run that contracts but does not repeat founded an attractor of
+    /// its own, and such a cloud, nearer the orbit's previous position than the orbit itself,
+    /// took the orbit's continuous id. Now it founds nothing, a run converging onto the orbit at
+    /// its own rate joins it, and two orbits of one period 0.3 apart each keep their own id.
+    #[test]
+    fn an_unresolved_cloud_never_takes_an_orbits_id_and_close_orbits_keep_theirs() {
+        let text = "name = \"m\"\n[sweep]\n\"model.b1\" = { list = [3.6, 3.65, 3.7, 3.75, 3.8] }\ninitial = { list = [[-9.0, 1.0], [-9.0, -1.0], [2.0, 0.0], [1.0, 1.0]] }\n";
+        let job = Job::parse(text, std::path::Path::new("m.toml")).unwrap();
+        let tasks = TaskList::new(&job);
+        let orbit = |p: u64, shift: f64| -> Vec<[f64; 2]> {
+            let s = 0.1 * p as f64 + shift;
+            vec![[-9.6 + s, 0.5], [-8.0 + s, -1.0], [2.2 + s, 1.5]]
+        };
+        let lambda = -0.02;
+        let mut all = Vec::new();
+        for p in 0..5u64 {
+            let id = |k: u64| tasks.id_at(p, k, 0);
+            let t = |k: u64, f: Features| TaskFeatures {
+                task_id: id(k),
+                point: p,
+                seed: tasks.task(id(k)).seed,
+                stopped: None,
+                orbit_n0: Some(100),
+                features: f,
+                settled_smoothly: None,
+                windowed: false,
+            };
+            all.push(t(0, features(Label::Periodic, &orbit(p, 0.0), Some([-0.05, -0.06]))));
+            all.push(t(1, features(Label::Periodic, &orbit(p, 0.3), Some([-0.05, -0.06]))));
+            // A contracting cloud where the orbit was at the point before.
+            let cloud: Vec<[f64; 2]> = (0..200)
+                .map(|i| orbit(p.saturating_sub(1), 0.0)[i % 3])
+                .enumerate()
+                .map(|(i, q)| [q[0] + 0.05 * (i as f64 * 0.7).sin(), q[1] + 0.05 * (i as f64 * 1.3).cos()])
+                .collect();
+            let mut f = features(Label::Unresolved, &cloud, Some([lambda, -0.1]));
+            f.tail = cloud[cloud.len() - 64..].to_vec();
+            all.push(t(2, f));
+            // A run converging onto the first orbit at its own rate, still 1e-3 away at its end.
+            let slow = -0.004;
+            let r = (slow * std::f64::consts::TAU).exp();
+            let conv: Vec<[f64; 2]> = (0..200)
+                .map(|i| {
+                    let q = orbit(p, 0.0)[i % 3];
+                    [q[0] + 0.2 * r.powi(i as i32), q[1]]
+                })
+                .collect();
+            let mut f = features(Label::Unresolved, &conv, Some([slow, -0.1]));
+            f.tail = conv[conv.len() - 64..].to_vec();
+            all.push(t(3, f));
+        }
+        all.sort_by_key(|t| t.task_id);
+        let mut catalogue = Catalogue::new(MatchSettings::default());
+        let mut orbits = PointOrbits::new(&catalogue);
+        all.iter().for_each(|t| orbits.add(t));
+        let assigned: Vec<Assigned> =
+            all.iter().map(|t| assign(&mut catalogue, &tasks, t, &orbits).unwrap()).collect();
+        assert_eq!(catalogue.attractors.len(), 10, "two orbits per point, nothing founded by the clouds");
+        let m = match_catalogue(&catalogue, &tasks, &[]);
+        let id_of = |k: usize| -> Vec<Option<u32>> {
+            all.iter()
+                .zip(&assigned)
+                .filter(|(t, _)| tasks.initial_index(t.task_id) == k as u64)
+                .map(|(_, a)| a.attractor_id.map(|i| m.ids[i as usize]))
+                .collect()
+        };
+        let (first, second) = (id_of(0), id_of(1));
+        assert!(first.iter().all(|i| *i == first[0] && i.is_some()), "{first:?}");
+        assert!(second.iter().all(|i| *i == second[0] && i.is_some()), "{second:?}");
+        assert_ne!(first[0], second[0]);
+        assert!(id_of(2).iter().all(Option::is_none), "the clouds take no id");
+        assert_eq!(id_of(3), first, "the converging runs join the first orbit");
+        let joined: Vec<_> = all
+            .iter()
+            .zip(&assigned)
+            .filter(|(t, _)| tasks.initial_index(t.task_id) == 3)
+            .map(|(_, a)| (a.label, a.joined))
+            .collect();
+        assert!(joined.iter().all(|j| *j == (Label::Periodic, Some(Joined::Converging))), "{joined:?}");
+        assert_eq!(m.count, 2);
+    }
 }
