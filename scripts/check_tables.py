@@ -46,6 +46,7 @@ EXTRA_COLUMNS = {
     "mean_dwell_chaotic": pa.float64(),
     "clamped": pa.uint64(),
     "label_reason": pa.string(),
+    "joined_by": pa.string(),
 }
 # A task's start (SPEC §8): its place in a quasi-static sweep's chain and the state it began at.
 START_COLUMNS = {
@@ -70,6 +71,8 @@ HYSTERESIS_COLUMNS = {
     "up_label": pa.string(),
     "down_attractor_id": pa.uint32(),
     "down_label": pa.string(),
+    "up_period": pa.uint32(),
+    "down_period": pa.uint32(),
 }
 # The response block (SPEC §10), documented in docs/jobs.md.
 RESPONSE_COLUMNS = {
@@ -187,6 +190,13 @@ def main(out: str) -> None:
             check((reason is None) == (row["label"] != "unresolved"), f"{tasks_path}: label_reason {reason!r} with label {row['label']}")
             check(reason is None or reason in LABEL_REASONS, f"{tasks_path}: unknown label_reason {reason!r}")
             check(row["status"] == "ok" or reason == row["status"], f"{tasks_path}: a {row['status']} run with label_reason {reason!r}")
+    if "joined_by" in tasks.column_names:
+        # A run joined to an orbit by its end (docs/analysis.md) is periodic, on an attractor.
+        for row in tasks.select(["label", "attractor_id", "joined_by"]).to_pylist():
+            joined = row["joined_by"]
+            check(joined in (None, "ended-on-orbit", "converging"), f"{tasks_path}: unknown joined_by {joined!r}")
+            check(joined is None or (row["label"] == "periodic" and row["attractor_id"] is not None), f"{tasks_path}: joined_by {joined!r} on a {row['label']} row")
+            check(row["label"] != "unresolved" or row["attractor_id"] is None, f"{tasks_path}: an unresolved run in attractor {row['attractor_id']}")
     for name in ["lyapunov_max", "lyapunov_min", "regular_fraction"]:
         if name in tasks.column_names:
             check(not pc.any(pc.is_nan(tasks.column(name))).as_py(), f"{tasks_path}: NaN in {name} (write null)")

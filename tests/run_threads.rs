@@ -74,7 +74,8 @@ fn tables_have_the_contract_columns_in_task_order() {
             "x_mean",
             "x_min",
             "x_max",
-            "label_reason"
+            "label_reason",
+            "joined_by"
         ]
     );
     let types: Vec<&str> = t.columns.iter().map(|(_, ty)| ty.as_str()).collect();
@@ -85,7 +86,7 @@ fn tables_have_the_contract_columns_in_task_order() {
             "UInt32", "Float64", "Float64", "Float64", "UInt32", "UInt64", "UInt64", "UInt64", "Utf8",
             "Float64", "Float64", "UInt64", "Utf8", "UInt64", "UInt32", "Float64", "Float64", "Utf8",
             "Float64", "Float64", "Float64", "Float64", "Float64", "Float64", "Float64", "Float64",
-            "Float64", "Utf8"
+            "Float64", "Utf8", "Utf8"
         ]
     );
     // The response block: a known regime and fractions that sum to 1 wherever it was measured.
