@@ -259,6 +259,44 @@ fn where_two_attractors_coexist_up_and_down_differ_and_hysteresis_holds_the_inte
     };
     assert_eq!(rows, [chaotic(3.5, 3.5, second.2), chaotic(4.0, 5.0, down.2)], "{h:?}");
     assert!(h.rows.iter().all(|r| r[h.col("path")].str() == "model.b1"));
+    // Each row's ends confirmed by a run 10× the transient from each side's start: the periodic
+    // side repeats with its period, the chaotic side repeats with none.
+    let start = |b1: f64, direction: &str| {
+        let i = (0..tasks.rows.len())
+            .find(|&i| {
+                tasks.column("model.b1")[i].f64() == b1 && tasks.column("direction")[i].str() == direction
+            })
+            .unwrap();
+        (tasks.column("x_start")[i].f64(), tasks.column("v_start")[i].f64())
+    };
+    for b1 in [3.5, 4.0, 5.0] {
+        for (direction, want) in [("up", None), ("down", Some(3))] {
+            let (x, v) = start(b1, direction);
+            let f = dir.join(format!("long-{b1}-{direction}.parquet"));
+            let (b1s, xs, vs) = (format!("b1={b1}"), x.to_string(), v.to_string());
+            ok(&gearbif(&[
+                "trace",
+                "--set",
+                &b1s,
+                "--x0",
+                &xs,
+                "--v0",
+                &vs,
+                "--transient",
+                "2000",
+                "--periods",
+                "200",
+                "--out",
+                s(&f),
+            ]));
+            let t = table(&[f]);
+            let pts: Vec<[f64; 2]> =
+                t.rows.iter().map(|r| [r[t.col("x")].f64(), r[t.col("v")].f64()]).collect();
+            let d = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).abs().max((a[1] - b[1]).abs());
+            let period = (1..=64).find(|&p| (0..pts.len() - p).all(|i| d(pts[i], pts[i + p]) < 1e-6));
+            assert_eq!(period, want, "B1 = {b1}, {direction}: the long run's period");
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
