@@ -57,6 +57,56 @@ impl Contact {
     }
 }
 
+/// The right-hand side of Eq. (1) solved for the acceleration,
+///
+/// ```text
+/// x'' = (B0 + B1 cos(τ + Θ)) / ω²  −  (2ζ/ω) x'  −  k g(x, η) / ω²,
+/// ```
+///
+/// for a stiffness `k` in force. The integrator's vector field ([`Gear`]) and the observers that
+/// evaluate `x''` along a solution ([`crate::FieldProbe`]) share this one formula.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EquationOfMotion {
+    damping: f64,
+    inv_omega2: f64,
+    b0: f64,
+    b1: f64,
+    eta: f64,
+    theta: f64,
+}
+
+impl EquationOfMotion {
+    pub fn new(params: &ModelParams) -> Self {
+        EquationOfMotion {
+            damping: 2.0 * params.zeta / params.omega,
+            inv_omega2: 1.0 / (params.omega * params.omega),
+            b0: params.b0,
+            b1: params.b1,
+            eta: params.eta,
+            theta: params.theta,
+        }
+    }
+
+    /// `x''` at `(τ, x, v)` under stiffness `k`, with `g` on the piece that holds `x`.
+    #[inline]
+    pub fn acceleration(&self, t: f64, x: f64, v: f64, k: f64) -> f64 {
+        self.acceleration_scaled(t, v, k * self.inv_omega2, backlash(x, self.eta))
+    }
+
+    /// The elastic mesh force `k g(x, η)`, in units of the reference stiffness times the length
+    /// scale of `x` (the damping force is not part of it: see docs/model.md).
+    #[inline]
+    pub fn elastic_force(&self, x: f64, k: f64) -> f64 {
+        k * backlash(x, self.eta)
+    }
+
+    /// `x''` from `k/ω²` and the value of `g`.
+    #[inline]
+    fn acceleration_scaled(&self, t: f64, v: f64, k_over_omega2: f64, g: f64) -> f64 {
+        (self.b0 + self.b1 * (t + self.theta).cos()) * self.inv_omega2 - self.damping * v - k_over_omega2 * g
+    }
+}
+
 /// The gear pair of Eq. (1) as a first-order system in `(x, v)`, optionally with its tangent
 /// dynamics: with `N = 6` the state is `(x, v, Φ11, Φ21, Φ12, Φ22)`, the columns of the
 /// fundamental matrix `Φ' = J(τ) Φ`, where
@@ -71,12 +121,7 @@ impl Contact {
 /// no saltation at an edge: only `J` switches.
 #[derive(Debug, Clone)]
 pub struct Gear<const N: usize> {
-    damping: f64,
-    inv_omega2: f64,
-    b0: f64,
-    b1: f64,
-    eta: f64,
-    theta: f64,
+    eom: EquationOfMotion,
     stiffness: StiffnessStream,
     piece: Segment,
     contact: Contact,
@@ -89,20 +134,8 @@ impl<const N: usize> Gear<N> {
         assert!(N == 2 || N == 6, "the gear has 2 states, or 6 with its tangent dynamics");
         let mut stiffness = StiffnessStream::starting_near(&params.stiffness, seed, t0);
         let mut piece = stiffness.next_segment();
-        while piece.end <= t0 {
-            piece = stiffness.next_segment();
-        }
-        Gear {
-            damping: 2.0 * params.zeta / params.omega,
-            inv_omega2: 1.0 / (params.omega * params.omega),
-            b0: params.b0,
-            b1: params.b1,
-            eta: params.eta,
-            theta: params.theta,
-            stiffness,
-            piece,
-            contact: Contact::of(x0, params.eta),
-        }
+        stiffness.advance(&mut piece, t0);
+        Gear { eom: EquationOfMotion::new(params), stiffness, piece, contact: Contact::of(x0, params.eta) }
     }
 
     /// The stiffness now in force.
@@ -122,27 +155,28 @@ impl<const N: usize> Gear<N> {
 
     /// The trace of the Jacobian, `−2ζ/ω`, whatever the mode: the sum of the Lyapunov exponents.
     pub fn jacobian_trace(&self) -> f64 {
-        -self.damping
+        -self.eom.damping
     }
 
     /// The linear equation of the current mode, `x'' + c x' + a x = f₀ + f₁ cos(τ + Θ)`, and
     /// the edge functions that bound it (as [`System::event`] numbers them): what the exact
     /// method solves in closed form.
     pub fn linear_piece(&self) -> (Coefficients, [Edge; 2], usize) {
-        let k = self.piece.k * self.inv_omega2;
-        let (g0, dg) = self.contact.g(0.0, self.eta);
+        let e = &self.eom;
+        let k = self.piece.k * e.inv_omega2;
+        let (g0, dg) = self.contact.g(0.0, e.eta);
         let coef = Coefficients {
             a: k * dg,
-            c: self.damping,
-            f0: self.b0 * self.inv_omega2 - k * g0,
-            f1: self.b1 * self.inv_omega2,
-            theta: self.theta,
+            c: e.damping,
+            f0: e.b0 * e.inv_omega2 - k * g0,
+            f1: e.b1 * e.inv_omega2,
+            theta: e.theta,
         };
         let edge = |index, sign, at| Edge { index, sign, at };
         let (edges, n) = match self.contact {
             Contact::Drive => ([edge(0, 1.0, 0.0), edge(0, 1.0, 0.0)], 1),
-            Contact::Gap => ([edge(0, -1.0, 0.0), edge(1, 1.0, -self.eta)], 2),
-            Contact::Back => ([edge(0, -1.0, -self.eta), edge(0, -1.0, -self.eta)], 1),
+            Contact::Gap => ([edge(0, -1.0, 0.0), edge(1, 1.0, -e.eta)], 2),
+            Contact::Back => ([edge(0, -1.0, -e.eta), edge(0, -1.0, -e.eta)], 1),
         };
         (coef, edges, n)
     }
@@ -150,8 +184,8 @@ impl<const N: usize> Gear<N> {
     /// The Jacobian `∂f/∂(x, v)` of the current mode, row-major.
     #[inline]
     pub fn jacobian(&self, x: f64) -> [[f64; 2]; 2] {
-        let (_, dg) = self.contact.g(x, self.eta);
-        [[0.0, 1.0], [-self.piece.k * dg * self.inv_omega2, -self.damping]]
+        let (_, dg) = self.contact.g(x, self.eom.eta);
+        [[0.0, 1.0], [-self.piece.k * dg * self.eom.inv_omega2, -self.eom.damping]]
     }
 }
 
@@ -159,16 +193,17 @@ impl<const N: usize> System<N> for Gear<N> {
     #[inline]
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
         let (x, v) = (y[0], y[1]);
-        let (g, dg) = self.contact.g(x, self.eta);
-        let k = self.piece.k * self.inv_omega2;
+        let e = &self.eom;
+        let (g, dg) = self.contact.g(x, e.eta);
+        let k = self.piece.k * e.inv_omega2;
         dy[0] = v;
-        dy[1] = (self.b0 + self.b1 * (t + self.theta).cos()) * self.inv_omega2 - self.damping * v - k * g;
+        dy[1] = e.acceleration_scaled(t, v, k, g);
         if N == 6 {
             // Φ' = J Φ, column by column.
             let a = -k * dg;
             for col in [2, 4] {
                 dy[col] = y[col + 1];
-                dy[col + 1] = a * y[col] - self.damping * y[col + 1];
+                dy[col + 1] = a * y[col] - e.damping * y[col + 1];
             }
         }
     }
@@ -194,8 +229,8 @@ impl<const N: usize> System<N> for Gear<N> {
         match (self.contact, i) {
             (Contact::Drive, 0) => x,
             (Contact::Gap, 0) => -x,
-            (Contact::Gap, 1) => x + self.eta,
-            (Contact::Back, 0) => -(x + self.eta),
+            (Contact::Gap, 1) => x + self.eom.eta,
+            (Contact::Back, 0) => -(x + self.eom.eta),
             _ => 1.0,
         }
     }

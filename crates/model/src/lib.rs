@@ -11,10 +11,14 @@
 //! - [`backlash`] and [`Contact`]: the piecewise-linear `g(x, η)`;
 //! - [`stiffness`]: `k(τ)` as a lazy stream of constant pieces, seeded per realization, with
 //!   pitch and amplitude noise (per cycle or per tooth) and broken teeth;
-//! - [`Gear`]: the vector field, its Jacobian and its modes, for [`gearbif_ode`];
+//! - [`Gear`]: the vector field, its Jacobian and its modes, for [`gearbif_ode`]; the one
+//!   formula for `x''` is [`EquationOfMotion`], which [`FieldProbe`] evaluates for observers
+//!   (the acceleration and the elastic mesh force along a solution);
 //! - [`Integrator`]: the method ([`Method::Dopri5`] or [`Method::Exact`], closed-form
 //!   propagation between kinks, in [`exact`]) and its settings; either hands the observers a
 //!   [`Step`] they can evaluate anywhere;
+//! - [`gear_pair`]: a real pair in SI units ([`GearPair`], the `[gear]` keys) mapped to these
+//!   parameters and back, and a response turned into µm and N;
 //! - [`simulate`]: one trajectory with its stroboscopic samples;
 //! - [`Regime`]: no-impact, single-sided or double-sided, from a response's smallest `x`.
 //!
@@ -35,15 +39,19 @@
 
 pub mod exact;
 mod gear;
+pub mod gear_pair;
 mod method;
 pub mod params;
+mod probe;
 pub mod regime;
 pub mod stiffness;
 mod trajectory;
 
-pub use gear::{Contact, Gear, backlash};
+pub use gear::{Contact, EquationOfMotion, Gear, backlash};
+pub use gear_pair::{GearMapping, GearPair, PairScales};
 pub use method::{GearSystem, Integrator, Method, Step, StepObserver, flow, integrate_gear};
 pub use params::{FaultKind, FaultParams, ModelParams, NoiseMode, ParamError, StiffnessParams};
+pub use probe::FieldProbe;
 pub use regime::Regime;
 pub use stiffness::{Segment, StiffnessStream};
 pub use trajectory::{

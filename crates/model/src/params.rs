@@ -308,28 +308,38 @@ impl ModelParams {
     /// leading `model.`) set to `value`. Unknown paths and values of the wrong type are errors
     /// that name the path. The result is normalized but not validated.
     pub fn with_override(&self, path: &str, value: toml::Value) -> Result<ModelParams, ParamError> {
-        let rel = path.strip_prefix("model.").unwrap_or(path);
-        let full = format!("model.{rel}");
-        let mut root = toml::Value::try_from(self).map_err(|e| err(&full, e.to_string()))?;
-        let mut node = &mut root;
-        let keys: Vec<&str> = rel.split('.').collect();
-        for (depth, key) in keys.iter().enumerate() {
-            if key.is_empty() {
-                return Err(err(&full, "empty key in the path"));
-            }
-            let table = node
-                .as_table_mut()
-                .ok_or_else(|| err(&full, format!("`{}` is not a table", keys[..depth].join("."))))?;
-            if depth + 1 == keys.len() {
-                table.insert(key.to_string(), value);
-                break;
-            }
-            node = table.entry(key.to_string()).or_insert_with(|| toml::Value::Table(Default::default()));
-        }
-        let p: ModelParams =
-            root.try_into().map_err(|e: toml::de::Error| err(&full, e.message().to_string()))?;
-        p.normalized()
+        override_at(self, "model", path, value)?.normalized()
     }
+}
+
+/// A copy of `this`, the `[section]` table of a job file, with the key at dotted `path`
+/// (relative to the section, with or without a leading `section.`) set to `value`, by way of
+/// its TOML form. Unknown paths and values of the wrong type are errors that name the path.
+pub(crate) fn override_at<T: Serialize + serde::de::DeserializeOwned>(
+    this: &T,
+    section: &str,
+    path: &str,
+    value: toml::Value,
+) -> Result<T, ParamError> {
+    let rel = path.strip_prefix(section).and_then(|r| r.strip_prefix('.')).unwrap_or(path);
+    let full = format!("{section}.{rel}");
+    let mut root = toml::Value::try_from(this).map_err(|e| err(&full, e.to_string()))?;
+    let mut node = &mut root;
+    let keys: Vec<&str> = rel.split('.').collect();
+    for (depth, key) in keys.iter().enumerate() {
+        if key.is_empty() {
+            return Err(err(&full, "empty key in the path"));
+        }
+        let table = node
+            .as_table_mut()
+            .ok_or_else(|| err(&full, format!("`{}` is not a table", keys[..depth].join("."))))?;
+        if depth + 1 == keys.len() {
+            table.insert(key.to_string(), value);
+            break;
+        }
+        node = table.entry(key.to_string()).or_insert_with(|| toml::Value::Table(Default::default()));
+    }
+    root.try_into().map_err(|e: toml::de::Error| err(&full, e.message().to_string()))
 }
 
 #[cfg(test)]

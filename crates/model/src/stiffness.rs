@@ -240,6 +240,14 @@ impl StiffnessStream {
         s
     }
 
+    /// Moves `piece`, the last piece this stream handed out, on to the one in force at `t`
+    /// (right-continuous: at a switch, the new piece).
+    pub fn advance(&mut self, piece: &mut Segment, t: f64) {
+        while piece.end <= t {
+            *piece = self.next_segment();
+        }
+    }
+
     /// The pieces that cover `[0, tau_end]`, for plots and checks.
     pub fn pieces_until(params: &StiffnessParams, seed: u64, tau_end: f64) -> Vec<Segment> {
         let mut stream = StiffnessStream::new(params, seed);
