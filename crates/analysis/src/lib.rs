@@ -17,7 +17,9 @@
 //! - [`windows`]: windows of noisy trajectories labelled against the ideal gear's attractors,
 //!   and their jumps;
 //! - [`response`]: the impact regime, contact fractions, impacts, RMS and range of `x` over the
-//!   continuous trajectory (SPEC §10).
+//!   continuous trajectory (SPEC §10);
+//! - [`signals`]: the order spectra of `x` and `x''` over whole wheel revolutions (FFT),
+//!   the fault indicators of gear diagnostics, and the elastic mesh force (SPEC §12).
 //!
 //! ```
 //! use gearbif_analysis::{label, tangent::run_tangent, Label, Thresholds};
@@ -46,6 +48,7 @@ pub mod mapper;
 pub mod matching;
 pub mod periodic;
 pub mod response;
+pub mod signals;
 pub mod tangent;
 pub mod windows;
 

@@ -196,6 +196,13 @@ impl StiffnessParams {
         if !self.repeats_per_revolution() {
             return None;
         }
+        self.wheel_revolution_periods()
+    }
+
+    /// One revolution of the wheel, `Z·P`, in forcing periods `2π`, when it is a whole number
+    /// (`Z` for the default `P = 2π`), whether or not the stiffness repeats with it: the
+    /// window of a spectrum is a whole number of these. `None` otherwise.
+    pub fn wheel_revolution_periods(&self) -> Option<u64> {
         let m = self.wheel_teeth as f64 * self.period / TAU;
         let whole = m.round();
         (whole >= 1.0 && (m - whole).abs() <= 1e-9 * m).then_some(whole as u64)
