@@ -26,6 +26,7 @@ mod hysteresis_table;
 mod read;
 mod response_columns;
 mod sink;
+mod spectra_table;
 mod tables;
 mod task_table;
 
@@ -36,5 +37,6 @@ pub use hysteresis_table::{HysteresisRow, HysteresisRows};
 pub use read::{BatchIter, ParquetSource};
 pub use response_columns::ResponseCells;
 pub use sink::{ParquetSink, StoreError, partial_target, temporary_path};
+pub use spectra_table::SpectraRows;
 pub use tables::{SeriesRows, StrobeRows};
 pub use task_table::{TaskRow, TaskRows, TaskStart};
