@@ -61,6 +61,8 @@ fn the_papers_defaults_are_a_plausible_high_speed_pair_and_come_back_exactly() {
     let (rpm, backlash, te) =
         (pair.speed_rpm.unwrap(), pair.backlash_um.unwrap(), pair.te_amplitude_um.unwrap());
     let s = &m.scales;
+    eprintln!("[gear]\n{}", toml::to_string(&pair).unwrap());
+    eprintln!("{}", toml::to_string(s).unwrap());
     eprintln!(
         "paper's defaults: {rpm:.1} rpm, backlash {backlash:.2} µm, TE {te:.2} µm, k_min {:.4e} N/m; \
          m_e {:.4} kg, f_n {:.1} Hz, mesh {:.1} Hz, F0 {:.1} N, b_c {:.4} µm, accel. unit {:.4e} m/s²",

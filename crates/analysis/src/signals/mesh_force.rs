@@ -41,7 +41,7 @@ impl MeshForceMeter {
     /// Takes in one accepted step.
     pub fn step<const N: usize>(&mut self, step: &Step<'_, N>) {
         let (a, b) = (step.t0().max(self.from), step.t1().min(self.to));
-        if !(b > a) {
+        if b <= a || b.is_nan() {
             return;
         }
         let mut meter = ResponseMeter::new(self.eta, a, b);

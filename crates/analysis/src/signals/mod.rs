@@ -56,7 +56,7 @@ impl SpectrumSettings {
     /// period over 2); the error names the `[analysis]` key.
     pub fn validate(&self, nyquist_order: f64) -> Result<(), ParamError> {
         let err = |key: &str, message: String| ParamError { path: format!("analysis.{key}"), message };
-        if self.spectrum_samples < 4 || self.spectrum_samples % 2 != 0 {
+        if self.spectrum_samples < 4 || !self.spectrum_samples.is_multiple_of(2) {
             return Err(err(
                 "spectrum_samples",
                 format!("must be even and at least 4, got {}", self.spectrum_samples),

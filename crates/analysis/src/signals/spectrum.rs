@@ -54,7 +54,7 @@ impl Spectrum {
     }
 
     fn is_nyquist(&self, k: usize) -> bool {
-        self.samples % 2 == 0 && k == self.samples / 2
+        self.samples.is_multiple_of(2) && k == self.samples / 2
     }
 
     /// Bin `k`'s amplitude: the signed mean at `k = 0`, else the one-sided peak amplitude.
@@ -99,7 +99,7 @@ impl Spectrum {
             .collect();
         // A real signal's DC and Nyquist coefficients are real; drop the round-off.
         kept[0].im = 0.0;
-        if n % 2 == 0 {
+        if n.is_multiple_of(2) {
             kept[n / 2].im = 0.0;
         }
         let mut out = ifft.make_output_vec();

@@ -61,7 +61,8 @@ impl Window {
     /// Whether bin `k` is a stored line: a multiple of `1/Z` of the mesh order, or of the
     /// orbit's fundamental.
     pub fn is_line(&self, k: u64) -> bool {
-        k % self.revolutions() == 0 || self.orbit_period.is_some_and(|p| k % (self.periods / p) == 0)
+        k.is_multiple_of(self.revolutions())
+            || self.orbit_period.is_some_and(|p| k.is_multiple_of(self.periods / p))
     }
 
     /// Whether bin `k` is a mesh harmonic (order `n ≥ 1`) or one of its first-order sidebands

@@ -155,8 +155,7 @@ fn unknown_gear_keys_are_refused() {
 
 #[test]
 fn apply_keeps_the_keys_the_pair_leaves_open() {
-    let mut base = ModelParams::default();
-    base.theta = 0.3;
+    let mut base = ModelParams { theta: 0.3, ..ModelParams::default() };
     base.stiffness.sigma_delta_rel = Some(0.2);
     base.stiffness.fault.teeth = vec![0, 1];
     let m = hand_pair().map().unwrap();
