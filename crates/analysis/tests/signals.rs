@@ -4,9 +4,7 @@
 //! the mean of Eq. (1) for the mesh force, and the invariance of all of it to the method.
 
 use gearbif_analysis::detect_period;
-use gearbif_analysis::signals::{
-    MeshForceMeter, SignalRecorder, Signals, Spectrum, SpectrumSettings, Window,
-};
+use gearbif_analysis::signals::{Line, MeshForceMeter, SignalRecorder, Spectrum, SpectrumSettings};
 use gearbif_model::{
     FaultParams, Integrator, ModelParams, RunSpec, Sample, Step, TrajectoryObserver, simulate,
 };
@@ -67,8 +65,24 @@ fn with_fault(p: &ModelParams, teeth: Vec<u32>, severity: f64) -> ModelParams {
 }
 
 /// The largest amplitude of a line of nonzero order.
-fn largest(lines: &[gearbif_analysis::signals::Line]) -> f64 {
+fn largest(lines: &[Line]) -> f64 {
     lines.iter().filter(|l| l.order > 0.0).fold(0.0, |m, l| m.max(l.amplitude.abs()))
+}
+
+/// The same orders, and amplitudes within `tol` of the largest line.
+fn same_lines(a: &[Line], b: &[Line], tol: f64) {
+    let top = largest(a);
+    assert_eq!(a.len(), b.len());
+    for (p, q) in a.iter().zip(b) {
+        assert_eq!(p.order, q.order);
+        assert!(
+            (p.amplitude - q.amplitude).abs() < tol * top,
+            "order {}: {} vs {}",
+            p.order,
+            p.amplitude,
+            q.amplitude
+        );
+    }
 }
 
 fn is_multiple(order: f64, of: f64) -> bool {
@@ -282,9 +296,8 @@ fn a_broken_tooth_adds_sidebands_at_multiples_of_one_over_z() {
     );
     for (i, f) in [(&ideal.x, &faulty.x), (&ideal.acceleration, &faulty.acceleration)] {
         let (top_i, top_f) = (largest(i), largest(f));
-        let at = |lines: &[gearbif_analysis::signals::Line], o: f64| {
-            lines.iter().find(|l| (l.order - o).abs() < 1e-12).unwrap().amplitude
-        };
+        let at =
+            |lines: &[Line], o: f64| lines.iter().find(|l| (l.order - o).abs() < 1e-12).unwrap().amplitude;
         for o in [1.0 - 1.0 / 50.0, 1.0 + 1.0 / 50.0, 2.0 - 2.0 / 50.0, 1.0 + 3.0 / 50.0, 3.0 + 1.0 / 50.0] {
             assert!(at(i, o) < 1e-10 * top_i, "ideal: {o}: {:e}", at(i, o));
             assert!(at(f, o) > 1e-5 * top_f, "faulty: a sideband at {o}: {:e} of {top_f}", at(f, o));
@@ -394,20 +407,8 @@ fn signals_do_not_depend_on_the_method_nor_change_a_strobe_point() {
     let dopri = run(&p, -9.0, 1.0, 400, 450, Integrator::dopri5(1e-11, 1e-11), &settings);
     assert_eq!((period_of(&exact), period_of(&dopri)), (Some(150), Some(150)));
     let (e, d) = (exact.recorder.finish(Some(150)).unwrap(), dopri.recorder.finish(Some(150)).unwrap());
-    for (le, ld) in [(&e.x, &d.x), (&e.acceleration, &d.acceleration)] {
-        let top = largest(le);
-        assert_eq!(le.len(), ld.len());
-        for (a, b) in le.iter().zip(ld.iter()) {
-            assert_eq!(a.order, b.order);
-            assert!(
-                (a.amplitude - b.amplitude).abs() < 1e-6 * top,
-                "order {}: {} vs {}",
-                a.order,
-                a.amplitude,
-                b.amplitude
-            );
-        }
-    }
+    same_lines(&e.x, &d.x, 1e-6);
+    same_lines(&e.acceleration, &d.acceleration, 1e-6);
     let (ie, id) = (e.indicators, d.indicators);
     assert!(
         (ie.vib_rms / id.vib_rms - 1.0).abs() < 1e-6
@@ -437,17 +438,7 @@ fn the_sample_rate_changes_the_low_orders_by_their_aliases_only() {
         &SpectrumSettings { spectrum_samples: 256, ..SpectrumSettings::default() },
     );
     let (c, f) = (coarse.recorder.finish(Some(3)).unwrap(), fine.recorder.finish(Some(3)).unwrap());
-    let top = largest(&f.x);
-    for (a, b) in c.x.iter().zip(&f.x) {
-        assert_eq!(a.order, b.order);
-        assert!(
-            (a.amplitude - b.amplitude).abs() < 1e-4 * top,
-            "x at {}: {} vs {}",
-            a.order,
-            a.amplitude,
-            b.amplitude
-        );
-    }
+    same_lines(&c.x, &f.x, 1e-4);
     let (ic, ifi) = (c.indicators, f.indicators);
     assert!((ic.vib_rms / ifi.vib_rms - 1.0).abs() < 1e-2, "{ic:?} vs {ifi:?}");
     assert!((ic.fm0.unwrap() / ifi.fm0.unwrap() - 1.0).abs() < 5e-2, "{ic:?} vs {ifi:?}");
@@ -465,6 +456,4 @@ fn a_window_needs_a_whole_revolution_and_a_commensurate_wheel() {
     let bad = SpectrumSettings { spectrum_max_order: 40.0, ..SpectrumSettings::default() };
     let e = SignalRecorder::new(&p, 0, 0.0, 100, &bad).unwrap_err();
     assert!(e.to_string().starts_with("analysis.spectrum_max_order"), "{e}");
-    let _: Option<Signals> = None;
-    let _: Option<Window> = None;
 }

@@ -1,10 +1,10 @@
 //! The `[gear]` mapping both ways: a pair's mapped `[model]` keeps its bits through TOML, so a
 //! `[gear]` job and the `[model]` job it prints are the same job; a `[model]` taken to a pair
 //! and back is the same model (bit for bit where a preimage exists, within 1 ulp otherwise, and
-//! exactly for the paper's parameters); the paper's defaults are a plausible high-speed pair;
-//! and a response turns into µm and N as a hand computation says.
+//! exactly for the paper's parameters but ω); the paper's defaults are a plausible high-speed
+//! pair.
 
-use gearbif_model::gear_pair::{DisplacementStats, FaultyMember, ForceStats};
+use gearbif_model::gear_pair::FaultyMember;
 use gearbif_model::{GearPair, Integrator, ModelParams, RunSpec, Sample, simulate};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{Rng, SeedableRng};
@@ -44,7 +44,7 @@ fn ulps(a: f64, b: f64) -> u64 {
 }
 
 #[test]
-fn the_papers_defaults_are_a_plausible_high_speed_pair_and_come_back_exactly() {
+fn the_papers_defaults_are_a_plausible_high_speed_pair_and_come_back() {
     let paper = ModelParams::default();
     let pair = plausible_scales().matching(&paper).unwrap();
     let m = pair.map().unwrap();
@@ -211,32 +211,4 @@ fn a_model_outside_the_image_is_refused_by_its_key() {
     assert_eq!(scales.matching(&m).unwrap_err().path, "model.stiffness.period");
     let no_torque = GearPair { torque_nm: None, ..plausible_scales() };
     assert_eq!(no_torque.matching(&ModelParams::default()).unwrap_err().path, "gear.torque_nm");
-}
-
-/// By hand: b_c = 10 µm and F0 = 2000 N (50 N·m on a 25 mm base radius, k_max = 2e8 N/m).
-#[test]
-fn a_response_in_micrometres_and_newtons() {
-    let pair = GearPair {
-        pinion_teeth: Some(20),
-        wheel_teeth: Some(50),
-        speed_rpm: Some(3000.0),
-        mass_kg: Some(0.5),
-        pinion_base_radius_m: Some(0.025),
-        k_max_n_per_m: Some(2e8),
-        k_min_n_per_m: Some(1e8),
-        contact_ratio: Some(1.6),
-        damping_ratio: Some(0.08),
-        backlash_um: Some(100.0),
-        torque_nm: Some(50.0),
-        te_amplitude_um: Some(40.0),
-        ..Default::default()
-    };
-    let scales = pair.map().unwrap().scales;
-    let x = DisplacementStats { mean: 1.25, rms: 1.5, min: -2.0, max: 3.5 };
-    let f = ForceStats { mean: 1.0, max: 2.75 };
-    let r = scales.physical(&x, &f);
-    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
-    assert!(close(r.dte_mean_um, 12.5) && close(r.dte_rms_um, 15.0) && close(r.dte_pp_um, 55.0), "{r:?}");
-    assert!(close(r.mesh_force_mean_n, 2000.0) && close(r.mesh_force_max_n, 5500.0), "{r:?}");
-    assert_eq!(r.dynamic_factor, 2.75);
 }

@@ -5,7 +5,7 @@ use std::f64::consts::{PI, TAU};
 /// A pair worked by hand: m_e = 0.5 kg, k_max = 2e8 N/m (ω_n = 2e4 rad/s), 3000 rpm on a
 /// 20-tooth pinion (1000 Hz, Ω = 2000π), 50 N·m on a 25 mm base radius (F0 = 2000 N, so
 /// b_c = 10 µm), 100 µm backlash (η = 10), 40 µm transmission error (B1 = 4).
-pub(super) fn hand_pair() -> GearPair {
+fn hand_pair() -> GearPair {
     GearPair {
         pinion_teeth: Some(20),
         wheel_teeth: Some(50),
@@ -165,4 +165,17 @@ fn apply_keeps_the_keys_the_pair_leaves_open() {
         (0.3, Some(0.2), &[0, 1][..])
     );
     assert_eq!((p.omega, p.eta, p.stiffness.k_min), (m.params.omega, m.params.eta, m.params.stiffness.k_min));
+}
+
+/// By hand: b_c = 10 µm and F0 = 2000 N.
+#[test]
+fn a_response_in_micrometres_and_newtons() {
+    let scales = hand_pair().map().unwrap().scales;
+    let x = DisplacementStats { mean: 1.25, rms: 1.5, min: -2.0, max: 3.5 };
+    let f = ForceStats { mean: 1.0, max: 2.75 };
+    let r = scales.physical(&x, &f);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    assert!(close(r.dte_mean_um, 12.5) && close(r.dte_rms_um, 15.0) && close(r.dte_pp_um, 55.0), "{r:?}");
+    assert!(close(r.mesh_force_mean_n, 2000.0) && close(r.mesh_force_max_n, 5500.0), "{r:?}");
+    assert_eq!(r.dynamic_factor, 2.75);
 }
