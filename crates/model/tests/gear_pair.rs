@@ -195,7 +195,15 @@ fn model_to_gear_to_model_is_exact_or_within_one_ulp() {
         }
     }
     eprintln!("{exact} of {total} values came back bit for bit: {by_name:?}");
-    assert!(exact as f64 > 0.8 * total as f64, "{exact} of {total}");
+    // Measured: ω 91 %, k_min 95 %, b1 and η 84 %, three-decimal duties all, 17-digit duties 28 %.
+    for (name, (hit, of)) in by_name {
+        let least = match name {
+            "duty" => 1.0,
+            "duty (17 digits)" => 0.2,
+            _ => 0.8,
+        };
+        assert!(hit as f64 >= least * of as f64, "{name}: {hit} of {of} bit for bit");
+    }
 }
 
 #[test]

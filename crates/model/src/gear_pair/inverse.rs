@@ -1,27 +1,24 @@
 //! The inverse mapping: a `[model]` plus a pair's scales (its masses, base radii, `k_max`,
 //! torque, and the other member's tooth count) to the `[gear]` values that map to it.
 //!
-//! Each free gear value is found by inverting one forward formula of `mapping.rs`; the naive
-//! inverse (`η b_c` for the backlash, say) can come back from the forward division 1 ulp off, so
-//! the doubles next to it are tried too and the one whose forward image is the model's value bit
-//! for bit is taken. Such a preimage exists unless the forward map skips the target: where the
-//! gear value's grid is relatively coarser than the model value's (22 857 rpm sits high in its
-//! binade, ω = 1.5 in the middle of its own), some targets have none, and the model comes back
-//! as the nearest double the formula reaches, 1 ulp away. The duty comes back through the
-//! contact ratio's decimal `1 + d` (`mapping::duty_of`): exactly for a duty of up to 15
-//! significant digits, within the grid of [1, 2) (2.2e-16) for one given to full precision.
-//! The other direction, a `[gear]` job against the `[model]` it maps to, is exact: the mapped
-//! values keep their bits through TOML (`docs/model.md`).
+//! Each free gear value is the inverse of one forward division `q = fl(a / c)`: the one
+//! multiplication `a = fl(q c)`. That is the double nearest the centre `q c` of the interval of
+//! reals that divide to `q`, so if any double maps to `q` bit for bit, it does. None does where
+//! that interval, `ulp(q)·c` wide, falls between two doubles: where the gear value's grid is
+//! relatively coarser than the model value's (22 857 rpm sits high in its binade, ω = 1.5 in the
+//! middle of its own). The model then comes back as the nearest double the division reaches,
+//! 1 ulp away. The duty comes back through the contact ratio's decimal `1 + d`
+//! (`mapping::duty_of`): exactly for a duty of up to 15 significant digits, within the grid of
+//! [1, 2) (2.2e-16) for one given to full precision. The other direction, a `[gear]` job
+//! against the `[model]` it maps to, is exact: the mapped values keep their bits through TOML
+//! (`docs/model.md`).
 
 use super::mapping::{
-    b1_of, contact_ratio_of, equivalent_mass, length_scale_um, natural_frequency, ratio, resonance_speed_rpm,
+    contact_ratio_of, equivalent_mass, length_scale_um, natural_frequency, resonance_speed_rpm,
 };
-use super::{FaultyMember, Fluctuation, GearPair};
+use super::{FaultyMember, GearPair};
 use crate::params::{ModelParams, ParamError};
 use std::f64::consts::TAU;
-
-/// How many doubles on either side of the naive inverse are tried.
-const SEARCH_ULPS: usize = 4;
 
 impl GearPair {
     /// The pair with this one's scales (`mass_kg` or the inertias and base radii, the pinion's
@@ -75,45 +72,19 @@ impl GearPair {
         let p = out.validate()?;
 
         let omega_n = natural_frequency(p.k_max, equivalent_mass(p.mass, p.r1));
-        let n_res = resonance_speed_rpm(omega_n, p.z_pinion);
-        out.speed_rpm = Some(preimage(model.omega, model.omega * n_res, |n| ratio(n, n_res)));
-        out.k_min_n_per_m = Some(preimage(s.k_min, s.k_min * p.k_max, |k| ratio(k, p.k_max)));
+        // Each value inverts one division of `mapping.rs` (ω = n/n_res, k_min/k_max, b/b_c,
+        // T_a/T or e_a/b_c) by one multiplication.
+        out.speed_rpm = Some(model.omega * resonance_speed_rpm(omega_n, p.z_pinion));
+        out.k_min_n_per_m = Some(s.k_min * p.k_max);
         out.contact_ratio = Some(contact_ratio_of(s.duty));
         out.damping_ratio = Some(model.zeta);
         let b_c_um = length_scale_um(p.torque, p.r1, p.k_max);
-        out.backlash_um = Some(preimage(model.eta, model.eta * b_c_um, |b| ratio(b, b_c_um)));
+        out.backlash_um = Some(model.eta * b_c_um);
         if torque_form {
-            let guess = model.b1 * p.torque;
-            out.torque_fluctuation_nm =
-                Some(preimage(model.b1, guess, |t| b1_of(Fluctuation::Torque(t), p.torque, b_c_um)));
+            out.torque_fluctuation_nm = Some(model.b1 * p.torque);
         } else {
-            let guess = model.b1 * b_c_um;
-            out.te_amplitude_um = Some(preimage(model.b1, guess, |e| {
-                b1_of(Fluctuation::TransmissionError(e), p.torque, b_c_um)
-            }));
+            out.te_amplitude_um = Some(model.b1 * b_c_um);
         }
         Ok(out)
     }
-}
-
-/// The double nearest `guess` (within [`SEARCH_ULPS`]) whose image under `forward` is `target`
-/// bit for bit, or, when none is, the one whose image is nearest `target`.
-fn preimage(target: f64, guess: f64, forward: impl Fn(f64) -> f64) -> f64 {
-    let miss = |v: f64| forward(v).to_bits().abs_diff(target.to_bits());
-    let mut best = (miss(guess), guess);
-    let (mut up, mut down) = (guess, guess);
-    for _ in 0..SEARCH_ULPS {
-        if best.0 == 0 {
-            break;
-        }
-        up = up.next_up();
-        down = down.next_down();
-        for v in [up, down] {
-            let m = miss(v);
-            if m < best.0 {
-                best = (m, v);
-            }
-        }
-    }
-    best.1
 }

@@ -1,6 +1,6 @@
 //! The forward mapping: a validated pair to the nondimensional parameters and the scales that
-//! turn them back into SI. Each formula is one small function, so that the inverse
-//! (`inverse.rs`) evaluates the very same arithmetic when it checks its result.
+//! turn them back into SI. Each formula is one small function; the inverse (`inverse.rs`) uses
+//! the scales' own, and undoes each division of a free value by one multiplication.
 
 use super::{FaultyMember, Fluctuation, Mass, Valid};
 use crate::params::ModelParams;
@@ -143,14 +143,14 @@ pub(super) fn length_scale_um(torque: f64, r1: f64, k_max: f64) -> f64 {
 
 /// `B1 = F1 / F0`: `T_a / T` for a torque fluctuation (the base radius cancels), `e_a / b_c`
 /// for a transmission error (its force `k_max e_a` over `F0 = k_max b_c`).
-pub(super) fn b1_of(f: Fluctuation, torque: f64, b_c_um: f64) -> f64 {
+fn b1_of(f: Fluctuation, torque: f64, b_c_um: f64) -> f64 {
     match f {
         Fluctuation::Torque(t) => ratio(t, torque),
         Fluctuation::TransmissionError(e) => ratio(e, b_c_um),
     }
 }
 
-pub(super) fn ratio(a: f64, b: f64) -> f64 {
+fn ratio(a: f64, b: f64) -> f64 {
     a / b
 }
 
