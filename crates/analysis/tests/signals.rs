@@ -457,3 +457,37 @@ fn a_window_needs_a_whole_revolution_and_a_commensurate_wheel() {
     let e = SignalRecorder::new(&p, 0, 0.0, 100, &bad).unwrap_err();
     assert!(e.to_string().starts_with("analysis.spectrum_max_order"), "{e}");
 }
+
+/// The floor of `fm4`: on a mesh-periodic orbit the difference signal is integration error
+/// alone, some 1e-12 of the band at every tolerance (the numerical orbit repeats), far below the
+/// floor (1e-6), so `fm4` is null whatever the tolerance; without the floor it would be the
+/// kurtosis of round-off, a number that changes with the tolerance.
+#[test]
+fn fm4_is_null_on_a_mesh_periodic_orbit_at_every_tolerance() {
+    for tol in [1e-6, 1e-8, 1e-10] {
+        let w = run(
+            &linear_gear(),
+            12.0,
+            0.0,
+            300,
+            100,
+            Integrator::dopri5(tol, tol),
+            &SpectrumSettings::default(),
+        );
+        let sig = w.recorder.finish(Some(1)).unwrap();
+        let (_, a) = w.recorder.samples(&sig.window);
+        let sp = Spectrum::of(a, sig.window.bins_per_order);
+        let in_band = |k: usize| k > 0 && sp.order(k) <= 5.0;
+        let band: f64 = (0..sp.bins()).filter(|&k| in_band(k)).map(|k| sp.power(k)).sum();
+        let rest: f64 = (0..sp.bins())
+            .filter(|&k| in_band(k) && !sig.window.is_mesh_or_sideband(k as u64))
+            .map(|k| sp.power(k))
+            .sum();
+        assert!(
+            (rest / band).sqrt() < 1e-9,
+            "tol {tol}: difference rms {:e} of the band",
+            (rest / band).sqrt()
+        );
+        assert_eq!(sig.indicators.fm4, None, "tol {tol}");
+    }
+}
