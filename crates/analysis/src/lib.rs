@@ -19,7 +19,9 @@
 //! - [`windows`]: windows of noisy trajectories labelled against the ideal gear's attractors,
 //!   and their jumps;
 //! - [`response`]: the impact regime, contact fractions, impacts, RMS and range of `x` over the
-//!   continuous trajectory (SPEC §10), summed from the [`moments`] of each step or piece.
+//!   continuous trajectory (SPEC §10), summed from the [`moments`] of each step or piece;
+//! - [`signals`]: the order spectra of `x` and `x''` over whole wheel revolutions (FFT),
+//!   the fault indicators of gear diagnostics, and the elastic mesh force (SPEC §12).
 //!
 //! ```
 //! use gearbif_analysis::{label, tangent::run_tangent, Label, Thresholds};
@@ -50,6 +52,7 @@ pub mod matching;
 pub mod moments;
 pub mod periodic;
 pub mod response;
+pub mod signals;
 pub mod tangent;
 pub mod windows;
 
