@@ -8,18 +8,6 @@ mod run_support;
 use run_support::*;
 use std::collections::BTreeMap;
 
-const FEATURES: [&str; 9] = [
-    "contact_fraction",
-    "gap_fraction",
-    "back_fraction",
-    "impacts_drive",
-    "impacts_back",
-    "x_rms",
-    "x_mean",
-    "x_min",
-    "x_max",
-];
-
 #[test]
 fn early_stopping_on_and_off_gives_the_same_labels_and_whole_orbit_features() {
     let dir = scratch("early-stop-p8");
@@ -40,21 +28,22 @@ fn early_stopping_on_and_off_gives_the_same_labels_and_whole_orbit_features() {
     assert!(period8 >= 10, "{period8} runs on the period-8 orbit");
     // The features of each orbit (by the full job's attractor id), from both jobs.
     let ids = full.column("attractor_id");
-    let mut by_orbit: BTreeMap<u64, Vec<[f64; 9]>> = BTreeMap::new();
+    // The response block's numbers (after `regime`), as the store names them.
+    let names: Vec<&str> = gearbif_store::response_column_names().skip(1).collect();
+    let mut by_orbit: BTreeMap<u64, Vec<Vec<f64>>> = BTreeMap::new();
     for t in [&fast, &full] {
-        let cols: Vec<Vec<Cell>> = FEATURES.iter().map(|n| t.column(n)).collect();
+        let cols: Vec<Vec<Cell>> = names.iter().map(|n| t.column(n)).collect();
         for (i, id) in ids.iter().enumerate() {
             if *id == Cell::Null || cols[0][i] == Cell::Null {
                 continue;
             }
-            let f: Vec<f64> = cols.iter().map(|c| c[i].f64()).collect();
-            by_orbit.entry(id.u64()).or_default().push(f.try_into().unwrap());
+            by_orbit.entry(id.u64()).or_default().push(cols.iter().map(|c| c[i].f64()).collect());
         }
     }
     assert!(by_orbit.values().map(Vec::len).sum::<usize>() >= 30, "most runs are measured");
     for (id, fs) in &by_orbit {
         for f in fs {
-            for (k, name) in FEATURES.iter().enumerate() {
+            for (k, name) in names.iter().enumerate() {
                 assert!((f[k] - fs[0][k]).abs() < 1e-6, "orbit {id}: {name} {} vs {}", f[k], fs[0][k]);
             }
         }

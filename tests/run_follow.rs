@@ -218,13 +218,15 @@ fn where_two_attractors_coexist_up_and_down_differ_and_hysteresis_holds_the_inte
     let out = dir.join("out");
     ok(&gearbif(&["run", s(&file), "--out", s(&out), "--quiet", "--no-plots"]));
     let tasks = table(&[out.join("tasks.parquet")]);
-    let at = |b1: f64, direction: &str| {
-        let i = (0..tasks.rows.len())
+    let row_of = |b1: f64, direction: &str| {
+        (0..tasks.rows.len())
             .find(|&i| {
                 tasks.column("model.b1")[i].f64() == b1 && tasks.column("direction")[i].str() == direction
             })
-            .unwrap();
-        let r = &tasks.rows[i];
+            .unwrap()
+    };
+    let at = |b1: f64, direction: &str| {
+        let r = &tasks.rows[row_of(b1, direction)];
         (
             r[tasks.col("label")].str().to_string(),
             r[tasks.col("period")].clone(),
@@ -262,11 +264,7 @@ fn where_two_attractors_coexist_up_and_down_differ_and_hysteresis_holds_the_inte
     // Each row's ends confirmed by a run 10× the transient from each side's start: the periodic
     // side repeats with its period, the chaotic side repeats with none.
     let start = |b1: f64, direction: &str| {
-        let i = (0..tasks.rows.len())
-            .find(|&i| {
-                tasks.column("model.b1")[i].f64() == b1 && tasks.column("direction")[i].str() == direction
-            })
-            .unwrap();
+        let i = row_of(b1, direction);
         (tasks.column("x_start")[i].f64(), tasks.column("v_start")[i].f64())
     };
     for b1 in [3.5, 4.0, 5.0] {
