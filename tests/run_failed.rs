@@ -42,9 +42,11 @@ fn escaped_tasks_are_unresolved_uncatalogued_and_counted_apart() {
             assert_eq!(reason[i], Cell::Null, "task {i}: a resolved label has no reason");
         }
     }
-    // Both kinds at σ_k = 0, so the test sees the two sides; the noise makes all escape.
+    // Both kinds at σ_k = 0, so the test sees the two sides; the noise makes most escape (which
+    // of these chaotic paths reach the bound within 420 periods moves with the integrator's
+    // rounding: all 4 did until Dormand–Prince's steps were booked as the clock makes them).
     assert!(escaped_at[0] > 0 && escaped_at[0] < 4, "{escaped_at:?}");
-    assert_eq!(escaped_at[1], 4);
+    assert!(escaped_at[1] >= 3, "{escaped_at:?}");
     // Some escaped after their transient, with strobe rows behind them: they had points to label.
     let strobe = table(&strobe_parts(&out));
     let tasks_with_rows: std::collections::BTreeSet<u64> =
