@@ -86,6 +86,11 @@ impl Drop for DirLock {
         if let Some(f) = &self.own {
             let _ = f.set_len(0);
         }
+        // Unlocked explicitly, not by closing: a child forked meanwhile (a `git` the build
+        // probe runs, say) shares the open file until it execs, and would hold the lock on.
+        for f in self.own.iter().chain(&self._held) {
+            let _ = f.unlock();
+        }
     }
 }
 
