@@ -48,6 +48,9 @@ pub struct Survey {
     /// when the extremum turns back before the edge, negative when it lies beyond it. Its zero
     /// is a grazing. `+∞` without extrema.
     pub margins: [f64; 2],
+    /// For each edge, the time `τ` of that nearest extremum (`NaN` without extrema): where a
+    /// grazing curve's extremum touches its edge, and so where its `x''` is read.
+    pub extremum_times: [f64; 2],
 }
 
 impl Problem {
@@ -144,6 +147,7 @@ struct SurveyObserver {
     side: [bool; 2],
     crossings: [u32; 2],
     margins: [f64; 2],
+    extremum_times: [f64; 2],
 }
 
 /// Which side of each edge `x` is on: `x > 0` (drive contact) and `x < −η` (back contact).
@@ -162,16 +166,18 @@ impl SurveyObserver {
             side: sides(y[0], eta),
             crossings: [0, 0],
             margins: [f64::INFINITY; 2],
+            extremum_times: [f64::NAN; 2],
         }
     }
 
-    fn extremum(&mut self, x: f64, minimum: bool) {
+    fn extremum(&mut self, t: f64, x: f64, minimum: bool) {
         self.x_min = self.x_min.min(x);
         self.x_max = self.x_max.max(x);
         for (i, edge) in [0.0, -self.eta].into_iter().enumerate() {
             let m = if minimum { x - edge } else { edge - x };
             if m.abs() < self.margins[i].abs() {
                 self.margins[i] = m;
+                self.extremum_times[i] = t;
             }
         }
     }
@@ -183,6 +189,7 @@ impl SurveyObserver {
             x_max: self.x_max,
             crossings: self.crossings,
             margins: self.margins,
+            extremum_times: self.extremum_times,
         }
     }
 }
@@ -217,8 +224,8 @@ impl StepObserver<2> for SurveyObserver {
                 let s = if minimum { -1.0 } else { 1.0 };
                 let tol = 1e-15 * t1.abs().max(1.0);
                 let (lo, hi) = illinois(|t| s * v(t), t_a, t_b, s * v_a, s * v_b - f64::MIN_POSITIVE, tol);
-                let x = step.at(0.5 * (lo + hi))[0];
-                self.extremum(x, minimum);
+                let t = 0.5 * (lo + hi);
+                self.extremum(t, step.at(t)[0], minimum);
             }
             t_a = t_b;
             v_a = v_b;

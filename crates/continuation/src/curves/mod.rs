@@ -9,7 +9,8 @@
 //! - A grazing curve goes on through folds and doublings (its orbit keeps touching its edge);
 //!   each is located on the fold or doubling test, a `fold-grazing` or
 //!   `period-doubling-grazing` point, and the curve ends where the other edge is touched too
-//!   (`double-grazing`).
+//!   (`double-grazing`), or where the extremum it follows turns into an inflection, `x'' = 0`
+//!   on the edge (`grazing-end`, solved for directly: [`system::Plane::grazing_end`]).
 //! - A fold curve whose direction in the parameter plane reverses passes a `cusp` (its tangent
 //!   lies in the state space alone there: `dλ1/ds = dλ2/ds = 0`).
 //! - A curve that leaves either parameter's range, or whose corrector fails, ends there: an
@@ -249,7 +250,7 @@ pub fn end_detail(end: &CurveEnd, plane: &Plane) -> Option<String> {
         CurveEnd::Failed { reason, why: Some(e) } => Some(format!("{reason}: {e}")),
         CurveEnd::Failed { reason, why: None } => Some(reason.to_string()),
         CurveEnd::MaxPoints => Some("max-points".to_string()),
-        CurveEnd::Grazing { .. } | CurveEnd::Closed => None,
+        CurveEnd::Grazing { .. } | CurveEnd::GrazingEnd { .. } | CurveEnd::Closed => None,
     }
 }
 
@@ -258,6 +259,7 @@ pub fn end_word(end: &CurveEnd) -> String {
     match end {
         CurveEnd::Range { .. } => "range".to_string(),
         CurveEnd::Grazing { .. } => "grazing".to_string(),
+        CurveEnd::GrazingEnd { .. } => "grazing-end".to_string(),
         CurveEnd::Failed { reason, .. } => reason.to_string(),
         CurveEnd::MaxPoints => "max-points".to_string(),
         CurveEnd::Closed => "closed".to_string(),

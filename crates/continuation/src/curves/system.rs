@@ -29,8 +29,10 @@ use crate::point::{Failure, MAX_NEWTON, liouville_det};
 use crate::problem::{FD_STEP, Problem, Survey};
 use faer::Mat;
 use faer::prelude::Solve;
-use gearbif_analysis::periodic::multipliers;
-use gearbif_model::ModelParams;
+use gearbif_analysis::periodic::{finished, multipliers};
+use gearbif_model::{Gear, ModelParams, integrate_gear};
+use gearbif_ode::NoObserver;
+use std::f64::consts::TAU;
 
 /// The condition that makes a fixed point special.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -202,6 +204,9 @@ pub enum Fourth {
 /// point on a grazing is solved for: well inside [`MARGIN_TOL`].
 const GRAZING_OFFSET: f64 = 2e-12;
 
+/// At most this many halvings of the Newton steps of a codimension-two solve on a grazing.
+const MAX_HALVINGS: u32 = 40;
+
 impl Plane {
     /// The one-parameter problem at `λ2`.
     pub fn at(&self, l2: f64) -> Problem {
@@ -326,8 +331,28 @@ impl Plane {
         let mut u = guess;
         let mut last = f64::INFINITY;
         let mut worse = 0;
-        for it in 0..=MAX_NEWTON + 2 {
+        // On a grazing, the last step and the crossings of its edge before it: a step that
+        // takes the orbit across the edge is halved until it does not (see below).
+        let mut stepped: Option<([f64; 4], [f64; 4], u32)> = None;
+        let mut halvings = 0;
+        let mut it = 0;
+        while it <= MAX_NEWTON + 2 {
             let e = self.eval(conds, u, p)?;
+            // The point is solved for on the side where the orbit does not cross the edge, and
+            // the condition's derivatives are those of that side: a Newton step that lands
+            // where the orbit crosses (the edge's crossing count grew) sees the square-root
+            // term and is thrown off, so it is halved back towards the side it came from.
+            if let (Some(Condition::Grazing(edge)), Some((from, delta, before)), Some(sv)) =
+                (second, stepped, e.survey.as_ref())
+                && sv.crossings[edge] > before
+                && halvings < MAX_HALVINGS
+            {
+                halvings += 1;
+                let half = delta.map(|d| 0.5 * d);
+                u = std::array::from_fn(|k| from[k] + half[k]);
+                stepped = Some((from, half, before));
+                continue;
+            }
             let r = [e.fy[0] - u[0], e.fy[1] - u[1]];
             let res = r[0].abs().max(r[1].abs());
             let tol = 1e-9 * (1.0 + u[0].abs().max(u[1].abs()));
@@ -388,9 +413,14 @@ impl Plane {
             if !delta.iter().all(|d| d.is_finite()) {
                 break;
             }
+            stepped = e.survey.as_ref().zip(second).and_then(|(sv, c)| match c {
+                Condition::Grazing(edge) => Some((u, delta, sv.crossings[edge])),
+                _ => None,
+            });
             for k in 0..4 {
                 u[k] += delta[k];
             }
+            it += 1;
         }
         Err(Failure::Newton)
     }
@@ -424,6 +454,178 @@ impl Plane {
         self.correct(cond, p, pred, row, along)
     }
 }
+
+/// The end of a grazing curve: where the extremum it follows is degenerate.
+#[derive(Debug, Clone)]
+pub struct GrazingEnd {
+    pub point: CurvePoint,
+    /// The time `τ` of the degenerate extremum on the orbit.
+    pub tau: f64,
+    /// `x(τ) − edge`, `v(τ)` and `x''(τ)` there, from the final evaluation.
+    pub state: [f64; 3],
+}
+
+/// `x''` of an orbit at rest on an edge at time `τ`: there `g = 0` and the damping force
+/// vanishes with `v`, so only the load acts, `(B0 + B1 cos(τ + Θ)) / ω²`.
+pub fn edge_acceleration(m: &ModelParams, tau: f64) -> f64 {
+    (m.b0 + m.b1 * (tau + m.theta).cos()) / (m.omega * m.omega)
+}
+
+/// The branch of `B0 + B1 cos(τ + Θ) = 0` a grazing end is solved on: `τ = σ·acos(−B0/B1) − Θ
+/// + 2πn`, `(σ, n)` fixed from a first guess so that `τ` moves continuously with `u`.
+#[derive(Debug, Clone, Copy)]
+struct ZeroLoad {
+    sign: f64,
+    turn: f64,
+}
+
+impl ZeroLoad {
+    /// The branch nearest `tau` at the model `m`, if the load vanishes at all.
+    fn nearest(m: &ModelParams, tau: f64) -> Option<ZeroLoad> {
+        let phi = Self::phase(m)?;
+        [1.0, -1.0]
+            .into_iter()
+            .map(|sign| {
+                let base = sign * phi - m.theta;
+                let turn = ((tau - base) / TAU).round();
+                (ZeroLoad { sign, turn }, (base + TAU * turn - tau).abs())
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(z, _)| z)
+    }
+
+    fn phase(m: &ModelParams) -> Option<f64> {
+        let c = -m.b0 / m.b1;
+        (m.b1 != 0.0 && c.abs() <= 1.0).then(|| c.acos())
+    }
+
+    fn tau(self, m: &ModelParams) -> Option<f64> {
+        Some(self.sign * Self::phase(m)? - m.theta + TAU * self.turn)
+    }
+}
+
+impl Plane {
+    /// `(x(τ) − edge, v(τ))` on the trajectory from the strobe point `(x, v)` of `u`, with `τ` on
+    /// the zero-load branch `z`.
+    fn at_zero_load(&self, u: [f64; 4], z: ZeroLoad, edge: usize) -> Result<([f64; 2], f64), Failure> {
+        let prob = self.at(u[3]);
+        let m = prob.params(u[2]);
+        let tau = z.tau(&m).ok_or(Failure::Newton)?;
+        let t0 = prob.section_phase;
+        if tau.is_nan() || tau <= t0 {
+            return Err(Failure::Newton);
+        }
+        let mut gear = Gear::<2>::new(&m, 0, t0, u[0]);
+        let out = integrate_gear(&mut gear, t0, [u[0], u[1]], tau, &prob.integrator, &mut NoObserver);
+        finished(&out)?;
+        let level = if edge == 0 { 0.0 } else { -m.eta };
+        Ok(([out.y[0] - level, out.y[1]], tau))
+    }
+
+    /// The end of a grazing curve of `edge` near `guess`: the fixed point whose orbit is at rest
+    /// on the edge where the load vanishes, so that `x = edge`, `v = 0` and `x'' = 0` together
+    /// (the extremum the curve follows and its neighbour of the other kind merge into an
+    /// inflection there). Four equations in `u`, `F^p(y) − y = 0`, `x(τ) − edge = 0`,
+    /// `v(τ) = 0`, with `τ(u)` the zero of the load nearest `tau_guess`; their Jacobian is
+    /// `M − I` for the fixed point's state columns and central differences elsewhere. Along the
+    /// curve the end is a cusp in `u` (the grazing of one extremum turns into the grazing of the
+    /// other), so it is solved for directly, not bracketed.
+    pub fn grazing_end(
+        &self,
+        p: usize,
+        edge: usize,
+        guess: [f64; 4],
+        tau_guess: f64,
+        along: [f64; 4],
+    ) -> Result<GrazingEnd, Failure> {
+        let z = ZeroLoad::nearest(&self.params([guess[2], guess[3]]), tau_guess).ok_or(Failure::Newton)?;
+        let eval = |u: [f64; 4]| -> Result<([f64; 4], [[f64; 2]; 2]), Failure> {
+            let (fy, m) = self.at(u[3]).map([u[0], u[1]], u[2], p)?;
+            let (g, _) = self.at_zero_load(u, z, edge)?;
+            Ok(([fy[0] - u[0], fy[1] - u[1], g[0], g[1]], m))
+        };
+        let mut u = guess;
+        for it in 0..=MAX_NEWTON + 4 {
+            let (r, m) = eval(u)?;
+            let scale = 1.0 + u[0].abs().max(u[1].abs());
+            let converged = r[0].abs().max(r[1].abs()) < 1e-10 * scale
+                && r[2].abs() <= GRAZING_END_TOL
+                && r[3].abs() <= GRAZING_END_TOL * scale;
+            // The Jacobian: M − I and central differences.
+            let mut j = [[0.0; 4]; 4];
+            for (row, jr) in j.iter_mut().enumerate().take(2) {
+                jr[0] = m[row][0] - if row == 0 { 1.0 } else { 0.0 };
+                jr[1] = m[row][1] - if row == 1 { 1.0 } else { 0.0 };
+            }
+            for k in 0..4 {
+                let h = FD_STEP * u[k].abs().max(1.0);
+                let (mut up, mut down) = (u, u);
+                up[k] += h;
+                down[k] -= h;
+                let (a, b) = (eval(up)?.0, eval(down)?.0);
+                let first = if k >= 2 { 0 } else { 2 };
+                for row in first..4 {
+                    j[row][k] = (a[row] - b[row]) / (2.0 * h);
+                }
+            }
+            if converged {
+                return self.grazing_end_point(p, edge, u, z, m, [j[0], j[1], j[2]], along, it);
+            }
+            let a = Mat::<f64>::from_fn(4, 4, |i, k| j[i][k]);
+            let b = Mat::<f64>::from_fn(4, 1, |i, _| -r[i]);
+            let delta = a.partial_piv_lu().solve(&b);
+            let delta: [f64; 4] = std::array::from_fn(|k| delta[(k, 0)]);
+            if !delta.iter().all(|d| d.is_finite()) {
+                break;
+            }
+            for k in 0..4 {
+                u[k] += delta[k];
+            }
+        }
+        Err(Failure::Newton)
+    }
+
+    /// The curve point of a converged grazing end, its survey's margin and extremum time those
+    /// of the degenerate extremum: the survey finds extrema where `v` changes sign between its
+    /// nodes, which it does not at an inflection where `v` only touches zero.
+    #[allow(clippy::too_many_arguments)]
+    fn grazing_end_point(
+        &self,
+        p: usize,
+        edge: usize,
+        u: [f64; 4],
+        z: ZeroLoad,
+        m: [[f64; 2]; 2],
+        rows: [[f64; 4]; 3],
+        along: [f64; 4],
+        iterations: u32,
+    ) -> Result<GrazingEnd, Failure> {
+        let prob = self.at(u[3]);
+        let (fy, _) = prob.map([u[0], u[1]], u[2], p)?;
+        let (g, tau) = self.at_zero_load(u, z, edge)?;
+        let mut survey = prob.survey([u[0], u[1]], u[2], p)?;
+        survey.margins[edge] = g[0];
+        survey.extremum_times[edge] = tau;
+        let params = self.params([u[2], u[3]]);
+        let point = CurvePoint {
+            u,
+            period: p,
+            monodromy: m,
+            multipliers: multipliers(m)?,
+            survey,
+            tangent: null_vector(&rows, along),
+            jacobian: rows,
+            newton_iterations: iterations,
+            residual: (fy[0] - u[0]).abs().max((fy[1] - u[1]).abs()),
+            condition: g[0],
+        };
+        Ok(GrazingEnd { point, tau, state: [g[0], g[1], edge_acceleration(&params, tau)] })
+    }
+}
+
+/// A grazing end is converged when its orbit is this close to the edge, and at rest to this
+/// (times the state's scale): inside the 1e-10.
+pub const GRAZING_END_TOL: f64 = 1e-11;
 
 #[cfg(test)]
 mod tests {

@@ -3,7 +3,7 @@
 //! (`crate::walk`), and the codimension-two points met on the way, each located on the
 //! arclength by Illinois.
 
-use super::system::{CurvePoint, Fourth, Plane, dist4, dot4};
+use super::system::{CurvePoint, Fourth, Plane, dist4, dot4, edge_acceleration};
 use super::{Codim2Kind, Condition};
 use crate::locate::illinois;
 use crate::point::Failure;
@@ -31,6 +31,11 @@ pub enum CurveEnd {
     /// The orbit's contact structure changed (a crossing count of `edge` changed): a fold or
     /// doubling curve ends at the grazing, located there (a codimension-two point).
     Grazing {
+        edge: usize,
+    },
+    /// A grazing curve's extremum on `edge` turned into an inflection (`x'' = 0` there): the
+    /// curve ends at that `grazing-end`, located.
+    GrazingEnd {
         edge: usize,
     },
     /// Newton's corrector failed down to the smallest step, or the orbit could not be
@@ -278,17 +283,79 @@ fn near_grazing(plane: &Plane, cond: Condition, p: &CurvePoint) -> Option<usize>
 /// grazing the monodromy matrix has a square-root term in the distance to it, so the curve's
 /// tangent turns ever faster and the steps shrink with the distance: the walk creeps towards
 /// the grazing. Taken only ahead along `t` and within `reach`.
+///
+/// From the side where the orbit crosses the edge the square-root term throws Newton's
+/// iteration off (a fold or doubling curve there meets the grazing tangentially, its margin
+/// going like the square of the distance). There the point is found on the grazing curve
+/// instead: from the grazing point in the plane through `cur` across `t`, a short walk of that
+/// curve (smooth, its orbit touching the edge) to where the fold or doubling test changes
+/// sign, located as on any grazing curve.
 fn grazing_ahead(
     plane: &Plane,
     cond: Condition,
     cur: &CurvePoint,
     t: [f64; 4],
     edge: usize,
-    reach: f64,
+    steps: &CurveSteps,
 ) -> Option<CurvePoint> {
-    let q = plane.solve(cond, cur.period, cur.u, Fourth::Condition(Condition::Grazing(edge)), t).ok()?;
-    let ahead = dot4(std::array::from_fn(|k| q.u[k] - cur.u[k]), t) > 0.0;
-    (ahead && dist4(q.u, cur.u) < reach && outside(&plane.ranges, q.u).is_none()).then_some(q)
+    let reach = steps.max_step;
+    let taken = |q: CurvePoint| {
+        let ahead = dot4(std::array::from_fn(|k| q.u[k] - cur.u[k]), t) > 0.0;
+        (ahead && dist4(q.u, cur.u) < reach && outside(&plane.ranges, q.u).is_none()).then_some(q)
+    };
+    let solved = plane.solve(cond, cur.period, cur.u, Fourth::Condition(Condition::Grazing(edge)), t).ok();
+    if let Some(q) = solved.and_then(taken) {
+        return Some(q);
+    }
+    if matches!(cond, Condition::Grazing(_)) || cur.survey.margins[edge] >= 0.0 {
+        return None;
+    }
+    let on = plane.correct(Condition::Grazing(edge), cur.period, cur.u, t, t).ok()?;
+    let short = CurveSteps {
+        step: steps.step.min(reach / 8.0).max(steps.min_step),
+        min_step: steps.min_step,
+        max_step: (reach / 8.0).max(steps.min_step),
+        max_points: 64,
+    };
+    let along = walk(plane, Condition::Grazing(edge), on, 1.0, &short);
+    let kind = grazing_kind(cond);
+    along.met.iter().find(|m| m.kind == kind).and_then(|m| taken(along.points[m.at].clone()))
+}
+
+/// The load at a grazing curve's extremum on `edge`, relative to its largest value: `x''` there
+/// over `(|B0| + |B1|)/ω²`. Positive at a minimum, negative at a maximum; it vanishes where the
+/// extremum turns into an inflection and the curve ends.
+fn edge_load(plane: &Plane, p: &CurvePoint, edge: usize) -> f64 {
+    let m = plane.params(p.lambdas());
+    let scale = (m.b0.abs() + m.b1.abs()) / (m.omega * m.omega);
+    edge_acceleration(&m, p.survey.extremum_times[edge]) / scale
+}
+
+/// A grazing end is tried where the relative load at the extremum is below this.
+const NEAR_END: f64 = 0.1;
+
+/// The end of the grazing curve of `edge` near `from` (the curve point whose extremum is
+/// nearest to turning), solved for directly; taken if it lies within `reach` of `from` and
+/// inside the ranges.
+fn grazing_end_near(
+    plane: &Plane,
+    from: &CurvePoint,
+    edge: usize,
+    t: [f64; 4],
+    reach: f64,
+) -> Option<(CurvePoint, String)> {
+    let tau = from.survey.extremum_times[edge];
+    let end = plane.grazing_end(from.period, edge, from.u, tau, t).ok()?;
+    let q = end.point;
+    if dist4(q.u, from.u) > reach || outside(&plane.ranges, q.u).is_some() {
+        return None;
+    }
+    let detail = format!(
+        "the extremum the grazing curve follows turns into an inflection on the {} (x'' = 0 at tau = {:.9})",
+        flank(edge),
+        end.tau
+    );
+    Some((q, detail))
 }
 
 /// Follows the curve of `cond` from `start` along `direction · start.tangent`.
@@ -316,6 +383,7 @@ pub fn walk(
         })
     };
     let mut tried = f64::INFINITY;
+    let mut tried_end = f64::INFINITY;
     let mut creeping = 0;
     let end = loop {
         if points.len() >= steps.max_points {
@@ -341,11 +409,28 @@ pub fn walk(
             let margin = cur.survey.margins[edge].abs();
             if margin <= 0.5 * tried {
                 tried = margin;
-                if let Some(q) = grazing_ahead(plane, cond, &cur, t, edge, steps.max_step) {
+                if let Some(q) = grazing_ahead(plane, cond, &cur, t, edge, steps) {
                     points.push(q);
                     let (kind, detail) = (grazing_kind(cond), grazing_detail(cond, edge));
                     met.push(Met { at: points.len() - 1, kind, detail });
                     break CurveEnd::Grazing { edge };
+                }
+            }
+        }
+        // A refused or small step of a grazing curve whose extremum is near turning into an
+        // inflection: try the curve's end, again only once the load there has halved.
+        if let Condition::Grazing(edge) = cond
+            && small
+        {
+            let load = edge_load(plane, &cur, edge).abs();
+            if load < NEAR_END && load <= 0.5 * tried_end {
+                tried_end = load;
+                if let Some((q, detail)) = grazing_end_near(plane, &cur, edge, t, steps.max_step)
+                    && dot4(std::array::from_fn(|k| q.u[k] - cur.u[k]), t) > 0.0
+                {
+                    points.push(q);
+                    met.push(Met { at: points.len() - 1, kind: Codim2Kind::GrazingEnd, detail });
+                    break CurveEnd::GrazingEnd { edge };
                 }
             }
         }
@@ -358,6 +443,22 @@ pub fn walk(
                 continue;
             }
         };
+        // The load at a grazing curve's extremum changes sign across the step: the step went
+        // through the curve's end (a cusp in the state, where the grazing of a minimum turns
+        // into that of the maximum it merged with). The end is solved for from the side nearer
+        // to it.
+        if let Condition::Grazing(edge) = cond {
+            let (la, lb) = (edge_load(plane, &cur, edge), edge_load(plane, &next, edge));
+            if la * lb < 0.0 {
+                let from = if la.abs() <= lb.abs() { &cur } else { &next };
+                let reach = 2.0 * dist4(cur.u, next.u);
+                if let Some((q, detail)) = grazing_end_near(plane, from, edge, t, reach) {
+                    points.push(q);
+                    met.push(Met { at: points.len() - 1, kind: Codim2Kind::GrazingEnd, detail });
+                    break CurveEnd::GrazingEnd { edge };
+                }
+            }
+        }
         // A change of the contact structure ends a fold or doubling curve at the grazing.
         let changed = structure_changes(cond, &cur, &next);
         if let Some(&edge) = changed.first() {
