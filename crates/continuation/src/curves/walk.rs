@@ -444,14 +444,17 @@ pub fn walk(
             }
         };
         // The load at a grazing curve's extremum changes sign across the step: the step went
-        // through the curve's end (a cusp in the state, where the grazing of a minimum turns
-        // into that of the maximum it merged with). The end is solved for from the side nearer
-        // to it.
+        // past the curve's end (a cusp in the state, where the grazing of a minimum turns into
+        // that of the maximum it merged with) onto the other branch. The end is solved for from
+        // the side nearer to it.
         if let Condition::Grazing(edge) = cond {
             let (la, lb) = (edge_load(plane, &cur, edge), edge_load(plane, &next, edge));
             if la * lb < 0.0 {
                 let from = if la.abs() <= lb.abs() { &cur } else { &next };
-                let reach = 2.0 * dist4(cur.u, next.u);
+                // Near the cusp the two branches lie close in the state, and the corrector can
+                // step from one to the other short of the tip: the end may be further off than
+                // the step.
+                let reach = steps.max_step.max(2.0 * dist4(cur.u, next.u));
                 if let Some((q, detail)) = grazing_end_near(plane, from, edge, t, reach) {
                     points.push(q);
                     met.push(Met { at: points.len() - 1, kind: Codim2Kind::GrazingEnd, detail });
