@@ -48,6 +48,9 @@ struct Row {
     seen: Option<u32>,
     from_label: Option<String>,
     to_label: Option<String>,
+    from_period: Option<u32>,
+    to_period: Option<u32>,
+    other_value: Option<f64>,
 }
 
 fn rows(path: &Path) -> Vec<Row> {
@@ -66,6 +69,7 @@ fn rows(path: &Path) -> Vec<Row> {
         let (from, to, value, distance) =
             (f("from_value"), f("to_value"), f("special_point_value"), f("distance"));
         let (branch, sampled, seen) = (u("branch_id"), u("sampled"), u("seen"));
+        let (from_period, to_period, other_value) = (u("from_period"), u("to_period"), f("other_value"));
         let of = |a: &Float64Array, i: usize| a.is_valid(i).then(|| a.value(i));
         let ou = |a: &UInt32Array, i: usize| a.is_valid(i).then(|| a.value(i));
         let os = |a: &StringArray, i: usize| a.is_valid(i).then(|| a.value(i).to_string());
@@ -83,6 +87,9 @@ fn rows(path: &Path) -> Vec<Row> {
                 seen: ou(&seen, i),
                 from_label: os(&from_label, i),
                 to_label: os(&to_label, i),
+                from_period: ou(&from_period, i),
+                to_period: ou(&to_period, i),
+                other_value: of(&other_value, i),
             });
         }
     }
@@ -438,5 +445,221 @@ fn the_brute_force_atlas_boundaries_of_impact_lie_on_the_continued_grazing_curve
     let both: Vec<Row> = rows(&sweep.join("reconcile.parquet")).into_iter().filter(|r| impact(&r)).collect();
     assert_eq!(both.len(), boundaries.len(), "{both:?}");
     assert!(both.iter().all(|r| r.explained_by == "grazing"), "{both:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The ideal gear's (ω, B1) plane across the period-1 orbit's period doubling, by brute force
+/// from the paper's two starts: period 1 at high ω, period 2 below the doubling (ω ≈ 1.75–1.85
+/// over B1 ∈ [3, 6]).
+const DOUBLING_ATLAS: &str = r#"name = "reconcile-doubling-atlas"
+seed = 1
+[integrator]
+method = "exact"
+[run]
+transient = 300
+record = 0
+[sweep]
+"model.omega" = { linspace = [1.6, 2.0, 11] }
+"model.b1" = { linspace = [3.0, 6.0, 7] }
+initial = { list = [[-9.0, 1.0], [-9.0, -1.0]] }
+[analysis]
+label_periods = 100
+early_stop = true
+"#;
+
+/// The period-1 orbit continued down in ω from the no-impact side and its period doubling
+/// continued in (ω, B1) (jobs/continue2-period1.toml, the doubling curve only).
+const DOUBLING_CURVE: &str = r#"name = "reconcile-doubling-curve"
+[model]
+omega = 3.0
+b1 = 4.0
+[run]
+transient = 500
+[continuation]
+parameter = "model.omega"
+range = [1.6, 3.5]
+start = { x0 = 1.0, v0 = 0.0 }
+switch = false
+step = 0.01
+max_step = 0.05
+max_period = 8
+max_points = 2000
+[continuation.curves]
+parameter = "model.b1"
+range = [1.0, 6.0]
+kinds = ["period-doubling"]
+"#;
+
+/// What the tasks of one cell of a two-axis sweep say: each resolved task's period (`None` for
+/// a non-periodic one) and label, and whether every task resolved.
+#[derive(Debug, Default, Clone)]
+struct CellTasks {
+    periods: Vec<Option<u32>>,
+    labels: Vec<String>,
+    all_resolved: bool,
+}
+
+impl CellTasks {
+    /// The cell's period where it is unambiguous: every task resolved, periodic, and of one
+    /// period (two starts on attractors of different periods are a coexistence, whose cell
+    /// takes its period by majority, not from the orbit the curve belongs to).
+    fn period(&self) -> Option<u32> {
+        let first = (*self.periods.first()?)?;
+        (self.all_resolved && self.periods.iter().all(|p| *p == Some(first))).then_some(first)
+    }
+}
+
+/// The cells of a sweep with axes `model.omega` and `model.b1`, keyed by the bits of (ω, B1).
+fn cells(sweep: &Path) -> std::collections::BTreeMap<(u64, u64), CellTasks> {
+    let (batches, _) = read(&sweep.join("tasks.parquet"));
+    let mut out: std::collections::BTreeMap<(u64, u64), CellTasks> = Default::default();
+    for b in &batches {
+        let f =
+            |n: &str| b.column_by_name(n).unwrap().as_any().downcast_ref::<Float64Array>().unwrap().clone();
+        let s =
+            |n: &str| b.column_by_name(n).unwrap().as_any().downcast_ref::<StringArray>().unwrap().clone();
+        let period =
+            b.column_by_name("period").unwrap().as_any().downcast_ref::<UInt32Array>().unwrap().clone();
+        let (omega, b1, status, label) = (f("model.omega"), f("model.b1"), s("status"), s("label"));
+        for i in 0..b.num_rows() {
+            let c = out
+                .entry((omega.value(i).to_bits(), b1.value(i).to_bits()))
+                .or_insert_with(|| CellTasks { all_resolved: true, ..Default::default() });
+            let resolved = status.value(i) == "ok" && label.value(i) != "unresolved";
+            c.all_resolved &= resolved;
+            if resolved {
+                c.periods.push(period.is_valid(i).then(|| period.value(i)));
+                c.labels.push(label.value(i).to_string());
+            }
+        }
+    }
+    out
+}
+
+/// Where the polyline `pts` of (ω, B1) crosses `B1 = b1`: the ω of each crossing (a vertex on
+/// the line counted once).
+fn crossings_at(pts: &[(f64, f64)], b1: f64) -> Vec<f64> {
+    pts.windows(2)
+        .filter(|w| (w[0].1 <= b1) != (w[1].1 <= b1))
+        .map(|w| w[0].0 + (b1 - w[0].1) / (w[1].1 - w[0].1) * (w[1].0 - w[0].0))
+        .collect()
+}
+
+/// Every period 1 ↔ 2 boundary between neighbouring cells of a brute-force atlas whose two
+/// cells are unambiguous lies within one cell of the continued period-doubling curve and is
+/// explained by it; conversely, wherever the doubling curve passes between two cells along ω
+/// and the cell on its low-ω side (where the period-1 orbit has doubled) is seen at period 2 —
+/// the doubling is supercritical there — the atlas's period changes within one cell.
+#[test]
+fn the_brute_force_atlas_period_boundaries_lie_on_the_continued_doubling_curve() {
+    let dir = scratch("reconcile-doubling");
+    let (sweep, cont) = sweep_and_continuation(&dir, DOUBLING_ATLAS, DOUBLING_CURVE);
+    ok(&gearbif(&["reconcile", s(&sweep), s(&cont), "--quiet"]));
+    let all = rows(&sweep.join("reconcile.parquet"));
+    let cells = cells(&sweep);
+    let omegas: Vec<f64> = (0..11).map(|i| 1.6 + 0.04 * i as f64).collect();
+    let b1s: Vec<f64> = (0..7).map(|i| 3.0 + 0.5 * i as f64).collect();
+    // The sweep's own values (linspace), matched to these to 1e-12.
+    let values = |which: usize| -> Vec<f64> {
+        let mut v: Vec<f64> =
+            cells.keys().map(|k| f64::from_bits(if which == 0 { k.0 } else { k.1 })).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let (sw_omega, sw_b1) = (values(0), values(1));
+    assert_eq!((sw_omega.len(), sw_b1.len()), (omegas.len(), b1s.len()));
+    let cell = |w: f64, b: f64| -> &CellTasks {
+        let wi = sw_omega.iter().position(|x| (x - w).abs() < 1e-9).unwrap();
+        let bi = sw_b1.iter().position(|x| (x - b).abs() < 1e-9).unwrap();
+        &cells[&(sw_omega[wi].to_bits(), sw_b1[bi].to_bits())]
+    };
+    let mut grid = String::new();
+    for &b in b1s.iter().rev() {
+        grid += &format!("B1 = {b:.2}:");
+        for &w in &omegas {
+            let c = cell(w, b);
+            grid += &match c.period() {
+                Some(p) => format!(" {p:>3}"),
+                None => format!(" {:>3}", if c.labels.iter().any(|l| l == "chaotic") { "ch" } else { "?" }),
+            };
+        }
+        grid += "\n";
+    }
+    eprintln!("periods (ω from {} to {}):\n{grid}", omegas[0], omegas[10]);
+    for (k, c) in &cells {
+        if c.period().is_none() {
+            eprintln!(
+                "({}, {}): {:?} {:?} resolved {}",
+                f64::from_bits(k.0),
+                f64::from_bits(k.1),
+                c.periods,
+                c.labels,
+                c.all_resolved
+            );
+        }
+    }
+
+    // 1. Every unambiguous period 1 ↔ 2 boundary is explained by the doubling curve.
+    let one_two = |r: &&Row| {
+        r.event == "cell-period-change"
+            && matches!((r.from_period, r.to_period), (Some(1), Some(2)) | (Some(2), Some(1)))
+    };
+    let mut checked = 0;
+    for r in all.iter().filter(one_two) {
+        let other = r.other_value.unwrap();
+        let (a, b) = if r.parameter == "model.omega" {
+            (cell(r.from_value, other), cell(r.to_value, other))
+        } else {
+            (cell(other, r.from_value), cell(other, r.to_value))
+        };
+        eprintln!("{r:?}\n  sides {:?} {:?}", a.period(), b.period());
+        if a.period().is_none() || b.period().is_none() {
+            continue;
+        }
+        checked += 1;
+        assert_eq!(r.explained_by, "period-doubling", "{r:?}");
+        assert!(r.distance.is_some_and(|d| d <= 1.0), "within one cell: {r:?}");
+    }
+
+    // 2. Where the curve passes between two cells along ω with period 2 seen on its low side,
+    // the period changes within one cell: the first unambiguous cell above the crossing is at
+    // period 1. One ambiguous cell may lie between (the cell next to the crossing where the two
+    // starts part, or where one has not settled: near the doubling the period-2 orbit's
+    // multiplier is close to −1 and the transient slow), and then the change is across it.
+    let results = ContinuationResults::open(&cont).unwrap();
+    let curves = results.curves.expect("the continuation has curves");
+    let mut polylines: std::collections::BTreeMap<u32, Vec<(f64, f64)>> = Default::default();
+    for p in curves.points.iter().filter(|p| p.kind == "period-doubling") {
+        polylines.entry(p.curve_id).or_default().push((p.values[0], p.values[1]));
+    }
+    assert!(!polylines.is_empty(), "the doubling was continued");
+    let mut crossed = 0;
+    for &b in &b1s {
+        for w_pd in polylines.values().flat_map(|pts| crossings_at(pts, b)) {
+            let Some(i) = omegas.windows(2).position(|w| w[0] < w_pd && w_pd < w[1]) else { continue };
+            // The low side: the cell below the crossing, or the one below it if that one is
+            // ambiguous and the crossing lies within one cell of it.
+            let low = [i, i.wrapping_sub(1)]
+                .into_iter()
+                .filter(|&j| j < omegas.len() && w_pd - omegas[j] <= 0.04 * 2.0)
+                .find_map(|j| cell(omegas[j], b).period().map(|p| (j, p)));
+            let high = [i + 1, i + 2]
+                .into_iter()
+                .filter(|&j| j < omegas.len())
+                .find_map(|j| cell(omegas[j], b).period().map(|p| (j, p)));
+            eprintln!("curve at B1 = {b}: ω = {w_pd:.6}, low side {low:?}, high side {high:?}");
+            let Some((lo, 2)) = low else { continue };
+            crossed += 1;
+            let (hi, period) = high.expect("an unambiguous cell above the crossing");
+            assert_eq!(
+                period, 1,
+                "the period does not change across the doubling at (ω, B1) = ({w_pd}, {b})"
+            );
+            assert!(hi - lo <= 3, "the change is spread over more than one cell beside the crossing");
+        }
+    }
+    eprintln!("{checked} boundaries checked, {crossed} crossings of the curve with period 2 beside it");
+    assert!(checked >= 3 && crossed >= 3, "{checked} boundaries, {crossed} crossings");
     let _ = std::fs::remove_dir_all(&dir);
 }
