@@ -75,6 +75,10 @@ fn a_grazing_end_is_on_the_edge_at_rest_with_no_acceleration_and_does_not_move_w
     let q = &end.point;
     assert!((q.u[2] - 0.398).abs() < 2e-3 && (q.u[3] - 1.227).abs() < 2e-3, "{:?}", q.u);
     assert!(end.detail.contains("drive flank"), "{}", end.detail);
+    eprintln!(
+        "grazing end at (ω, B1) = ({:.9}, {:.9}), multipliers {:?}: {}",
+        q.u[2], q.u[3], q.multipliers, end.detail
+    );
 
     // The orbit again, by Dormand–Prince at 1e-12 from the strobe point.
     let dp = Integrator::new(Method::Dopri5, 1e-12, 1e-12);
