@@ -137,7 +137,9 @@ pub struct Found {
 #[derive(Debug, Clone, Copy)]
 struct AtEnd {
     h: f64,
-    h1: f64,
+    /// How far back from the end no root can lie (the backward parabola's reach; 0 where the
+    /// end is not on the piece's side).
+    reach: f64,
 }
 
 struct Searcher<'a> {
@@ -262,7 +264,7 @@ impl Searcher<'_> {
         // Clear from the end backwards: H(L − r) ≥ H(L) − H'(L) r − M₂ r²/2 (M₂ of the start
         // bounds |x''| on the whole piece).
         let covered = |step: f64| match end {
-            Some(en) if en.h > 0.0 => step >= rem - parabola_step(en.h, -en.h1, self.m2),
+            Some(en) if en.h > 0.0 => step >= rem - en.reach,
             _ => false,
         };
         if h1 < 0.0 && h1 * h1 >= 2.0 * m2 * h {
@@ -298,7 +300,13 @@ impl Searcher<'_> {
             let q = self.eval(t + guess);
             return Err(self.polish(e, t + s_lo, t + s_up, t + guess, q, m3));
         }
-        let step = parabola_step(h, h1, m2).max(cubic_step(h, h1, h2, m3, rem));
+        // The parabola step first: where the end's cover already meets it, the cubic one
+        // (which is never shorter) need not be computed.
+        let parabola = parabola_step(h, h1, m2);
+        if covered(parabola) {
+            return Ok(rem);
+        }
+        let step = parabola.max(cubic_step(h, h1, h2, m3, rem));
         if covered(step) {
             return Ok(rem);
         }
@@ -375,7 +383,8 @@ pub fn first_crossing(piece: &Piece, edges: &[Edge], len: f64, evals: &mut u64) 
         }
         for (slot, e) in ends.iter_mut().zip(edges) {
             let (h, h1, _) = edge_at(e, &pe);
-            *slot = Some(AtEnd { h, h1 });
+            let reach = if h > 0.0 { parabola_step(h, -h1, m2) } else { 0.0 };
+            *slot = Some(AtEnd { h, reach });
         }
     }
     let mut roots: [Option<f64>; 2] = [None; 2];

@@ -39,8 +39,16 @@ pub struct Kernel {
     r1: f64,
 }
 
-/// Terms of the Taylor series at most; with `ρt ≤ 1` they fall below `1/k!`.
-const SERIES_TERMS: usize = 24;
+/// `1/k!` for `k = 0 … 23`.
+const INV_FACT: [f64; 24] = {
+    let mut f = [1.0; 24];
+    let mut k = 1;
+    while k < 24 {
+        f[k] = f[k - 1] / k as f64;
+        k += 1;
+    }
+    f
+};
 
 impl Kernel {
     pub fn new(a: f64, c: f64) -> Self {
@@ -73,7 +81,7 @@ impl Kernel {
             let (cc, ss) = if z.abs() <= 1.0 {
                 cosh_sinhc(z)
             } else {
-                let (sn, cs) = (self.q * t).sin_cos();
+                let (sn, cs) = super::trig::sin_cos(self.q * t);
                 (cs, sn / (self.q * t))
             };
             let h = e * ss * t;
@@ -91,25 +99,43 @@ impl Kernel {
         }
     }
 
-    /// The Taylor series of `h` and `P`, for `ρ|t| ≤ 1`.
+    /// The Taylor series of `h` and `P`, for `ρ|t| ≤ 1`, with as many terms as `ρ|t|` needs.
+    ///
+    /// The `k`-th term of `h/t = Σ H_k t^k/(k+1)!` is at most `(ρ|t|)^k/k!` (`|H_k| ≤ (k+1)ρ^k`),
+    /// and the sums are at least about `0.3` for `ρ|t| ≤ 1`, so the count below leaves a tail
+    /// under `1e-17` of them; counting terms up front spares a test per term.
+    #[inline]
     fn series(&self, t: f64) -> (f64, f64) {
-        // G_k = H_k t^k; h = t Σ G_k/(k+1)!, P = t² Σ G_k/(k+2)!.
+        let u = self.rho * t.abs();
+        let n = if u <= 0.01 {
+            7
+        } else if u <= 0.1 {
+            11
+        } else if u <= 0.25 {
+            13
+        } else if u <= 0.5 {
+            16
+        } else {
+            20
+        };
+        if self.a == 0.0 {
+            // The gap's roots are 0 and −c: h = t·φ₁(−ct), P = t²·φ₂(−ct), with
+            // φ₂(u) = Σ u^k/(k+2)! and φ₁ = 1 + u φ₂, one Horner sum.
+            let w = -self.c * t;
+            let mut p2 = INV_FACT[n + 1];
+            for k in (0..n - 1).rev() {
+                p2 = p2 * w + INV_FACT[k + 2];
+            }
+            return (t * (1.0 + w * p2), t * t * p2);
+        }
+        // G_k = H_k t^k (H_k = −c H_{k−1} − a H_{k−2}); h = t Σ G_k/(k+1)!, P = t² Σ G_k/(k+2)!.
         let (ct, at2) = (self.c * t, self.a * t * t);
         let (mut g_prev, mut g) = (0.0f64, 1.0f64);
-        let (mut fh, mut fp) = (1.0f64, 0.5f64); // 1/(k+1)!, 1/(k+2)!
         let (mut sh, mut sp) = (0.0f64, 0.0f64);
-        for k in 0..SERIES_TERMS {
-            let (th, tp) = (g * fh, g * fp);
-            sh += th;
-            sp += tp;
-            if k > 1 && th.abs() <= 1e-17 * sh.abs() && g_prev.abs() * fh <= 1e-16 * sh.abs() {
-                break;
-            }
-            let g_next = -ct * g - at2 * g_prev;
-            g_prev = g;
-            g = g_next;
-            fh = fp;
-            fp /= (k + 3) as f64;
+        for k in 0..n {
+            sh += g * INV_FACT[k + 1];
+            sp += g * INV_FACT[k + 2];
+            (g_prev, g) = (g, -ct * g - at2 * g_prev);
         }
         (t * sh, t * t * sp)
     }

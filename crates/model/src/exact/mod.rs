@@ -13,6 +13,7 @@
 //!   ends;
 //! - [`taylor`]: the Taylor expansion of a piece about a point, from the equation alone, for
 //!   the moments and extrema of `x` where the closed forms above do not settle them;
+//! - [`trig`]: `sin` and `cos` of the moderate angles of one piece, without a library call;
 //! - [`propagate`]: the driver, which walks the pieces, lands on every time event, switches
 //!   the contact at every crossing, carries the tangent dynamics as the product of the pieces'
 //!   transition matrices, and hands each piece to the observer as a [`Span`].
@@ -26,10 +27,11 @@ pub mod kernel;
 pub mod piece;
 mod propagate;
 pub mod taylor;
+mod trig;
 
 pub use crossing::{Edge, Found, Search, first_crossing};
 pub use kernel::Kernel;
-pub use piece::{Coefficients, Piece, PointOnPiece};
+pub use piece::{Coefficients, Piece, PointOnPiece, Shape};
 pub use propagate::Span;
 pub(crate) use propagate::propagate;
 pub use taylor::Expansion;

@@ -60,20 +60,51 @@ pub struct PointOnPiece {
     pub phase: [f64; 2],
 }
 
-impl Piece {
-    pub fn new(coef: &Coefficients, tau0: f64, x0: f64, v0: f64) -> Piece {
-        let Coefficients { a, c, f0, f1, theta } = *coef;
+/// The parts of a piece that depend on its equation alone, `(a, c, f₁)`: the kernel and the
+/// harmonic particular solution. A trajectory meets the same few equations over and over, so
+/// the driver keeps these and builds each piece from them ([`Piece::from_shape`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shape {
+    kernel: Kernel,
+    f1: f64,
+    alpha: f64,
+    beta: f64,
+    amplitude: f64,
+}
+
+impl Shape {
+    pub fn new(a: f64, c: f64, f1: f64) -> Shape {
         let den = (a - 1.0) * (a - 1.0) + c * c;
         // Undamped resonance (c = 0, a = 1) has no harmonic particular solution; the model's
         // default damping keeps Δ ≥ c² > 0.
         let (alpha, beta) = if den > 0.0 { (f1 * (a - 1.0) / den, f1 * c / den) } else { (0.0, 0.0) };
+        Shape { kernel: Kernel::new(a, c), f1, alpha, beta, amplitude: alpha.hypot(beta) }
+    }
+
+    /// Whether this is the shape of `(a, c, f₁)`.
+    #[inline]
+    pub fn is_for(&self, a: f64, c: f64, f1: f64) -> bool {
+        self.kernel.a == a && self.kernel.c == c && self.f1 == f1
+    }
+}
+
+impl Piece {
+    pub fn new(coef: &Coefficients, tau0: f64, x0: f64, v0: f64) -> Piece {
+        Piece::from_shape(&Shape::new(coef.a, coef.c, coef.f1), coef.f0, coef.theta, tau0, x0, v0)
+    }
+
+    /// The piece of `shape` (that of `(a, c, f₁)`) with forcing `f₀`, phase `Θ`, from
+    /// `(τ₀, x₀, v₀)`: the same as [`Piece::new`] with those coefficients.
+    #[inline]
+    pub fn from_shape(shape: &Shape, f0: f64, theta: f64, tau0: f64, x0: f64, v0: f64) -> Piece {
+        let Shape { kernel, f1, alpha, beta, amplitude } = *shape;
+        let (a, c) = (kernel.a, kernel.c);
         let (sin0, cos0) = (tau0 + theta).sin_cos();
         let xh0 = alpha * cos0 + beta * sin0;
         let vh0 = -alpha * sin0 + beta * cos0;
         let zv = v0 - vh0;
         let w = [zv, f0 - a * (x0 - xh0) - c * zv];
-        let amplitude = alpha.hypot(beta);
-        Piece { tau0, x0, v0, kernel: Kernel::new(a, c), f0, f1, alpha, beta, amplitude, cos0, sin0, w }
+        Piece { tau0, x0, v0, kernel, f0, f1, alpha, beta, amplitude, cos0, sin0, w }
     }
 
     pub fn kernel(&self) -> &Kernel {

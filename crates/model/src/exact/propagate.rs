@@ -2,7 +2,7 @@
 //! observer interface as Dormand–Prince.
 
 use super::crossing::{Search, first_crossing};
-use super::piece::{Piece, PointOnPiece};
+use super::piece::{Piece, PointOnPiece, Shape};
 use crate::method::{GearSystem, Step, StepObserver};
 use gearbif_ode::{MAX_CHATTER_EVENTS, MAX_EVENTS, Options, Outcome, Stats, Status};
 
@@ -99,6 +99,28 @@ impl Chatter {
     }
 }
 
+/// The shapes of the last few equations met: a trajectory of the ideal gear alternates between
+/// three (the gap and two contact stiffnesses, or a few more), and a shape costs a kernel's
+/// series coefficients to build.
+#[derive(Default)]
+struct Shapes {
+    slots: [Option<Shape>; 4],
+    next: usize,
+}
+
+impl Shapes {
+    fn get(&mut self, a: f64, c: f64, f1: f64) -> &Shape {
+        let hit = self.slots.iter().position(|s| s.as_ref().is_some_and(|s| s.is_for(a, c, f1)));
+        let i = hit.unwrap_or_else(|| {
+            let i = self.next;
+            self.next = (i + 1) % self.slots.len();
+            self.slots[i] = Some(Shape::new(a, c, f1));
+            i
+        });
+        self.slots[i].as_ref().expect("filled above")
+    }
+}
+
 /// Propagates `sys` from `(t0, y0)` to `t_end` in closed form. `stats.steps` counts pieces
 /// and `stats.rhs_evals` closed-form evaluations; events and time events are as for
 /// Dormand–Prince, and so is every status.
@@ -142,6 +164,7 @@ fn run<const N: usize, S: GearSystem<N>, O: StepObserver<N>>(
     }
     let mut chatter = Chatter { times: [f64::NEG_INFINITY; MAX_CHATTER_EVENTS], count: 0 };
     let mut next_te = sys.next_time_event(*t);
+    let mut shapes = Shapes::default();
     loop {
         if *t >= t_end {
             return Status::Finished;
@@ -152,7 +175,8 @@ fn run<const N: usize, S: GearSystem<N>, O: StepObserver<N>>(
         let stop = next_te.map_or(t_end, |te| te.min(t_end));
         if stop > *t {
             let (coef, edges, n_edges) = sys.gear().linear_piece();
-            let piece = Piece::new(&coef, *t, y[0], y[1]);
+            let shape = shapes.get(coef.a, coef.c, coef.f1);
+            let piece = Piece::from_shape(shape, coef.f0, coef.theta, *t, y[0], y[1]);
             let found = first_crossing(&piece, &edges[..n_edges], stop - *t, &mut stats.rhs_evals);
             let (t_new, event) = match found.search {
                 Search::Clear => (stop, None),
