@@ -11,7 +11,8 @@
 //! ```
 //!
 //! with `∫₀ᵗ E = [[h + cP, P], [−aP, h]]` from [`Kernel`]. The harmonic increment uses the
-//! half-angle form `cos(φ₀ + t) − cos φ₀ = −2 sin²(t/2) cos φ₀ − sin t sin φ₀`. Every term is
+//! form `cos(φ₀ + t) − cos φ₀ = −(1 − cos t) cos φ₀ − sin t sin φ₀`, with `sin t` and the versine
+//! `1 − cos t` each to its own relative accuracy ([`super::trig`]). Every term is
 //! `O(t)` with its own relative accuracy, so a piece that starts on an edge sees `x` near the
 //! edge to full relative precision.
 
@@ -135,10 +136,9 @@ impl Piece {
         let (a, c) = (k.a, k.c);
         let (h, p) = k.hp(t);
         let [w0, w1] = self.w;
-        // The harmonic increments, by half angles.
-        let (s2, c2) = (0.5 * t).sin_cos();
-        let sin_t = 2.0 * s2 * c2;
-        let cos_m1 = -2.0 * s2 * s2;
+        // The harmonic increments, from `sin t` and `1 − cos t` with their relative accuracy.
+        let (sin_t, vers) = super::trig::sin_versine(t);
+        let cos_m1 = -vers;
         let dcos = self.cos0 * cos_m1 - self.sin0 * sin_t;
         let dsin = self.sin0 * cos_m1 + self.cos0 * sin_t;
         let dxh = self.alpha * dcos + self.beta * dsin;

@@ -35,9 +35,34 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
+/// `(sin t, 1 − cos t)`, each with its own relative accuracy: below `π/4` the versine is
+/// `−z·(cos t − 1)/z`'s series (no cancellation), above it `1 − cos t ≥ 0.29`. This is the
+/// harmonic increment's `cos(φ₀ + t) − cos φ₀ = −(1 − cos t) cos φ₀ − sin t sin φ₀` without the
+/// half angle's two products.
+#[inline]
+pub fn sin_versine(t: f64) -> (f64, f64) {
+    if t.abs() <= std::f64::consts::FRAC_PI_4 {
+        let (s, cm1) = reduced_m1(t);
+        return (s, -cm1);
+    }
+    if t.abs() < NEAR {
+        let (s, c) = sin_cos(t);
+        return (s, 1.0 - c);
+    }
+    let (s2, c2) = (0.5 * t).sin_cos();
+    (2.0 * s2 * c2, 2.0 * s2 * s2)
+}
+
 /// `(sin y, cos y)` for `|y| ≤ π/4 + ulp` by their Taylor series.
 #[inline]
 fn reduced(y: f64) -> (f64, f64) {
+    let (s, cm1) = reduced_m1(y);
+    (s, 1.0 + cm1)
+}
+
+/// `(sin y, cos y − 1)` for `|y| ≤ π/4 + ulp` by their Taylor series.
+#[inline]
+fn reduced_m1(y: f64) -> (f64, f64) {
     let z = y * y;
     // 1/n! with alternating signs, n = 3, 5, …, 17 and n = 2, 4, …, 16.
     const S: [f64; 8] = [
@@ -66,7 +91,7 @@ fn reduced(y: f64) -> (f64, f64) {
         ps = ps * z + S[k];
         pc = pc * z + C[k];
     }
-    (y + y * z * ps, 1.0 + z * pc)
+    (y + y * z * ps, z * pc)
 }
 
 #[cfg(test)]
@@ -90,6 +115,23 @@ mod tests {
                 (c - c0).abs() <= 2.5 * f64::EPSILON * c0.abs().max(1e-300) + 1e-300,
                 "cos {x}: {c} {c0}"
             );
+        }
+    }
+
+    #[test]
+    fn the_versine_keeps_its_relative_accuracy() {
+        let n = 100_000;
+        for i in 1..=n {
+            // Up to 2π, and from 1e-9 on a logarithmic grid below 1.
+            for t in [6.3 * i as f64 / n as f64, 1e-9 * 1e9f64.powf(i as f64 / n as f64)] {
+                let (s, vers) = super::sin_versine(t);
+                let (s2, c2) = (0.5 * t).sin_cos();
+                let (s0, v0) = (t.sin(), 2.0 * s2 * s2);
+                assert!((s - s0).abs() <= 2.5 * f64::EPSILON * s0.abs() + 1e-300, "sin {t}: {s} {s0}");
+                // The half-angle form itself is good to about 1.5 ulps.
+                let _ = c2;
+                assert!((vers - v0).abs() <= 4.0 * f64::EPSILON * v0, "1 − cos {t}: {vers} {v0}");
+            }
         }
     }
 
