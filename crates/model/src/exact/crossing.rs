@@ -113,6 +113,10 @@ fn cubic_step(h: f64, h1: f64, h2: f64, m3: f64, rem: f64) -> f64 {
         if c_hi >= 0.0 {
             return hi;
         }
+        // Within a thousandth of the root: a longer step is not worth another iteration.
+        if hi - lo <= 1e-3 * lo {
+            break;
+        }
     }
     lo
 }
