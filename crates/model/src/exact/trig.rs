@@ -27,11 +27,15 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     let k = (x * (1.0 / PIO2_HI)).round();
     let y = (x - k * PIO2_HI) - k * PIO2_LO;
     let (s, c) = reduced(y);
-    match k as i32 {
-        0 => (s, c),
-        1 => (c, -s),
-        -1 => (-c, s),
-        _ => (-s, -c),
+    // By the quadrant, compared as f64 (no conversion or jump table).
+    if k == 0.0 {
+        (s, c)
+    } else if k == 1.0 {
+        (c, -s)
+    } else if k == -1.0 {
+        (-c, s)
+    } else {
+        (-s, -c)
     }
 }
 
