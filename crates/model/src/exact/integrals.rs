@@ -10,15 +10,31 @@
 //!   (a − 1 − ic) J   = f₁ ∫cos φ e^{iφ} − [v e^{iφ}] + (i − c)[y e^{iφ}],   J = ∫y e^{iφ}
 //!   c ∫v²            = f₁([y cos φ] + Im J) − [v²]/2 − a[y²]/2
 //!   a ∫y²            = f₁ Re J + ∫v² − [y v] − c[y²]/2
-//! gap (a = 0), with z = x − x(τ_a) and the equation times (τ − τ_a):
-//!   c ∫z             = T v(τ_b) − [z] + c T z(τ_b) − f₀T²/2 − f₁[(τ − τ_a) sin φ + cos φ]
 //! ```
 //!
-//! where `∫cos φ e^{iφ} = T/2 − (i/4)[e^{2iφ}]`. Each costs a few dozen operations instead of
-//! a quadrature or an expansion. They divide by `a` and `c`, so each result comes with a bound
-//! on its round-off and is returned only when that bound is below [`ACCEPT`] of its size;
-//! otherwise (a nearly overdamped piece, a very short stretch, `∫x²` of the gap) the caller
-//! integrates another way.
+//! where `∫cos φ e^{iφ} = T/2 − (i/4)[e^{2iφ}]`. These divide by `a` and `c`.
+//!
+//! The gap (`a = 0`) has identities too, but they divide by `c³`, and `c T` is small there.
+//! Instead its solution from the stretch's start (`s = τ − τ_a`) is written in four functions
+//! that are entire in `c` and small with `s`:
+//!
+//! ```text
+//! x(τ_a + s) = x_a + v_a s + C P(s) + p (cos s − 1) + q (sin s − s),
+//! ```
+//!
+//! `P` the gap's step response ([`super::Kernel`]), `C = f₀ − c(v_a − q)` the homogeneous
+//! part's acceleration and `(p, q)` the harmonic part's position and velocity at `τ_a`. Then
+//! `∫x` and `∫x²` are sums of the integrals of these functions and of their products: those of
+//! the polynomial and harmonic ones in closed form (with `sin T` and `1 − cos T = 2 sin²(T/2)`
+//! from one `sincos`), `∫P`, `∫sP`, `∫P²` by their series in `cT` (their closed forms for
+//! `cT > 3/2`), and `∫P e^{is}` by parts, from `h(T)`, `P(T)` and `∫h e^{is}`, which divides
+//! by `1 + ic` only. No term divides by `c`, and the round-off of each is a few roundings of
+//! `O(T)` terms.
+//!
+//! Each formula costs a few dozen operations instead of a quadrature or an expansion. Each
+//! result comes with a bound on its round-off and is returned only when that bound is below
+//! [`ACCEPT`] of its size; otherwise (a nearly overdamped contact piece, a very short stretch)
+//! the caller integrates another way.
 
 use super::piece::{Piece, PointOnPiece};
 
@@ -39,19 +55,15 @@ pub fn integrals(
     pb: &PointOnPiece,
     len: f64,
 ) -> (Option<f64>, Option<f64>) {
-    let k = piece.kernel();
-    let (a, c) = (k.a, k.c);
+    let a = piece.kernel().a;
     let scale = pa.x.abs().max(pb.x.abs()).max(1.0);
     let ok = |(v, err): (f64, f64), size: f64| (err <= size * len).then_some(v);
     if a > 0.0 {
         let (ix, ix2) = contact(piece, pa, pb, len);
         (ok(ix, ACCEPT[0] * scale), ix2.and_then(|v| ok(v, ACCEPT[1] * scale * scale)))
-    } else if c > 0.0 {
-        // The gap's ∫x² has identities too (y = x + v/c solves y' = (f₀ + f₁ cos φ)/c), but
-        // they divide by c³ and lose more digits than the meter may: left to the caller.
-        (ok(gap_int_x(piece, pa, pb, len), ACCEPT[0] * scale), None)
     } else {
-        (None, None)
+        let (ix, ix2) = gap(piece, pa, len);
+        (ok(ix, ACCEPT[0] * scale), ok(ix2, ACCEPT[1] * scale * scale))
     }
 }
 
@@ -108,19 +120,120 @@ fn contact(piece: &Piece, pa: &PointOnPiece, pb: &PointOnPiece, t: f64) -> ((f64
     ((ix, ix_err), Some((ix2, ix2_err)))
 }
 
-/// `(∫x, bound)` of a gap piece (`a = 0`, `c > 0`).
-fn gap_int_x(piece: &Piece, pa: &PointOnPiece, pb: &PointOnPiece, t: f64) -> (f64, f64) {
+/// `((∫x, bound), (∫x², bound))` over the stretch of length `t` from `pa` of a gap piece
+/// (`a = 0`, any `c ≥ 0`), from the four functions of the module's doc.
+fn gap(piece: &Piece, pa: &PointOnPiece, t: f64) -> ((f64, f64), (f64, f64)) {
     let c = piece.kernel().c;
-    let (f0, f1) = piece.forcing();
-    let ([ca, _], [cb, sb]) = (pa.phase, pb.phase);
-    let dy = pb.x - pa.x;
-    let forcing = 0.5 * f0 * t * t + f1 * (t * sb + (cb - ca));
-    let iy = (t * pb.v - dy + c * t * dy - forcing) / c;
-    let size = t * pb.v.abs()
-        + dy.abs() * (1.0 + c * t)
-        + 0.5 * f0.abs() * t * t
-        + f1.abs() * (t * sb.abs() + cb.abs() + ca.abs());
-    (pa.x * t + iy, ROUND * (size / c + (pa.x * t).abs()))
+    let (xa, va) = (pa.x, pa.v);
+    // w = (v − v_h, x'' + x_h): the harmonic part's velocity q and position p at τ_a.
+    let (q, p) = (va - pa.w[0], pa.w[1] - pa.acc);
+    let cc = pa.w[1];
+    let (h, pt) = piece.kernel().hp(t);
+    let (sn, cn) = (0.5 * t).sin_cos();
+    let (s, k) = (2.0 * sn * cn, 2.0 * sn * sn); // sin T, 1 − cos T
+    let cs = 1.0 - k;
+    let (t2, t3) = (t * t, t * t * t);
+    let [ip, isp, ipp] = step_response_integrals(c, t);
+
+    // ∫u, u = x − x_a.
+    let iu = [va * 0.5 * t2, cc * ip, p * (s - t), q * (k - 0.5 * t2)];
+    let iu_mag = va.abs() * 0.5 * t2 + cc.abs() * ip + p.abs() * (s.abs() + t) + q.abs() * (k + 0.5 * t2);
+    let iu: f64 = iu.iter().sum();
+
+    // ∫P e^{is} by parts, through M = ∫h e^{is} = (e^{iT} − 1 − i h e^{iT})/(1 + ic).
+    let (n_re, n_im) = (-k + h * s, s - h * cs);
+    let d = 1.0 + c * c;
+    let (m_re, m_im) = ((n_re + c * n_im) / d, (n_im - c * n_re) / d);
+    let kc_re = pt * s + h * cs - s + c * m_re;
+    let kc_im = -pt * cs + h * s - k + c * m_im;
+    let kc_mag = pt + h + s.abs() + k + c * (k + 2.0 * h + s.abs());
+
+    // The products' integrals ∫e_i e_j of e = (s, P, cos s − 1, sin s − s).
+    let g13 = t * s - k - 0.5 * t2;
+    let g14 = s - t + t * k - t3 / 3.0;
+    let g33 = 1.5 * t - 2.0 * s + 0.5 * s * cs;
+    let g44 = 0.5 * t - 0.5 * s * cs - 2.0 * (s - t * cs) + t3 / 3.0;
+    let g34 = 0.5 * s * s - t * s + 0.5 * t2;
+    let (g23, g24) = (kc_re - ip, kc_im - isp);
+    let terms = [
+        va * va * t3 / 3.0,
+        cc * cc * ipp,
+        p * p * g33,
+        2.0 * p * q * g34,
+        q * q * g44,
+        2.0 * va * cc * isp,
+        2.0 * va * p * g13,
+        2.0 * va * q * g14,
+        2.0 * cc * p * g23,
+        2.0 * cc * q * g24,
+    ];
+    let sa = s.abs();
+    let mags = [
+        va * va * t3 / 3.0,
+        cc * cc * ipp,
+        p * p * (1.5 * t + 2.5 * sa),
+        2.0 * (p * q).abs() * (0.5 * s * s + t * sa + 0.5 * t2),
+        q * q * (2.5 * t + 2.5 * sa + 2.0 * t * k + t3 / 3.0),
+        2.0 * (va * cc).abs() * isp,
+        2.0 * (va * p).abs() * (t * sa + k + 0.5 * t2),
+        2.0 * (va * q).abs() * (sa + t + t * k + t3 / 3.0),
+        2.0 * (cc * p).abs() * (kc_mag + ip),
+        2.0 * (cc * q).abs() * (kc_mag + isp),
+    ];
+    let iu2: f64 = terms.iter().sum();
+    let iu2_mag: f64 = mags.iter().sum();
+
+    let ix = xa * t + iu;
+    let ix_err = ROUND * ((xa * t).abs() + iu_mag);
+    let ix2 = xa * xa * t + 2.0 * xa * iu + iu2;
+    let ix2_err = ROUND * (xa * xa * t + 2.0 * xa.abs() * iu_mag + iu2_mag);
+    ((ix, ix_err), (ix2, ix2_err))
+}
+
+/// Terms of the series of [`step_response_integrals`]: enough for `cT ≤ SERIES_REACH`.
+const SERIES_TERMS: usize = 28;
+const SERIES_REACH: f64 = 1.5;
+
+/// The coefficients of `∫P`, `∫sP`, `∫P²` over `[0, T]` as series in `−cT` (times `T³`, `T⁴`,
+/// `T⁵`): with `P(s) = Σ_k (−c)ᵏ s^{k+2}/(k+2)!`, they are `1/((k+2)!(k+3))`,
+/// `1/((k+2)!(k+4))` and, as `Σ_{j+k=n} 1/((j+2)!(k+2)!) = (2^{n+4} − 2n − 10)/(n+4)!`,
+/// `(2^{n+4} − 2n − 10)/((n+4)!(n+5))`.
+const STEP_SERIES: [[f64; SERIES_TERMS]; 3] = {
+    let mut t = [[0.0; SERIES_TERMS]; 3];
+    let mut k = 0;
+    // 1/(k+2)! and 1/(k+4)!.
+    let (mut f2, mut f4) = (0.5, 1.0 / 24.0);
+    let mut pow2 = 16.0;
+    while k < SERIES_TERMS {
+        let kf = k as f64;
+        t[0][k] = f2 / (kf + 3.0);
+        t[1][k] = f2 / (kf + 4.0);
+        t[2][k] = (pow2 - 2.0 * kf - 10.0) * f4 / (kf + 5.0);
+        f2 /= kf + 3.0;
+        f4 /= kf + 5.0;
+        pow2 *= 2.0;
+        k += 1;
+    }
+    t
+};
+
+/// `[∫P, ∫sP, ∫P²]` over `[0, T]` for the gap's step response `P` (`P'' + cP' = 1`,
+/// `P(0) = P'(0) = 0`), each to its own relative precision: by the series above for
+/// `cT ≤ 3/2`, by `P = (cs − 1 + e^{−cs})/c²` beyond (where dividing by `(cT)ⁿ` costs a few
+/// bits at most).
+fn step_response_integrals(c: f64, t: f64) -> [f64; 3] {
+    let x = c * t;
+    let (t3, t4, t5) = (t * t * t, t * t * t * t, t * t * t * t * t);
+    if x <= SERIES_REACH {
+        let horner = |coef: &[f64; SERIES_TERMS]| coef.iter().rev().fold(0.0, |acc, &a| acc * -x + a);
+        return [t3 * horner(&STEP_SERIES[0]), t4 * horner(&STEP_SERIES[1]), t5 * horner(&STEP_SERIES[2])];
+    }
+    let e = (-x).exp();
+    let (x2, x3) = (x * x, x * x * x);
+    let ip = (0.5 * x2 - x + 1.0 - e) / x3;
+    let isp = (x / 3.0 - 0.5 + (1.0 - e * (1.0 + x)) / x2) / x2;
+    let ipp = (((x - 1.0).powi(3) + 1.0) / 3.0 - 2.0 * x * e + 0.5 * (1.0 - e * e)) / (x2 * x3);
+    [t3 * ip, t4 * isp, t5 * ipp]
 }
 
 #[cfg(test)]
@@ -188,5 +301,54 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_gaps_closed_form_keeps_its_digits() {
+        // The gear's gap (c = 2ζ/ω), small and vanishing damping (where the identities'
+        // division by c³ lost every digit), strong damping past the series' reach (cT up to
+        // 6), both directions of travel, long, short and very short stretches.
+        let f1 = 4.0 / 2.25;
+        for c in [2.0 * 0.08 / 1.5, 1e-3, 1e-7, 0.0, 0.3, 1.0] {
+            for (f0, x0, v0) in [(1.0 / 2.25, -3.0, -1.5), (1.0 / 2.25, 0.0, -0.7), (-0.3, -10.0, 2.0)] {
+                let piece = Piece::new(&Coefficients { a: 0.0, c, f0, f1, theta: 0.9 }, 17.3, x0, v0);
+                for (t0, t1) in [(0.0, 3.8), (0.7, 3.9), (0.0, 6.0), (1.3, 1.35), (2.0, 2.001), (0.0, 1e-5)] {
+                    let (pa, pb) = (piece.point(t0), piece.point(t1));
+                    let (ix, ix2) = integrals(&piece, &pa, &pb, t1 - t0);
+                    let (q1, q2) = quadrature(&piece, t0, t1);
+                    let scale = pa.x.abs().max(pb.x.abs()).max(1.0);
+                    let (Some(ix), Some(ix2)) = (ix, ix2) else {
+                        panic!("c={c} x0={x0} [{t0}, {t1}]: the gap's integrals in closed form")
+                    };
+                    let len = t1 - t0;
+                    assert!(
+                        (ix - q1).abs() <= 1e-13 * scale * len,
+                        "c={c} x0={x0} [{t0}, {t1}]: ∫x {ix} vs {q1}"
+                    );
+                    assert!(
+                        (ix2 - q2).abs() <= 1e-13 * scale * scale * len,
+                        "c={c} x0={x0} [{t0}, {t1}]: ∫x² {ix2} vs {q2}, {:e}",
+                        (ix2 - q2) / (scale * scale * len)
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_step_responses_integrals_are_continuous_at_the_series_reach() {
+        // Series and closed forms on both sides of cT = 3/2 agree to a few roundings, and the
+        // series is P ≈ s²/2's at small cT.
+        let t = 2.0;
+        for (x_lo, x_hi) in [(SERIES_REACH * (1.0 - 1e-15), SERIES_REACH * (1.0 + 1e-15))] {
+            let lo = step_response_integrals(x_lo / t, t);
+            let hi = step_response_integrals(x_hi / t, t);
+            for i in 0..3 {
+                assert!((lo[i] - hi[i]).abs() <= 1e-13 * hi[i], "{i}: {} vs {}", lo[i], hi[i]);
+            }
+        }
+        let [ip, isp, ipp] = step_response_integrals(0.0, t);
+        assert!((ip - t.powi(3) / 6.0).abs() < 1e-15 && (isp - t.powi(4) / 8.0).abs() < 1e-15);
+        assert!((ipp - t.powi(5) / 20.0).abs() < 1e-14);
     }
 }
