@@ -45,6 +45,18 @@ pub struct MapperSettings {
     /// ([`crate::signals`]); `None`: no recorder, nothing sampled.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spectra: Option<SpectrumSettings>,
+    /// Measure the response features ([`Mapped::response`]); off (for runs whose label alone
+    /// is wanted, such as a job's pilots), no step is measured and `response` is `None`.
+    #[serde(default = "measured", skip_serializing_if = "is_measured")]
+    pub response: bool,
+}
+
+fn measured() -> bool {
+    true
+}
+
+fn is_measured(response: &bool) -> bool {
+    *response
 }
 
 impl Default for MapperSettings {
@@ -59,6 +71,7 @@ impl Default for MapperSettings {
             share: 0.5,
             mesh_force: false,
             spectra: None,
+            response: true,
         }
     }
 }
@@ -235,14 +248,16 @@ fn drive<const N: usize>(
         0
     };
     let keep = stop_keep.max(settings.label_periods.min(RESPONSE_KEEP)) as usize;
-    let response = RefCell::new(ResponseWatch::new(
-        params.eta,
-        spec.section_phase,
-        offset,
-        transient + 1,
-        last_label,
-        keep,
-    ));
+    let response = settings.response.then(|| {
+        RefCell::new(ResponseWatch::new(
+            params.eta,
+            spec.section_phase,
+            offset,
+            transient + 1,
+            last_label,
+            keep,
+        ))
+    });
     // The labelled periods, `(τ_transient, τ_last_label]` on the run's clock: the response
     // watch's labelled window. A run recording spectra does not stop before their end.
     let strobe = |n: u64| (offset + n) as f64 * TAU + spec.section_phase;
@@ -254,7 +269,9 @@ fn drive<const N: usize>(
         .map(|s| SignalRecorder::new(params, seed, strobe(transient), settings.label_periods, s));
     let stop_from = if recorder.is_some() { stop_from.max(last_label) } else { stop_from };
     let on_step = |step: &gearbif_model::Step<'_, N>| {
-        response.borrow_mut().step(step);
+        if let Some(r) = &response {
+            r.borrow_mut().step(step);
+        }
         if let Some(f) = &mut force {
             f.step(step);
         }
@@ -270,7 +287,9 @@ fn drive<const N: usize>(
         opts,
         |n, tau, y| {
             periods = n;
-            response.borrow_mut().strobe(n);
+            if let Some(r) = &response {
+                r.borrow_mut().strobe(n);
+            }
             let stretch = (N == 6).then(|| {
                 let y6: &mut [f64; 6] = (&mut y[..]).try_into().expect("N is 6");
                 orthonormalize(y6)
@@ -308,14 +327,14 @@ fn drive<const N: usize>(
         },
         on_step,
     );
-    let response = response.into_inner();
+    let response = response.map(RefCell::into_inner);
     let mesh_force = force.and_then(|f| f.finish());
     let stop_tail = match stopped {
         Some((_, StopReason::OnOrbit)) => settings.matching.stop_periodic as usize,
         _ => settings.matching.stop_chaotic as usize,
     };
     if let Some(reason) = failure(end.status) {
-        return failed(&end, reason, periods, response.finish(stop_tail), handover);
+        return failed(&end, reason, periods, response.and_then(|r| r.finish(stop_tail)), handover);
     }
 
     let logs_opt = (N == 6 && !logs.is_empty()).then_some(&logs[..]);
@@ -335,10 +354,10 @@ fn drive<const N: usize>(
     let signals = recorder.map(|r| r.and_then(|r| r.finish(period)));
     // A periodic run is measured over the whole orbits of its settled end (issue #19: an
     // early-stopped one over 10 periods cut its orbit); any other over its labelled periods.
-    let response = match period {
-        Some(p) => response.last(orbit_window(&points, p as usize, thresholds.period_tol, response.kept())),
-        None => response.finish(stop_tail),
-    };
+    let response = response.and_then(|r| match period {
+        Some(p) => r.last(orbit_window(&points, p as usize, thresholds.period_tol, r.kept())),
+        None => r.finish(stop_tail),
+    });
     let mut features =
         Features::new(label, period.map(|p| p as usize), &points, lyapunov, settings.matching.cell);
     if label != Label::Periodic && stopped.is_none() && !params.stiffness.is_noisy() {

@@ -97,8 +97,9 @@ fn quiet() -> Watch<'static> {
 pub fn prior(tasks: &TaskList, opts: &Integrator) -> Result<Prior, SweepError> {
     let job = tasks.job();
     let settings = mapper_settings(job);
-    // The prior's runs are not tasks: no spectra.
-    let full = MapperSettings { lyapunov: true, spectra: None, ..settings.clone() };
+    // The prior's runs are not tasks: only their labels and features are kept, so no spectra
+    // and no response features.
+    let full = MapperSettings { lyapunov: true, spectra: None, response: false, ..settings.clone() };
     let points = tasks.points();
     let models: Vec<ModelParams> = (0..points)
         .map(|p| tasks.model(p).map_err(|e| SweepError::Refused(format!("sweep point {p}: {e}"))))

@@ -128,12 +128,11 @@ fn gap(piece: &Piece, pa: &PointOnPiece, t: f64) -> ((f64, f64), (f64, f64)) {
     // w = (v − v_h, x'' + x_h): the harmonic part's velocity q and position p at τ_a.
     let (q, p) = (va - pa.w[0], pa.w[1] - pa.acc);
     let cc = pa.w[1];
-    let (h, pt) = piece.kernel().hp(t);
     let (sn, cn) = (0.5 * t).sin_cos();
     let (s, k) = (2.0 * sn * cn, 2.0 * sn * sn); // sin T, 1 − cos T
     let cs = 1.0 - k;
     let (t2, t3) = (t * t, t * t * t);
-    let [ip, isp, ipp] = step_response_integrals(c, t);
+    let [h, pt, ip, isp, ipp] = step_response_integrals(c, t);
 
     // ∫u, u = x − x_a.
     let iu = [va * 0.5 * t2, cc * ip, p * (s - t), q * (k - 0.5 * t2)];
@@ -190,25 +189,31 @@ fn gap(piece: &Piece, pa: &PointOnPiece, t: f64) -> ((f64, f64), (f64, f64)) {
     ((ix, ix_err), (ix2, ix2_err))
 }
 
-/// Terms of the series of [`step_response_integrals`]: enough for `cT ≤ SERIES_REACH`.
+/// Terms of the series of [`step_response_integrals`]: enough for `cT ≤ SERIES_REACH`, and
+/// the first `SHORT_TERMS` for `cT ≤ 1/2` (the gear's gap: `cT ≤ 0.4` over a mesh cycle).
 const SERIES_TERMS: usize = 28;
+const SHORT_TERMS: usize = 17;
 const SERIES_REACH: f64 = 1.5;
 
-/// The coefficients of `∫P`, `∫sP`, `∫P²` over `[0, T]` as series in `−cT` (times `T³`, `T⁴`,
-/// `T⁵`): with `P(s) = Σ_k (−c)ᵏ s^{k+2}/(k+2)!`, they are `1/((k+2)!(k+3))`,
-/// `1/((k+2)!(k+4))` and, as `Σ_{j+k=n} 1/((j+2)!(k+2)!) = (2^{n+4} − 2n − 10)/(n+4)!`,
+/// The coefficients of `h`, `P`, `∫P`, `∫sP`, `∫P²` over `[0, T]` as series in `−cT` (times
+/// `T`, `T²`, `T³`, `T⁴`, `T⁵`): with `P(s) = Σ_k (−c)ᵏ s^{k+2}/(k+2)!`, they are
+/// `1/(k+1)!`, `1/(k+2)!`, `1/((k+2)!(k+3))`, `1/((k+2)!(k+4))` and, as
+/// `Σ_{j+k=n} 1/((j+2)!(k+2)!) = (2^{n+4} − 2n − 10)/(n+4)!`,
 /// `(2^{n+4} − 2n − 10)/((n+4)!(n+5))`.
-const STEP_SERIES: [[f64; SERIES_TERMS]; 3] = {
-    let mut t = [[0.0; SERIES_TERMS]; 3];
+const STEP_SERIES: [[f64; SERIES_TERMS]; 5] = {
+    let mut t = [[0.0; SERIES_TERMS]; 5];
     let mut k = 0;
-    // 1/(k+2)! and 1/(k+4)!.
-    let (mut f2, mut f4) = (0.5, 1.0 / 24.0);
+    // 1/(k+1)!, 1/(k+2)! and 1/(k+4)!.
+    let (mut f1, mut f2, mut f4) = (1.0, 0.5, 1.0 / 24.0);
     let mut pow2 = 16.0;
     while k < SERIES_TERMS {
         let kf = k as f64;
-        t[0][k] = f2 / (kf + 3.0);
-        t[1][k] = f2 / (kf + 4.0);
-        t[2][k] = (pow2 - 2.0 * kf - 10.0) * f4 / (kf + 5.0);
+        t[0][k] = f1;
+        t[1][k] = f2;
+        t[2][k] = f2 / (kf + 3.0);
+        t[3][k] = f2 / (kf + 4.0);
+        t[4][k] = (pow2 - 2.0 * kf - 10.0) * f4 / (kf + 5.0);
+        f1 = f2;
         f2 /= kf + 3.0;
         f4 /= kf + 5.0;
         pow2 *= 2.0;
@@ -217,23 +222,31 @@ const STEP_SERIES: [[f64; SERIES_TERMS]; 3] = {
     t
 };
 
-/// `[∫P, ∫sP, ∫P²]` over `[0, T]` for the gap's step response `P` (`P'' + cP' = 1`,
-/// `P(0) = P'(0) = 0`), each to its own relative precision: by the series above for
-/// `cT ≤ 3/2`, by `P = (cs − 1 + e^{−cs})/c²` beyond (where dividing by `(cT)ⁿ` costs a few
-/// bits at most).
-fn step_response_integrals(c: f64, t: f64) -> [f64; 3] {
+/// `[h(T), P(T), ∫P, ∫sP, ∫P²]` (integrals over `[0, T]`) for the gap's impulse and step
+/// responses (`P'' + cP' = 1`, `P(0) = P'(0) = 0`, `h = P'`), each to its own
+/// relative precision: by the series above for `cT ≤ 3/2`, by `P = (cs − 1 + e^{−cs})/c²`
+/// beyond (where dividing by `(cT)ⁿ` costs a few bits at most).
+fn step_response_integrals(c: f64, t: f64) -> [f64; 5] {
     let x = c * t;
-    let (t3, t4, t5) = (t * t * t, t * t * t * t, t * t * t * t * t);
+    let (t2, t3) = (t * t, t * t * t);
+    let pow = [t, t2, t3, t2 * t2, t2 * t3];
     if x <= SERIES_REACH {
-        let horner = |coef: &[f64; SERIES_TERMS]| coef.iter().rev().fold(0.0, |acc, &a| acc * -x + a);
-        return [t3 * horner(&STEP_SERIES[0]), t4 * horner(&STEP_SERIES[1]), t5 * horner(&STEP_SERIES[2])];
+        let n = if x <= 0.5 { SHORT_TERMS } else { SERIES_TERMS };
+        let mut out = [0.0; 5];
+        for ((o, coef), tp) in out.iter_mut().zip(&STEP_SERIES).zip(pow) {
+            *o = tp * coef[..n].iter().rev().fold(0.0, |acc, &a| acc * -x + a);
+        }
+        return out;
     }
     let e = (-x).exp();
     let (x2, x3) = (x * x, x * x * x);
+    let h = -(-x).exp_m1() / x;
+    let p = (x - 1.0 + e) / x2;
     let ip = (0.5 * x2 - x + 1.0 - e) / x3;
     let isp = (x / 3.0 - 0.5 + (1.0 - e * (1.0 + x)) / x2) / x2;
     let ipp = (((x - 1.0).powi(3) + 1.0) / 3.0 - 2.0 * x * e + 0.5 * (1.0 - e * e)) / (x2 * x3);
-    [t3 * ip, t4 * isp, t5 * ipp]
+    let v = [h, p, ip, isp, ipp];
+    std::array::from_fn(|i| v[i] * pow[i])
 }
 
 #[cfg(test)]
@@ -337,17 +350,28 @@ mod tests {
 
     #[test]
     fn the_step_responses_integrals_are_continuous_at_the_series_reach() {
-        // Series and closed forms on both sides of cT = 3/2 agree to a few roundings, and the
-        // series is P ≈ s²/2's at small cT.
+        // Short and long series, series and closed forms, on both sides of cT = 1/2 and 3/2
+        // agree to a few roundings; h and P are the kernel's; at c = 0, P = s²/2.
+        let c = 0.107;
+        for t in [0.3, 2.0, 4.5, 30.0] {
+            let [h, p, ..] = step_response_integrals(c, t);
+            let (h0, p0) = crate::exact::Kernel::new(0.0, c).hp(t);
+            assert!(
+                (h - h0).abs() <= 1e-15 * h0 && (p - p0).abs() <= 1e-14 * p0,
+                "t={t}: {h} {p} vs {h0} {p0}"
+            );
+        }
         let t = 2.0;
-        for (x_lo, x_hi) in [(SERIES_REACH * (1.0 - 1e-15), SERIES_REACH * (1.0 + 1e-15))] {
+        for reach in [0.5, SERIES_REACH] {
+            let (x_lo, x_hi) = (reach * (1.0 - 1e-15), reach * (1.0 + 1e-15));
             let lo = step_response_integrals(x_lo / t, t);
             let hi = step_response_integrals(x_hi / t, t);
-            for i in 0..3 {
+            for i in 0..5 {
                 assert!((lo[i] - hi[i]).abs() <= 1e-13 * hi[i], "{i}: {} vs {}", lo[i], hi[i]);
             }
         }
-        let [ip, isp, ipp] = step_response_integrals(0.0, t);
+        let [h, p, ip, isp, ipp] = step_response_integrals(0.0, t);
+        assert!(h == t && p == 0.5 * t * t);
         assert!((ip - t.powi(3) / 6.0).abs() < 1e-15 && (isp - t.powi(4) / 8.0).abs() < 1e-15);
         assert!((ipp - t.powi(5) / 20.0).abs() < 1e-14);
     }
