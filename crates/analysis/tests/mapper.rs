@@ -43,6 +43,36 @@ fn the_two_initial_conditions_find_the_two_attractors() {
 }
 
 #[test]
+fn switching_the_response_off_leaves_the_label_and_features_alone() {
+    // The meter only watches: without it a run (as a job's pilots run) takes the same steps to
+    // the same label, exponents and features, and reports no response.
+    let p = ModelParams::default();
+    for (x0, v0) in [(-9.0, 1.0), (-9.0, -1.0)] {
+        let run = |response: bool| {
+            let s = MapperSettings { response, ..settings(true, 200) };
+            let quiet = Watch { early_stop: None, references: &[] };
+            map_trajectory(
+                &p,
+                0,
+                &spec(x0, v0, 100),
+                gearbif_model::Integrator::exact(),
+                &s,
+                quiet,
+                |_, _, _| {},
+            )
+        };
+        let (on, off) = (run(true), run(false));
+        assert!(on.response.is_some() && off.response.is_none());
+        assert_eq!(
+            (on.label, on.period, on.lyapunov, on.periods),
+            (off.label, off.period, off.lyapunov, off.periods)
+        );
+        assert_eq!(on.features, off.features);
+        assert_eq!(on.end_state, off.end_state);
+    }
+}
+
+#[test]
 fn a_basin_grid_shows_both_attractors_with_and_without_early_stopping() {
     let p = ModelParams::default();
     let pilot = catalogue_of_the_two_attractors(&p);
