@@ -405,7 +405,8 @@ def check_curves(out: str, manifest: dict) -> None:
     curves = {"curve_id": pa.uint32(), "point": pa.uint32(), "kind": pa.string(), **orbit,
               "from_branch": pa.uint32(), "from_point": pa.uint32(), "condition": pa.float64(),
               "det_m": pa.float64(), "residual": pa.float64(),
-              "crossings_drive": pa.uint32(), "crossings_back": pa.uint32()}
+              "crossings_drive": pa.uint32(), "crossings_back": pa.uint32(),
+              "flip_coefficient": pa.float64()}
     codim2 = {"kind": pa.string(), **orbit, "curve_ids": pa.list_(pa.uint32()), "curve_id": pa.uint32(),
               "point": pa.uint32(), "detail": pa.string()}
     for name, expected in [("curves", curves), ("codim2_points", codim2)]:
@@ -429,6 +430,9 @@ def check_curves(out: str, manifest: dict) -> None:
     check(froms == c.select(["from_branch", "from_point"]).unique().height,
           "curves: from_branch, from_point name no special point")
     check(manifest["curves"]["counts"]["points"] == c.height, "manifest: curve point count differs")
+    check(c.filter(pl.col("kind") != "period-doubling")["flip_coefficient"].null_count()
+          == c.filter(pl.col("kind") != "period-doubling").height,
+          "curves: a flip_coefficient off a period-doubling curve")
     print(f"{out}: curves in ({a}, {b}), {c['curve_id'].n_unique()} curves, {c.height} points, "
           f"{k.height} codimension-two points: OK")
 

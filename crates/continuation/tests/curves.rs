@@ -3,12 +3,14 @@
 //!   1e-10) and satisfies Liouville's `det M = exp(−(2ζ/ω)·2πp)`;
 //! - a one-parameter continuation at a fixed second parameter finds its special point where
 //!   the curve passes;
-//! - two step settings give the same curve;
+//! - two step settings give the same curve, the same flip coefficients on the doubling curves
+//!   and the same codimension-two points;
 //! - in the linear regime (the teeth never separate) the period-doubling curve is the vertical
 //!   line of the Hill equation's parametric resonance, at the ω where the closed-form monodromy
 //!   of the two constant-stiffness pieces has a multiplier −1, whatever B1;
 //! - a codimension-two point satisfies both its conditions.
 
+use gearbif_continuation::curves::criticality::{FLIP_STEP, flip_coefficient};
 use gearbif_continuation::curves::walk::CurveEnd;
 use gearbif_continuation::{Codim2Kind, Condition, ContinuationJob, Curves, continue_curves, continue_job};
 use std::f64::consts::TAU;
@@ -116,7 +118,7 @@ fn the_curves_do_not_depend_on_the_step_settings() {
     assert_eq!(a.curves.len(), b.curves.len());
     for (ca, cb) in a.curves.iter().zip(&b.curves) {
         assert_eq!((ca.condition, ca.period), (cb.condition, cb.period));
-        let mut compared = 0;
+        let (mut compared, mut flips) = (0, 0);
         for p in ca.points.iter().step_by(3) {
             let l2 = p.u[3];
             let Some(w) = cb.points.windows(2).find(|w| {
@@ -131,9 +133,24 @@ fn the_curves_do_not_depend_on_the_step_settings() {
             assert!((guess[2] - p.u[2]).abs() < 1e-3, "interpolated ω {} against {}", guess[2], p.u[2]);
             let q = b.plane.pinned(cb.condition, cb.period, guess, 3, l2, w[0].tangent).unwrap();
             assert!((q.u[2] - p.u[2]).abs() <= 1e-7, "curve {}: ω {} against {}", ca.id, q.u[2], p.u[2]);
+            // The doubling's criticality there too (the flip coefficient of both points).
+            if ca.condition == Condition::PeriodDoubling {
+                let (fp, fq) =
+                    (flip_coefficient(&a.plane, p, FLIP_STEP), flip_coefficient(&b.plane, &q, FLIP_STEP));
+                if let (Some(fp), Some(fq)) = (fp, fq) {
+                    let tol = 1e-5 * fp.coefficient.abs() + 2.0 * (fp.error + fq.error);
+                    assert!((fp.coefficient - fq.coefficient).abs() <= tol, "{fp:?} against {fq:?}");
+                    flips += 1;
+                }
+            }
             compared += 1;
         }
         assert!(compared > 3, "curve {}: {compared} points compared", ca.id);
+        assert!(
+            ca.condition != Condition::PeriodDoubling || flips > 3,
+            "curve {}: {flips} coefficients",
+            ca.id
+        );
         // Both end the same way at the same place.
         for e in 0..2 {
             assert_eq!(std::mem::discriminant(&ca.ends[e]), std::mem::discriminant(&cb.ends[e]));
@@ -143,6 +160,18 @@ fn the_curves_do_not_depend_on_the_step_settings() {
         for (x, y) in [(fa, fb), (la, lb)] {
             assert!((x.u[2] - y.u[2]).abs() < 1e-6 && (x.u[3] - y.u[3]).abs() < 1e-6, "{:?} {:?}", x.u, y.u);
         }
+    }
+    // The same codimension-two points (the degenerate doublings among them), to 1e-6.
+    assert_eq!(a.codim2.len(), b.codim2.len());
+    for p in &a.codim2 {
+        assert!(
+            b.codim2.iter().any(|q| q.kind == p.kind
+                && (q.point.u[2] - p.point.u[2]).abs() < 1e-6
+                && (q.point.u[3] - p.point.u[3]).abs() < 1e-6),
+            "{:?} at {:?} only with the first step settings",
+            p.kind,
+            p.point.u
+        );
     }
 }
 

@@ -109,6 +109,10 @@ pub struct CurveRow<'a> {
     pub residual: f64,
     pub crossings_drive: u32,
     pub crossings_back: u32,
+    /// On a period-doubling curve, the coefficient `c` of the doubling's normal form
+    /// `η ↦ −η + c η³` (positive: supercritical); `None` on other curves and where it could not
+    /// be computed (next to a grazing).
+    pub flip_coefficient: Option<f64>,
 }
 
 /// Rows of `curves.parquet`.
@@ -125,6 +129,7 @@ pub struct CurveRows {
     residual: Float64Builder,
     crossings_drive: UInt32Builder,
     crossings_back: UInt32Builder,
+    flip_coefficient: Float64Builder,
 }
 
 impl CurveRows {
@@ -143,6 +148,7 @@ impl CurveRows {
             residual: Float64Builder::new(),
             crossings_drive: UInt32Builder::new(),
             crossings_back: UInt32Builder::new(),
+            flip_coefficient: Float64Builder::new(),
         }
     }
 
@@ -161,6 +167,7 @@ impl CurveRows {
             Field::new("residual", DataType::Float64, true),
             Field::new("crossings_drive", DataType::UInt32, false),
             Field::new("crossings_back", DataType::UInt32, false),
+            Field::new("flip_coefficient", DataType::Float64, true),
         ]);
         Arc::new(Schema::new(fields))
     }
@@ -177,6 +184,7 @@ impl CurveRows {
         self.residual.append_option(finite(Some(r.residual)));
         self.crossings_drive.append_value(r.crossings_drive);
         self.crossings_back.append_value(r.crossings_back);
+        self.flip_coefficient.append_option(finite(r.flip_coefficient));
     }
 
     pub fn take_batch(&mut self) -> RecordBatch {
@@ -186,7 +194,7 @@ impl CurveRows {
             Arc::new(self.kind.finish()),
         ];
         cols.extend(self.orbit.finish());
-        cols.extend::<[ArrayRef; 7]>([
+        cols.extend::<[ArrayRef; 8]>([
             Arc::new(self.from_branch.finish()),
             Arc::new(self.from_point.finish()),
             Arc::new(self.condition.finish()),
@@ -194,6 +202,7 @@ impl CurveRows {
             Arc::new(self.residual.finish()),
             Arc::new(self.crossings_drive.finish()),
             Arc::new(self.crossings_back.finish()),
+            Arc::new(self.flip_coefficient.finish()),
         ]);
         RecordBatch::try_new(self.schema.clone(), cols).expect("columns match the schema")
     }

@@ -12,6 +12,9 @@
 //!   (`double-grazing`).
 //! - A fold curve whose direction in the parameter plane reverses passes a `cusp` (its tangent
 //!   lies in the state space alone there: `dλ1/ds = dλ2/ds = 0`).
+//! - Along a doubling curve the doubling's criticality is computed at every point, the
+//!   coefficient `c` of its normal form `η ↦ −η + c η³` (`c > 0`: supercritical), and where it
+//!   changes sign a `degenerate-period-doubling` point is located ([`criticality`]).
 //! - A curve that leaves either parameter's range, or whose corrector fails, ends there: an
 //!   `end` point, with why.
 //!
@@ -20,6 +23,7 @@
 //! no 1:2 resonance, no fold–flip. Every curve point's `det M` is checked against it
 //! ([`Curves::max_det_error`]).
 
+pub mod criticality;
 pub mod system;
 pub mod tables;
 pub mod walk;
@@ -70,6 +74,9 @@ pub struct Curve {
     pub from: (u32, u32),
     /// How each end came about, `[first point's, last point's]`.
     pub ends: [CurveEnd; 2],
+    /// On a doubling curve, the flip coefficient at each point (`None` next to a grazing,
+    /// where the map is not smooth enough); all `None` on other curves.
+    pub flip: Vec<Option<f64>>,
 }
 
 /// A codimension-two point: where it is, which curves meet there.
@@ -191,6 +198,8 @@ pub fn continue_curves(job: &ContinuationJob, c: &Continuation) -> Result<Option
         let plus = walk::walk(&out.plane, cond, start.clone(), 1.0, &steps);
         let minus = (plus.end != CurveEnd::Closed).then(|| walk::walk(&out.plane, cond, start, -1.0, &steps));
         record(&mut out, cond, (sp.branch, sp.point as u32), minus, plus);
+        let curve = out.curves.last_mut().expect("just recorded");
+        criticality::degenerate_doublings(&out.plane, curve, &mut out.codim2, criticality::FLIP_STEP);
     }
     merge_codim2(&mut out.codim2);
     Ok(Some(out))
@@ -235,7 +244,16 @@ fn record(out: &mut Curves, cond: Condition, from: (u32, u32), minus: Option<Cur
             });
         }
     }
-    out.curves.push(Curve { id, condition: cond, period, points, start, from, ends: [first_end, plus.end] });
+    out.curves.push(Curve {
+        id,
+        condition: cond,
+        period,
+        points,
+        start,
+        from,
+        ends: [first_end, plus.end],
+        flip: Vec::new(),
+    });
 }
 
 /// Why a curve ends, for an `end` row; `None` for the ends that are codimension-two points of

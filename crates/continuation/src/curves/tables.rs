@@ -38,6 +38,7 @@ pub fn write(
                 residual: p.residual,
                 crossings_drive: p.survey.crossings[0],
                 crossings_back: p.survey.crossings[1],
+                flip_coefficient: curve.flip.get(i).copied().flatten(),
             });
         }
     }
