@@ -185,6 +185,9 @@ fn a_continuation_with_curves_writes_curves_and_codim2_points() {
     let kind = batches[0].column_by_name("kind").unwrap();
     let kind = kind.as_any().downcast_ref::<arrow_array::StringArray>().unwrap();
     assert!((0..arrow_array::Array::len(kind)).all(|i| kind.value(i) == "grazing"));
+    // The flip coefficient is a doubling curve's: null on every point of a grazing curve.
+    let flip = batches[0].column_by_name("flip_coefficient").expect("curves.parquet has flip_coefficient");
+    assert_eq!(arrow_array::Array::null_count(flip), arrow_array::Array::len(flip));
     let (columns, batches) = names("codim2_points.parquet");
     for c in ["kind", "model.omega", "model.b1", "curve_ids", "multiplier_re", "multiplier_im"] {
         assert!(columns.iter().any(|n| n == c), "codim2_points.parquet lacks {c}: {columns:?}");

@@ -75,7 +75,7 @@ pub fn draw(dir: &Path) -> anyhow::Result<PathBuf> {
         let (lo_b, hi_b) = extent(curves.iter().map(|r| r.3)).unwrap_or((0.0, 1.0));
         let mut c = chart(
             &body,
-            "black: fold, red: period doubling, green: grazing; ▲ cusp, ● codimension-two on a grazing, ✕ end",
+            "black: fold, red: period doubling, green: grazing; ▲ cusp, ○ degenerate doubling, ● codimension-two on a grazing, ✕ end",
             padded(lo_a, hi_a, 0.05),
             padded(lo_b, hi_b, 0.05),
             &symbol(&a),
@@ -94,6 +94,9 @@ pub fn draw(dir: &Path) -> anyhow::Result<PathBuf> {
             match kind.as_str() {
                 "end" => c.draw_series([Cross::new(at, 5, RGBColor(90, 90, 90).stroke_width(2))]).map(|_| ()),
                 "cusp" => c.draw_series([TriangleMarker::new(at, 7, BLACK.filled())]).map(|_| ()),
+                "degenerate-period-doubling" => {
+                    c.draw_series([Circle::new(at, 7, RGBColor(200, 30, 30).stroke_width(3))]).map(|_| ())
+                }
                 _ => c.draw_series([Circle::new(at, 5, RGBColor(31, 119, 180).filled())]).map(|_| ()),
             }
             .map_err(de)?;
