@@ -10,15 +10,12 @@
 //! - the linear gear (the teeth never separate) has an affine strobe map, whose `c` vanishes.
 
 use gearbif_continuation::curves::criticality::{self, Flip, flip_coefficient};
-use gearbif_continuation::{
-    Codim2Kind, Condition, Continuation, ContinuationJob, Curves, continue_curves, continue_job,
-};
+use gearbif_continuation::{Codim2Kind, Condition, Continuation, Curves, continue_curves, continue_job};
 use std::path::Path;
 use std::sync::OnceLock;
 
-fn job(text: &str) -> ContinuationJob {
-    ContinuationJob::parse(text, Path::new("criticality.toml")).unwrap()
-}
+mod support;
+use support::{LINEAR_DOUBLING, job};
 
 /// The shipped `jobs/continue2-period3.toml`: the Fig. 4 orbit's curves in (ω, B1).
 fn period3() -> &'static (String, Continuation, Curves) {
@@ -217,23 +214,7 @@ fn the_sign_of_the_coefficient_is_the_side_of_the_doubled_branch() {
 /// doubling is reported on such a curve.
 #[test]
 fn the_linear_gears_doublings_have_a_vanishing_coefficient() {
-    let text = r#"
-name = "linear"
-[model]
-b0 = 30.0
-b1 = 1.0
-omega = 1.5
-[continuation]
-parameter = "model.omega"
-range = [1.4, 2.2]
-start = { x0 = 40.0, v0 = 0.0 }
-switch = false
-[continuation.curves]
-parameter = "model.b1"
-range = [0.5, 3.0]
-kinds = ["period-doubling"]
-"#;
-    let j = job(text);
+    let j = job(LINEAR_DOUBLING);
     let c = continue_job(&j).unwrap();
     let k = continue_curves(&j, &c).unwrap().unwrap();
     assert!(!k.curves.is_empty());

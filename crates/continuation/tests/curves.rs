@@ -12,21 +12,12 @@
 
 use gearbif_continuation::curves::criticality::{FLIP_STEP, flip_coefficient};
 use gearbif_continuation::curves::walk::CurveEnd;
-use gearbif_continuation::{Codim2Kind, Condition, ContinuationJob, Curves, continue_curves, continue_job};
+use gearbif_continuation::{Codim2Kind, Condition, Curves, continue_job};
 use std::f64::consts::TAU;
-use std::path::Path;
 use std::sync::OnceLock;
 
-fn job(text: &str) -> ContinuationJob {
-    ContinuationJob::parse(text, Path::new("curves.toml")).unwrap()
-}
-
-fn curves_of(text: &str) -> (gearbif_continuation::Continuation, Curves) {
-    let j = job(text);
-    let c = continue_job(&j).unwrap();
-    let k = continue_curves(&j, &c).unwrap().expect("the job has curves");
-    (c, k)
-}
+mod support;
+use support::{LINEAR_DOUBLING, curves_of, job};
 
 /// The ideal gear's period-1 orbit at ω ∈ [1.6, 2.2] around B1 = 4: its period doubling and
 /// its grazings, continued in B1 ∈ [3.5, 4.5].
@@ -257,23 +248,7 @@ fn linear_doubling(mut a: f64, mut b: f64) -> f64 {
 fn the_linear_gears_doubling_curve_is_the_hill_equations_vertical_line() {
     // A large static load keeps the teeth in contact: the monodromy matrix does not depend on
     // the forcing, so the doubling happens at one ω for every B1.
-    let text = r#"
-name = "linear"
-[model]
-b0 = 30.0
-b1 = 1.0
-omega = 1.5
-[continuation]
-parameter = "model.omega"
-range = [1.4, 2.2]
-start = { x0 = 40.0, v0 = 0.0 }
-switch = false
-[continuation.curves]
-parameter = "model.b1"
-range = [0.5, 3.0]
-kinds = ["period-doubling"]
-"#;
-    let (c, k) = curves_of(text);
+    let (c, k) = curves_of(LINEAR_DOUBLING);
     let doublings: Vec<f64> =
         c.special_keys().into_iter().filter(|s| s.1 == "period-doubling").map(|s| s.2).collect();
     assert!(!doublings.is_empty(), "{:?}", c.special_keys());
