@@ -349,27 +349,6 @@ width = 640
 height = 480
 "#;
 
-/// The linear gear of `LINEAR_CONTINUATION` swept in B1 over its range: a bifurcation and a
-/// response figure in the continuation's parameter.
-const LINEAR_SWEEP: &str = r#"name = "plot-over"
-seed = 1
-[model]
-b0 = 20.0
-omega = 1.2
-[run]
-transient = 100
-record = 10
-[sweep]
-"model.b1" = { linspace = [3.8, 4.2, 5] }
-initial = { list = [[30.0, 0.0]] }
-[analysis]
-label_periods = 100
-[plot]
-figures = ["bifurcation", "response"]
-width = 640
-height = 480
-"#;
-
 /// The waterfall's colour of a line `db` dB below the largest: viridis over [−80, 0] dB
 /// (docs/analysis.md), the stops interpolated linearly and rounded.
 fn waterfall_colour(db: f64) -> [u8; 3] {

@@ -12,27 +12,6 @@ use gearbif_store::{
 use run_support::*;
 use std::path::{Path, PathBuf};
 
-/// The linear gear of `LINEAR_CONTINUATION` (the teeth never part under B0 = 20), swept in B1
-/// over the continuation's range from one start.
-const LINEAR_SWEEP: &str = r#"name = "reconcile-linear"
-seed = 1
-[model]
-b0 = 20.0
-omega = 1.2
-[run]
-transient = 100
-record = 10
-[sweep]
-"model.b1" = { linspace = [3.8, 4.2, 5] }
-initial = { list = [[30.0, 0.0]] }
-[analysis]
-label_periods = 100
-[plot]
-figures = ["bifurcation", "response"]
-width = 640
-height = 480
-"#;
-
 /// One row of reconcile.parquet, the columns the tests look at.
 #[derive(Debug, Clone)]
 struct Row {

@@ -54,6 +54,27 @@ step = 0.05
 max_step = 0.1
 "#;
 
+/// The linear gear of [`LINEAR_CONTINUATION`] (the teeth never part under B0 = 20), swept in
+/// B1 over the continuation's range from one start, with the figures `--over` draws on.
+pub const LINEAR_SWEEP: &str = r#"name = "linear-b1-sweep"
+seed = 1
+[model]
+b0 = 20.0
+omega = 1.2
+[run]
+transient = 100
+record = 10
+[sweep]
+"model.b1" = { linspace = [3.8, 4.2, 5] }
+initial = { list = [[30.0, 0.0]] }
+[analysis]
+label_periods = 100
+[plot]
+figures = ["bifurcation", "response"]
+width = 640
+height = 480
+"#;
+
 /// A test job file, by name, in tests/jobs/.
 pub fn job(name: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/jobs").join(name).display().to_string()

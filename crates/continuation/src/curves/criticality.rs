@@ -214,7 +214,8 @@ pub fn degenerate_doublings(plane: &Plane, curve: &mut Curve, codim2: &mut Vec<C
             continue;
         }
         let (a, b) = (&curve.points[i], &curve.points[i + 1]);
-        if let Some(located) = locate(plane, a, b, step) {
+        let (Some(fa), Some(fb)) = (flips[i], flips[i + 1]) else { continue };
+        if let Some(located) = locate_from(plane, (a, fa), (b, fb), step) {
             found.push((i + 1, located));
         }
     }
@@ -255,6 +256,18 @@ pub fn degenerate_doublings(plane: &Plane, curve: &mut Curve, codim2: &mut Vec<C
 /// the point on `b`'s side, its coefficient, and whether the doubling is supercritical on
 /// `a`'s side. `None` if the corrector or the coefficient fails inside, or the bracket stalls.
 pub fn locate(plane: &Plane, a: &CurvePoint, b: &CurvePoint, step: f64) -> Option<(CurvePoint, Flip, bool)> {
+    let fa = flip_coefficient(plane, a, step)?;
+    let fb = flip_coefficient(plane, b, step)?;
+    locate_from(plane, (a, fa), (b, fb), step)
+}
+
+/// [`locate`] from the ends' coefficients, already computed at `step`.
+fn locate_from(
+    plane: &Plane,
+    (a, fa): (&CurvePoint, Flip),
+    (b, fb): (&CurvePoint, Flip),
+    step: f64,
+) -> Option<(CurvePoint, Flip, bool)> {
     let chord: [f64; 4] = std::array::from_fn(|k| b.u[k] - a.u[k]);
     // The walk stepped between the two along the tangent of one of them; either orientation
     // of `a`'s tangent gives the same predictor line, taken towards `b`.
@@ -270,8 +283,6 @@ pub fn locate(plane: &Plane, a: &CurvePoint, b: &CurvePoint, step: f64) -> Optio
         let f = flip_coefficient(plane, &p, step)?;
         Some((p, f))
     };
-    let fa = flip_coefficient(plane, a, step)?;
-    let fb = flip_coefficient(plane, b, step)?;
     let sa = fa.coefficient > 0.0;
     let (lo, hi) = illinois(
         (&(a.clone(), fa), &(b.clone(), fb)),
