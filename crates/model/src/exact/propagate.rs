@@ -20,11 +20,13 @@ pub struct Span<const N: usize> {
 
 impl<const N: usize> Span<N> {
     /// The span to `t1`, whose point there is `end` if already evaluated.
+    #[inline]
     fn new(piece: Piece, t1: f64, y0: [f64; N], end: Option<PointOnPiece>) -> Self {
-        let end = end.unwrap_or_else(|| piece.point(t1 - piece.tau0));
-        let mut s = Span { piece, t1, y0, y1: y0, end };
-        s.y1 = s.state_from(t1 - piece.tau0, Some([end.x, end.v]));
-        s
+        let dt = t1 - piece.tau0;
+        let end = end.unwrap_or_else(|| piece.point(dt));
+        // Built in place: a span is about 300 bytes, and a copy per piece shows in the profile.
+        let y1 = state_on(&piece, &y0, dt, [end.x, end.v]);
+        Span { piece, t1, y0, y1, end }
     }
 
     /// The closed form's point at `t1` (`x`, `v` those of [`Span::y1`], with `x''` and the
@@ -61,24 +63,26 @@ impl<const N: usize> Span<N> {
     }
 
     fn state(&self, dt: f64) -> [f64; N] {
-        self.state_from(dt, None)
+        state_on(&self.piece, &self.y0, dt, self.piece.state(dt))
     }
+}
 
-    fn state_from(&self, dt: f64, xv: Option<[f64; 2]>) -> [f64; N] {
-        let [x, v] = xv.unwrap_or_else(|| self.piece.state(dt));
-        let mut y = self.y0;
-        y[0] = x;
-        y[1] = v;
-        if N == 6 {
-            let e = self.piece.transition(dt);
-            for col in [2, 4] {
-                let (p, q) = (self.y0[col], self.y0[col + 1]);
-                y[col] = e[0][0] * p + e[0][1] * q;
-                y[col + 1] = e[1][0] * p + e[1][1] * q;
-            }
+/// The state `dt` into `piece` from `y0` at its start, whose `(x, v)` there is `xv`; with
+/// `N = 6` the fundamental matrix's columns are carried by the piece's transition matrix.
+#[inline]
+fn state_on<const N: usize>(piece: &Piece, y0: &[f64; N], dt: f64, xv: [f64; 2]) -> [f64; N] {
+    let mut y = *y0;
+    y[0] = xv[0];
+    y[1] = xv[1];
+    if N == 6 {
+        let e = piece.transition(dt);
+        for col in [2, 4] {
+            let (p, q) = (y0[col], y0[col + 1]);
+            y[col] = e[0][0] * p + e[0][1] * q;
+            y[col + 1] = e[1][0] * p + e[1][1] * q;
         }
-        y
     }
+    y
 }
 
 /// The recent state events, for the chattering guard of [`Options`].
@@ -101,23 +105,30 @@ impl Chatter {
 
 /// The shapes of the last few equations met: a trajectory of the ideal gear alternates between
 /// three (the gap and two contact stiffnesses, or a few more), and a shape costs a kernel's
-/// series coefficients to build.
-#[derive(Default)]
+/// series coefficients to build. The keys `(a, c, f₁)` sit apart from the shapes (NaN in an
+/// empty slot matches nothing), so a lookup compares a few adjacent numbers.
 struct Shapes {
-    slots: [Option<Shape>; 4],
+    keys: [[f64; 3]; 4],
+    shapes: [Shape; 4],
     next: usize,
 }
 
 impl Shapes {
+    fn new() -> Self {
+        Shapes { keys: [[f64::NAN; 3]; 4], shapes: [Shape::new(0.0, 0.0, 0.0); 4], next: 0 }
+    }
+
+    #[inline]
     fn get(&mut self, a: f64, c: f64, f1: f64) -> &Shape {
-        let hit = self.slots.iter().position(|s| s.as_ref().is_some_and(|s| s.is_for(a, c, f1)));
+        let hit = self.keys.iter().position(|k| k[0] == a && k[1] == c && k[2] == f1);
         let i = hit.unwrap_or_else(|| {
             let i = self.next;
-            self.next = (i + 1) % self.slots.len();
-            self.slots[i] = Some(Shape::new(a, c, f1));
+            self.next = (i + 1) % self.keys.len();
+            self.keys[i] = [a, c, f1];
+            self.shapes[i] = Shape::new(a, c, f1);
             i
         });
-        self.slots[i].as_ref().expect("filled above")
+        &self.shapes[i]
     }
 }
 
@@ -164,7 +175,7 @@ fn run<const N: usize, S: GearSystem<N>, O: StepObserver<N>>(
     }
     let mut chatter = Chatter { times: [f64::NEG_INFINITY; MAX_CHATTER_EVENTS], count: 0 };
     let mut next_te = sys.next_time_event(*t);
-    let mut shapes = Shapes::default();
+    let mut shapes = Shapes::new();
     loop {
         if *t >= t_end {
             return Status::Finished;
