@@ -19,14 +19,22 @@ pub struct Span<const N: usize> {
 }
 
 impl<const N: usize> Span<N> {
-    /// The span to `t1`, whose point there is `end` if already evaluated.
+    /// The span of `piece` from `y0`, still of length zero: the driver builds the piece in
+    /// place, searches it, then [`Span::finish`]es it (a span is about 250 bytes, and a copy
+    /// per piece shows in the profile).
     #[inline]
-    fn new(piece: Piece, t1: f64, y0: [f64; N], end: Option<PointOnPiece>) -> Self {
-        let dt = t1 - piece.tau0;
-        let end = end.unwrap_or_else(|| piece.point(dt));
-        // Built in place: a span is about 300 bytes, and a copy per piece shows in the profile.
-        let y1 = state_on(&piece, &y0, dt, [end.x, end.v]);
-        Span { piece, t1, y0, y1, end }
+    fn begin(piece: Piece, y0: [f64; N]) -> Self {
+        let end = piece.start();
+        Span { t1: piece.tau0, piece, y0, y1: y0, end }
+    }
+
+    /// Ends the span at `t1`, whose point there is `end` if already evaluated.
+    #[inline]
+    fn finish(&mut self, t1: f64, end: Option<PointOnPiece>) {
+        let dt = t1 - self.piece.tau0;
+        self.end = end.unwrap_or_else(|| self.piece.point(dt));
+        self.t1 = t1;
+        self.y1 = state_on(&self.piece, &self.y0, dt, [self.end.x, self.end.v]);
     }
 
     /// The closed form's point at `t1` (`x`, `v` those of [`Span::y1`], with `x''` and the
@@ -187,8 +195,9 @@ fn run<const N: usize, S: GearSystem<N>, O: StepObserver<N>>(
         if stop > *t {
             let (coef, edges, n_edges) = sys.gear().linear_piece();
             let shape = shapes.get(coef.a, coef.c, coef.f1);
-            let piece = Piece::from_shape(shape, coef.f0, coef.theta, *t, y[0], y[1]);
-            let found = first_crossing(&piece, &edges[..n_edges], stop - *t, &mut stats.rhs_evals);
+            let mut span = Span::begin(Piece::from_shape(shape, coef.f0, coef.theta, *t, y[0], y[1]), *y);
+            let piece = &span.piece;
+            let found = first_crossing(piece, &edges[..n_edges], stop - *t, &mut stats.rhs_evals);
             let (t_new, event) = match found.search {
                 Search::Clear => (stop, None),
                 Search::Crossing { index, t: dt } => ((*t + dt).min(stop), Some(index)),
@@ -199,7 +208,7 @@ fn run<const N: usize, S: GearSystem<N>, O: StepObserver<N>>(
             if end.is_none() {
                 stats.rhs_evals += 1;
             }
-            let span = Span::new(piece, t_new, *y, end);
+            span.finish(t_new, end);
             stats.steps += 1;
             let flow = observer.step(&Step::Exact(&span));
             *t = t_new;
