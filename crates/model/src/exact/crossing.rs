@@ -57,6 +57,11 @@ fn bounds(piece: &Piece, p: &PointOnPiece) -> (f64, f64) {
     (pad(m2), pad(m3))
 }
 
+/// A bound of `|x''''|` on the rest of the piece from the point `p`.
+fn fourth_bound(piece: &Piece, p: &PointOnPiece) -> f64 {
+    piece.derivative_bounds_from(p)[1]
+}
+
 /// The edge function's value and first two derivatives at `p`.
 #[inline]
 fn edge_at(e: &Edge, p: &PointOnPiece) -> (f64, f64, f64) {
@@ -146,6 +151,26 @@ struct AtEnd {
     reach: f64,
 }
 
+/// What [`Searcher::advance`] settled for one edge from one point of the walk.
+enum Advance {
+    /// The edge's first root.
+    Root(f64),
+    /// The edge has no root within this step.
+    Cleared(f64),
+    /// Not settled yet: the parabola step clears the edge this far, and the cubic step or a
+    /// convex window may clear it further ([`Searcher::finish`]).
+    Pending(Rest),
+}
+
+/// An edge's value and derivatives at a point of the walk, with its parabola step.
+#[derive(Clone, Copy)]
+struct Rest {
+    h: f64,
+    h1: f64,
+    h2: f64,
+    parabola: f64,
+}
+
 struct Searcher<'a> {
     piece: &'a Piece,
     evals: &'a mut u64,
@@ -172,6 +197,7 @@ impl Searcher<'_> {
     /// the local quadratic) converges cubically; a step whose error bound
     /// `M₃ s³ / (6 min|H'|)` is below the resolution of the time axis is accepted without
     /// evaluating there: the caller's evaluation at the root is the state it needs anyway.
+    #[allow(clippy::too_many_arguments)]
     fn polish(
         &mut self,
         e: &Edge,
@@ -180,7 +206,9 @@ impl Searcher<'_> {
         mut t: f64,
         mut p: PointOnPiece,
         m3: f64,
+        from: &PointOnPiece,
     ) -> f64 {
+        let mut m4: Option<f64> = None;
         for _ in 0..100 {
             let (h, h1, h2) = edge_at(e, &p);
             if h > 0.0 {
@@ -206,8 +234,31 @@ impl Searcher<'_> {
             }
             // |H'| ≥ |h1| − M₂|Δt| across the bracket.
             let slope = -h1 - self.m2 * (hi - lo);
-            if slope > 0.0 && m3 * s.abs().powi(3) / (6.0 * slope) <= 0.5 * res {
-                return next;
+            if slope > 0.0 {
+                if m3 * s.abs().powi(3) / (6.0 * slope) <= 0.5 * res {
+                    return next;
+                }
+                // Where that bound is too coarse, the cubic term from the jerk here corrects
+                // Halley's step by its leading error; what is left is bounded by the fourth
+                // derivative, and the corrected root is taken if that is below the same bound.
+                let m4 = *m4.get_or_insert_with(|| fourth_bound(self.piece, from));
+                let h3 = e.sign * self.piece.jerk(&p);
+                let g1 = h1 + s * (h2 + 0.5 * h3 * s);
+                if g1 < 0.0 {
+                    let sc = s - (h + s * (h1 + s * (0.5 * h2 + s * h3 / 6.0))) / g1;
+                    let root = t + sc;
+                    // |H(t + σ)| ≤ |h + h1σ + h2σ²/2 + h3σ³/6| + M₄σ⁴/24, with the cubic's own
+                    // rounding; |H'| ≥ slope turns it into a distance to the root.
+                    let cubic = h + sc * (h1 + sc * (0.5 * h2 + sc * h3 / 6.0));
+                    let sc2 = sc * sc;
+                    let rounding = 4.0 * f64::EPSILON * (h.abs() + (h1 * sc).abs());
+                    if root > lo
+                        && root < hi
+                        && cubic.abs() + m4 * sc2 * sc2 / 24.0 + rounding <= 0.5 * res * slope
+                    {
+                        return root;
+                    }
+                }
             }
             t = next;
             p = self.eval(t);
@@ -245,10 +296,10 @@ impl Searcher<'_> {
         best.expect("one evaluation")
     }
 
-    /// From the point `p` at `t` (with `rem` of the piece left): either a first root of edge
-    /// `e` (`Err(t_root)`), or a step `s` such that `e` has no root in `[t, t + s]`. `end` is
-    /// the edge at the piece's end, if evaluated: no root lies within the backward parabola's
-    /// reach of it.
+    /// From the point `p` at `t` (with `rem` of the piece left): a first root of edge `e`, a
+    /// step `s` such that `e` has no root in `[t, t + s]`, or the parabola step with what
+    /// [`Searcher::finish`] needs to go on. `end` is the edge at the piece's end, if evaluated:
+    /// no root lies within the backward parabola's reach of it.
     #[allow(clippy::too_many_arguments)]
     fn advance(
         &mut self,
@@ -259,10 +310,10 @@ impl Searcher<'_> {
         m3: f64,
         rem: f64,
         end: Option<AtEnd>,
-    ) -> Result<f64, f64> {
+    ) -> Advance {
         let (h_raw, h1, h2) = edge_at(e, p);
         if h_raw <= 0.0 && (h1 < 0.0 || (h1 == 0.0 && h2 <= 0.0 && h_raw < 0.0)) {
-            return Err(t); // On the edge and going through.
+            return Advance::Root(t); // On the edge and going through.
         }
         let h = h_raw.max(0.0);
         // Clear from the end backwards: H(L − r) ≥ H(L) − H'(L) r − M₂ r²/2 (M₂ of the start
@@ -283,7 +334,7 @@ impl Searcher<'_> {
                     None => edge_at(e, &self.eval(t + rem)).0,
                 };
                 if h_end > 0.0 {
-                    return Ok(rem);
+                    return Advance::Cleared(rem);
                 }
             }
             let hi = t + s_up.min(rem);
@@ -291,7 +342,7 @@ impl Searcher<'_> {
             let first = self.halley_guess(h, h1, h2).clamp(s_lo, s_up.min(rem));
             let start = if first > s_lo { t + first } else { t1 };
             let q = self.eval(start);
-            return Err(self.polish(e, t + s_lo.min(rem), hi, start, q, m3));
+            return Advance::Root(self.polish(e, t + s_lo.min(rem), hi, start, q, m3, p));
         }
         if h1 < 0.0
             && let Some(s_up) = cubic_bracket(h, h1, h2, m3)
@@ -302,37 +353,63 @@ impl Searcher<'_> {
             let s_lo = parabola_step(h, h1, m2).min(s_up);
             let guess = self.halley_guess(h, h1, h2).clamp(s_lo, s_up);
             let q = self.eval(t + guess);
-            return Err(self.polish(e, t + s_lo, t + s_up, t + guess, q, m3));
+            return Advance::Root(self.polish(e, t + s_lo, t + s_up, t + guess, q, m3, p));
         }
         // The parabola step first: where the end's cover already meets it, the cubic one
         // (which is never shorter) need not be computed.
         let parabola = parabola_step(h, h1, m2);
         if covered(parabola) {
-            return Ok(rem);
+            return Advance::Cleared(rem);
         }
+        Advance::Pending(Rest { h, h1, h2, parabola })
+    }
+
+    /// The rest of [`Searcher::advance`] for an edge it left pending: the cubic step, the
+    /// convex window, a round-off tangency. A step of `need` settles the walk's next decision
+    /// as well as any longer one (it reaches what the other edges cleared, or an earlier root):
+    /// where the parabola reaches it and no convex window lies beyond it, the cubic step would
+    /// not change the walk, and the parabola's is returned.
+    #[allow(clippy::too_many_arguments)]
+    fn finish(
+        &mut self,
+        e: &Edge,
+        t: f64,
+        p: &PointOnPiece,
+        m3: f64,
+        rem: f64,
+        end: Option<AtEnd>,
+        rest: Rest,
+        need: f64,
+    ) -> Result<f64, f64> {
+        let Rest { h, h1, h2, parabola } = rest;
+        let window = if h2 > 0.0 { (h2 / (2.0 * m3)).min(rem) } else { 0.0 };
+        if parabola >= need && window <= parabola && parabola > self.res(t) {
+            return Ok(parabola.min(rem));
+        }
+        let covered = |step: f64| match end {
+            Some(en) if en.h > 0.0 => step >= rem - en.reach,
+            _ => false,
+        };
         let step = parabola.max(cubic_step(h, h1, h2, m3, rem));
         if covered(step) {
             return Ok(rem);
         }
-        if h2 > 0.0 {
-            let window = (h2 / (2.0 * m3)).min(rem);
-            if window > step {
-                if h1 >= 0.0 {
-                    // Convex and rising: clear across the window.
-                    return Ok(if covered(window) { rem } else { window });
-                }
-                let pe = self.eval(t + window);
-                let (he, he1, _) = edge_at(e, &pe);
-                if he1 <= 0.0 {
-                    return if he < 0.0 {
-                        Err(self.polish(e, t, t + window, t + window, pe, m3))
-                    } else {
-                        Ok(window)
-                    };
-                }
-                let (tm, hm, pm) = self.minimum(e, t, t + window);
-                return if hm < 0.0 { Err(self.polish(e, t, tm, tm, pm, m3)) } else { Ok(window) };
+        if window > step {
+            if h1 >= 0.0 {
+                // Convex and rising: clear across the window.
+                return Ok(if covered(window) { rem } else { window });
             }
+            let pe = self.eval(t + window);
+            let (he, he1, _) = edge_at(e, &pe);
+            if he1 <= 0.0 {
+                return if he < 0.0 {
+                    Err(self.polish(e, t, t + window, t + window, pe, m3, p))
+                } else {
+                    Ok(window)
+                };
+            }
+            let (tm, hm, pm) = self.minimum(e, t, t + window);
+            return if hm < 0.0 { Err(self.polish(e, t, tm, tm, pm, m3, p)) } else { Ok(window) };
         }
         if step <= self.res(t) {
             // A tangency at round-off level that does not curve away: take it.
@@ -370,9 +447,19 @@ pub fn first_crossing(piece: &Piece, edges: &[Edge], len: f64, evals: &mut u64) 
         let (h, h1, _) = edge_at(e, &p0);
         h > 0.0 && parabola_step(h, h1, m2) >= len
     });
+    // A root certified ahead from the start (by the upper parabola, or where that does not
+    // apply, by the upper cubic, as `advance` tries them) needs no cover from the end.
     let falls_from_start = edges.iter().any(|e| {
-        let (h, h1, _) = edge_at(e, &p0);
-        h1 < 0.0 && h1 * h1 >= 2.0 * m2 * h.max(0.0) && 2.0 * h.max(0.0) / -h1 <= len
+        let (h_raw, h1, h2) = edge_at(e, &p0);
+        let h = h_raw.max(0.0);
+        if h1 >= 0.0 || h1.is_nan() {
+            return false;
+        }
+        if h1 * h1 >= 2.0 * m2 * h {
+            2.0 * h / -h1 <= len
+        } else {
+            cubic_bracket(h, h1, h2, m3).is_some_and(|s_up| s_up <= len)
+        }
     });
     let mut ends = [None; 2];
     let mut end_point = None;
@@ -404,15 +491,27 @@ pub fn first_crossing(piece: &Piece, edges: &[Edge], len: f64, evals: &mut u64) 
             return Found { search: Search::Clear, at: end_point.or(s.last.filter(|l| l.0 == len)) };
         }
         let mut safe = rem;
+        // The earliest root known: a walk step that reaches it settles the piece.
+        let mut earliest = roots.iter().flatten().fold(f64::INFINITY, |a, &b| a.min(b));
         for (k, (e, end)) in edges.iter().zip(ends).enumerate() {
             // An edge's first root, once found, stays its first root: the walk goes on only to
             // clear the other edges up to it.
             if roots[k].is_some() {
                 continue;
             }
-            match s.advance(e, t, &p, m2_here, m3_here, rem, end) {
+            let step = match s.advance(e, t, &p, m2_here, m3_here, rem, end) {
+                Advance::Root(tr) => Err(tr),
+                Advance::Cleared(step) => Ok(step),
+                // A step at least as long as what the edges before cleared, or as the earliest
+                // root, leaves the walk's next decision as it is.
+                Advance::Pending(rest) => s.finish(e, t, &p, m3_here, rem, end, rest, safe.min(earliest - t)),
+            };
+            match step {
                 Ok(step) => safe = safe.min(step),
-                Err(tr) => roots[k] = Some(tr),
+                Err(tr) => {
+                    roots[k] = Some(tr);
+                    earliest = earliest.min(tr);
+                }
             }
         }
         let root = edges
@@ -434,4 +533,104 @@ pub fn first_crossing(piece: &Piece, edges: &[Edge], len: f64, evals: &mut u64) 
         (m2_here, m3_here) = bounds(piece, &p);
     }
     Found { search: Search::Failed, at: None }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::exact::Coefficients;
+    use rand_chacha::ChaCha8Rng;
+    use rand_core::{Rng, SeedableRng};
+
+    /// A uniform number in `[lo, hi)`.
+    fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The first sign change of edge `e` on a dense grid of `[0, len]`, narrowed by bisection
+    /// on the closed form: an oracle that knows nothing of the search's bounds.
+    fn grid_root(piece: &Piece, e: &Edge, len: f64) -> Option<f64> {
+        const N: usize = 20_000;
+        let h = |t: f64| edge_at(e, &piece.point(t)).0;
+        let mut prev = 0.0;
+        for i in 1..=N {
+            let t = len * i as f64 / N as f64;
+            if h(t) < 0.0 {
+                let (mut lo, mut hi) = (prev, t);
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if mid <= lo || mid >= hi {
+                        break;
+                    }
+                    if h(mid) < 0.0 { hi = mid } else { lo = mid }
+                }
+                return Some(hi);
+            }
+            prev = t;
+        }
+        None
+    }
+
+    /// Gap pieces of the paper's gear (both edges) and contact pieces (one edge) from random
+    /// states between or at the edges: the search finds the grid's first crossing to within the
+    /// time axis's resolution (it may not pass a root, nor report one the closed form does not
+    /// have), and the state it hands back is the closed form's there.
+    #[test]
+    fn the_first_crossing_is_the_closed_forms_first_sign_change() {
+        let mut rng = ChaCha8Rng::seed_from_u64(20);
+        let (eta, c, f1) = (1.0, 2.0 * 0.08 / 1.5, 4.0 / 2.25);
+        let mut crossings = 0;
+        for case in 0..600 {
+            let contact = case % 3 == 0;
+            let a = if contact { uniform(&mut rng, 0.2, 2.0) } else { 0.0 };
+            let f0 = if contact { a * uniform(&mut rng, -0.5, 0.5) } else { uniform(&mut rng, 0.0, 0.3) };
+            let coef = Coefficients { a, c, f0, f1, theta: uniform(&mut rng, 0.0, 6.3) };
+            let tau0 = uniform(&mut rng, 0.0, 2000.0);
+            let (x0, edges) = if contact {
+                (uniform(&mut rng, 0.0, 0.5), vec![Edge { index: 0, sign: 1.0, at: 0.0 }])
+            } else {
+                let x0 = if case % 3 == 1 { 0.0 } else { uniform(&mut rng, -eta, 0.0) };
+                (x0, vec![Edge { index: 0, sign: -1.0, at: 0.0 }, Edge { index: 1, sign: 1.0, at: -eta }])
+            };
+            let v0 = uniform(&mut rng, -2.0, 2.0);
+            let piece = Piece::new(&coef, tau0, x0, v0);
+            // Only starts on the piece's side of every edge, moving into it where on an edge.
+            let p0 = piece.start();
+            if edges.iter().any(|e| {
+                let (h, h1, _) = edge_at(e, &p0);
+                h < 0.0 || (h == 0.0 && h1 <= 0.0)
+            }) {
+                continue;
+            }
+            let len = uniform(&mut rng, 0.05, 4.0);
+            let mut evals = 0;
+            let found = first_crossing(&piece, &edges, len, &mut evals);
+            let want = edges
+                .iter()
+                .filter_map(|e| grid_root(&piece, e, len).map(|t| (e.index, t)))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            let res = 2.0 * f64::EPSILON * (tau0 + len) * 4.0;
+            match (found.search, want) {
+                (Search::Clear, None) => {}
+                (Search::Crossing { index, t }, Some((wi, wt))) => {
+                    crossings += 1;
+                    assert_eq!(index, wi, "case {case}: the edge");
+                    // The grid may straddle a dip it cannot see; the search may not.
+                    assert!(t <= wt + res, "case {case}: passed the root at {wt}: {t}");
+                    let e = edges.iter().find(|e| e.index == index).unwrap();
+                    let (h, h1, _) = edge_at(e, &piece.point(t));
+                    assert!(
+                        t >= wt - res || h.abs() <= 1e-12,
+                        "case {case}: a root at {t} ({h:e}, {h1:e}) before the grid's {wt}"
+                    );
+                    assert!((t - wt).abs() <= res, "case {case}: {t} against {wt}");
+                }
+                (got, want) => panic!("case {case}: {got:?} against the grid's {want:?}"),
+            }
+            if let Some((t, p)) = found.at {
+                assert_eq!(p, piece.point(t), "case {case}: the state handed back");
+            }
+        }
+        assert!(crossings > 150, "{crossings} crossings among the cases");
+    }
 }
