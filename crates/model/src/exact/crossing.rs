@@ -126,6 +126,14 @@ fn cubic_step(h: f64, h1: f64, h2: f64, m3: f64, rem: f64) -> f64 {
     lo
 }
 
+/// The cubic lower bound `C(s) = h + h1 s − m0 s²/2 − m3 s³/6` of [`cubic_step`] (`m0 =
+/// max(−h2, 0)`), concave with `C(0) = h ≥ 0`: `H` has no root where `C` is not yet negative.
+#[inline]
+fn cubic_lower(h: f64, h1: f64, h2: f64, m3: f64) -> impl Fn(f64) -> f64 {
+    let m0 = (-h2).max(0.0);
+    move |s: f64| h + s * (h1 - s * (0.5 * m0 + s * m3 / 6.0))
+}
+
 /// The first positive root of `h + h1 s − m s²/2` (`h ≥ 0`): how far no root can lie.
 pub fn parabola_step(h: f64, h1: f64, m: f64) -> f64 {
     let disc = (h1 * h1 + 2.0 * m * h).sqrt();
@@ -390,6 +398,18 @@ impl Searcher<'_> {
             Some(en) if en.h > 0.0 => step >= rem - en.reach,
             _ => false,
         };
+        // The cubic lower bound at the two lengths that settle the walk: where it is not
+        // negative there, no root lies before, and its own root need not be found.
+        let lower = cubic_lower(h, h1, h2, m3);
+        if let Some(en) = end
+            && en.h > 0.0
+            && lower(rem - en.reach) >= 0.0
+        {
+            return Ok(rem); // Cleared up to the end's cover.
+        }
+        if need < rem && window <= need && need > self.res(t) && lower(need) >= 0.0 {
+            return Ok(need);
+        }
         let step = parabola.max(cubic_step(h, h1, h2, m3, rem));
         if covered(step) {
             return Ok(rem);
