@@ -17,6 +17,11 @@
 //!   makes grazing cheap: a double crossing of depth 1e-14 is found, and a near miss is
 //!   stepped over in a few evaluations instead of creeping towards the tangency.
 //!
+//! The piece's end is evaluated once, unless a root is certified from the start, and clears
+//! each edge backwards from there; of an edge not settled by its parabola step, the cubic lower
+//! bound is first tested at the lengths that settle the walk (the end's cover, what the other
+//! edge cleared, the earliest root found), and its root iterated for only where that fails.
+//!
 //! A touch at round-off level (`H` and `H'` both zero to rounding, `H''` not positive) is taken
 //! as a crossing: the state changes by rounding either way because `g` is continuous.
 
@@ -55,11 +60,6 @@ fn bounds(piece: &Piece, p: &PointOnPiece) -> (f64, f64) {
     // A little headroom for the rounding of the bounds themselves.
     let pad = |m: f64| m * (1.0 + 1e-12) + 1e-300;
     (pad(m2), pad(m3))
-}
-
-/// A bound of `|x''''|` on the rest of the piece from the point `p`.
-fn fourth_bound(piece: &Piece, p: &PointOnPiece) -> f64 {
-    piece.derivative_bounds_from(p)[1]
 }
 
 /// The edge function's value and first two derivatives at `p`.
@@ -205,6 +205,11 @@ impl Searcher<'_> {
     /// the local quadratic) converges cubically; a step whose error bound
     /// `M₃ s³ / (6 min|H'|)` is below the resolution of the time axis is accepted without
     /// evaluating there: the caller's evaluation at the root is the state it needs anyway.
+    /// Where that bound is too coarse, the step is corrected with the jerk and then the snap
+    /// at `p` (Newton on the local cubic, then quartic), and the corrected root is accepted
+    /// once the model's residual there plus `M₄σ⁴/24` (then `M₅|σ|⁵/120`) — the bounds of
+    /// `x''''` and `x⁽⁵⁾` from the walk's point `from`, before the bracket — is below the same
+    /// bound: most roots then cost the one evaluation at the first guess.
     #[allow(clippy::too_many_arguments)]
     fn polish(
         &mut self,
@@ -216,7 +221,8 @@ impl Searcher<'_> {
         m3: f64,
         from: &PointOnPiece,
     ) -> f64 {
-        let mut m4: Option<f64> = None;
+        // The bounds of |x''''| and |x⁽⁵⁾| from the walk's point, once needed.
+        let mut high: Option<[f64; 3]> = None;
         for _ in 0..100 {
             let (h, h1, h2) = edge_at(e, &p);
             if h > 0.0 {
@@ -249,7 +255,7 @@ impl Searcher<'_> {
                 // Where that bound is too coarse, the cubic term from the jerk here corrects
                 // Halley's step by its leading error; what is left is bounded by the fourth
                 // derivative, and the corrected root is taken if that is below the same bound.
-                let m4 = *m4.get_or_insert_with(|| fourth_bound(self.piece, from));
+                let [_, m4, m5] = *high.get_or_insert_with(|| self.piece.derivative_bounds_from(from));
                 let h3 = e.sign * self.piece.jerk(&p);
                 let g1 = h1 + s * (h2 + 0.5 * h3 * s);
                 if g1 < 0.0 {
@@ -265,6 +271,22 @@ impl Searcher<'_> {
                         && cubic.abs() + m4 * sc2 * sc2 / 24.0 + rounding <= 0.5 * res * slope
                     {
                         return root;
+                    }
+                    // One derivative further: the quartic with the snap here, bounded by M₅.
+                    let h4 = e.sign * self.piece.snap(&p);
+                    let q = |x: f64| h + x * (h1 + x * (0.5 * h2 + x * (h3 / 6.0 + x * h4 / 24.0)));
+                    let dq = h1 + sc * (h2 + sc * (0.5 * h3 + sc * h4 / 6.0));
+                    if dq < 0.0 {
+                        let sq = sc - q(sc) / dq;
+                        let root = t + sq;
+                        let sq2 = sq * sq;
+                        let rounding = 4.0 * f64::EPSILON * (h.abs() + (h1 * sq).abs());
+                        if root > lo
+                            && root < hi
+                            && q(sq).abs() + m5 * sq2 * sq2 * sq.abs() / 120.0 + rounding <= 0.5 * res * slope
+                        {
+                            return root;
+                        }
                     }
                 }
             }
@@ -318,6 +340,7 @@ impl Searcher<'_> {
         m3: f64,
         rem: f64,
         end: Option<AtEnd>,
+        known_bracket: Option<Option<f64>>,
     ) -> Advance {
         let (h_raw, h1, h2) = edge_at(e, p);
         if h_raw <= 0.0 && (h1 < 0.0 || (h1 == 0.0 && h2 <= 0.0 && h_raw < 0.0)) {
@@ -353,7 +376,7 @@ impl Searcher<'_> {
             return Advance::Root(self.polish(e, t + s_lo.min(rem), hi, start, q, m3, p));
         }
         if h1 < 0.0
-            && let Some(s_up) = cubic_bracket(h, h1, h2, m3)
+            && let Some(s_up) = known_bracket.unwrap_or_else(|| cubic_bracket(h, h1, h2, m3))
             && s_up <= rem
         {
             // Certified by the cubic bounds: H falls monotonically on [t, t + s_up] and is not
@@ -469,18 +492,26 @@ pub fn first_crossing(piece: &Piece, edges: &[Edge], len: f64, evals: &mut u64) 
     });
     // A root certified ahead from the start (by the upper parabola, or where that does not
     // apply, by the upper cubic, as `advance` tries them) needs no cover from the end.
-    let falls_from_start = edges.iter().any(|e| {
+    // The upper cubic's bracket from the start, which the walk's first step would compute again.
+    let mut start_brackets: [Option<Option<f64>>; 2] = [None; 2];
+    let mut falls_from_start = false;
+    for (e, known) in edges.iter().zip(&mut start_brackets) {
         let (h_raw, h1, h2) = edge_at(e, &p0);
         let h = h_raw.max(0.0);
         if h1 >= 0.0 || h1.is_nan() {
-            return false;
+            continue;
         }
-        if h1 * h1 >= 2.0 * m2 * h {
+        falls_from_start |= if h1 * h1 >= 2.0 * m2 * h {
             2.0 * h / -h1 <= len
         } else {
-            cubic_bracket(h, h1, h2, m3).is_some_and(|s_up| s_up <= len)
+            let bracket = cubic_bracket(h, h1, h2, m3);
+            *known = Some(bracket);
+            bracket.is_some_and(|s_up| s_up <= len)
+        };
+        if falls_from_start {
+            break;
         }
-    });
+    }
     let mut ends = [None; 2];
     let mut end_point = None;
     if !falls_from_start || clears_from_start {
@@ -502,7 +533,8 @@ pub fn first_crossing(piece: &Piece, edges: &[Edge], len: f64, evals: &mut u64) 
     let mut t = 0.0;
     let mut p = p0;
     let (mut m2_here, mut m3_here) = (m2, m3);
-    for _ in 0..MAX_ITERATIONS {
+    for iteration in 0..MAX_ITERATIONS {
+        let first_step = iteration == 0;
         if !(p.x.is_finite() && p.v.is_finite()) {
             return Found { search: Search::Failed, at: None };
         }
@@ -519,7 +551,9 @@ pub fn first_crossing(piece: &Piece, edges: &[Edge], len: f64, evals: &mut u64) 
             if roots[k].is_some() {
                 continue;
             }
-            let step = match s.advance(e, t, &p, m2_here, m3_here, rem, end) {
+            // The start's brackets hold for the walk's first point only.
+            let known = if first_step { start_brackets[k] } else { None };
+            let step = match s.advance(e, t, &p, m2_here, m3_here, rem, end, known) {
                 Advance::Root(tr) => Err(tr),
                 Advance::Cleared(step) => Ok(step),
                 // A step at least as long as what the edges before cleared, or as the earliest
