@@ -491,8 +491,8 @@ pub fn first_crossing(piece: &Piece, edges: &[Edge], len: f64, evals: &mut u64) 
         h > 0.0 && parabola_step(h, h1, m2) >= len
     });
     // A root certified ahead from the start (by the upper parabola, or where that does not
-    // apply, by the upper cubic, as `advance` tries them) needs no cover from the end.
-    // The upper cubic's bracket from the start, which the walk's first step would compute again.
+    // apply, by the upper cubic, as `advance` tries them) needs no cover from the end. The
+    // upper cubic's brackets are kept: the walk's first step, from the start, needs them again.
     let mut start_brackets: [Option<Option<f64>>; 2] = [None; 2];
     let mut falls_from_start = false;
     for (e, known) in edges.iter().zip(&mut start_brackets) {
