@@ -127,40 +127,55 @@ fn windows_of_a_noisy_run_are_labelled_against_the_ideal_gear() {
     let refs = catalogue_of_the_two_attractors(&ideal);
     let references: Vec<&_> = refs.attractors.iter().collect();
     let noisy = ModelParams {
-        stiffness: StiffnessParams { sigma_k: 0.1, ..Default::default() },
+        stiffness: StiffnessParams { sigma_k: 0.15, ..Default::default() },
         ..Default::default()
     };
-    // Which windows jump is a property of one chaotic path, which any change of an integrator's
-    // rounding moves: so the first of a few realizations that jumps is taken, and there must be
-    // one (the exact method follows each path to round-off).
-    let jumping = (0..8).find_map(|realization| {
-        let m = map_trajectory(
-            &noisy,
-            realization,
-            &spec(-9.0, -1.0, 100),
-            gearbif_model::Integrator::exact(),
-            &settings(true, 1000),
-            Watch { early_stop: None, references: &references },
-            |_, _, _| {},
-        );
-        let regular = m.windows.iter().filter(|w| w.kind == WindowKind::Regular).count();
-        (regular > 0 && regular < m.windows.len()).then_some(m)
-    });
-    let m = jumping.expect("one of 8 realizations at sigma_k = 0.1 jumps between the attractors");
-    assert_eq!(m.windows.len(), 10);
-    let j = m.jumps.unwrap();
-    // σ_k = 0.1 from the chaotic side: this realization jumps between the ideal gear's chaotic
-    // attractor and its orbit. Each window is assigned the reference of its kind.
-    let kinds: Vec<WindowKind> = m.windows.iter().map(|w| w.kind).collect();
-    for w in &m.windows {
-        let expected = if w.kind == WindowKind::Regular { Some(0) } else { Some(1) };
-        assert_eq!(w.attractor_id, expected, "{w:?}");
-        assert_eq!(w.kind == WindowKind::Regular, w.ftle < 0.0);
+    // Which windows of one chaotic path jump is a property of that path, which any change of an
+    // integrator's last bits moves: the claims are over a fixed set of 48 realizations (about
+    // one in five jumps between the attractors at this noise, so that none of 48 does has a
+    // chance of about 1e-4 under such a change), not about one path.
+    let runs: Vec<_> = (0..48)
+        .map(|realization| {
+            map_trajectory(
+                &noisy,
+                realization,
+                &spec(-9.0, -1.0, 100),
+                gearbif_model::Integrator::exact(),
+                &settings(true, 1000),
+                Watch { early_stop: None, references: &references },
+                |_, _, _| {},
+            )
+        })
+        .collect();
+    let (mut jumping, mut chaotic, mut chaotic_matched, mut regular_matched) = (0, 0, 0, 0);
+    for m in &runs {
+        assert_eq!(m.windows.len(), 10);
+        let kinds: Vec<WindowKind> = m.windows.iter().map(|w| w.kind).collect();
+        for w in &m.windows {
+            assert_eq!(w.kind == WindowKind::Regular, w.ftle < 0.0, "{w:?}");
+            // A window is matched to the reference of its kind or to none (its noisy points may
+            // lie off the ideal attractor's cells), never to the other kind's.
+            let own = if w.kind == WindowKind::Regular { 0 } else { 1 };
+            assert!(w.attractor_id.is_none_or(|id| id == own), "{w:?}");
+            if w.kind == WindowKind::Regular {
+                regular_matched += usize::from(w.attractor_id == Some(0));
+            } else {
+                chaotic += 1;
+                chaotic_matched += usize::from(w.attractor_id == Some(1));
+            }
+        }
+        // The run's jump summary is that of its windows' kinds.
+        let regular = kinds.iter().filter(|&&k| k == WindowKind::Regular).count();
+        let changes = kinds.windows(2).filter(|p| p[0] != p[1]).count() as u32;
+        let j = m.jumps.unwrap();
+        assert_eq!((j.regular_fraction, j.jumps), (Some(regular as f64 / 10.0), changes));
+        jumping += usize::from(regular > 0 && regular < 10);
     }
-    let regular = kinds.iter().filter(|&&k| k == WindowKind::Regular).count();
-    let changes = kinds.windows(2).filter(|p| p[0] != p[1]).count() as u32;
-    assert!(regular > 0 && regular < 10, "{kinds:?}");
-    assert_eq!((j.regular_fraction, j.jumps), (Some(regular as f64 / 10.0), changes));
+    assert!(jumping > 0, "none of 48 realizations at sigma_k = 0.15 jumps between the attractors");
+    // Most chaotic windows lie on the ideal gear's chaotic attractor (447 of 470 when this was
+    // written), and regular windows are seen on its orbit.
+    assert!(chaotic_matched as f64 >= 0.9 * chaotic as f64, "{chaotic_matched} of {chaotic}");
+    assert!(regular_matched > 0);
     // The ideal gear from the regular side: every window regular, on the orbit.
     let r = map_trajectory(
         &ideal,
