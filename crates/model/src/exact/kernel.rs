@@ -75,7 +75,7 @@ impl Kernel {
         if self.rho * t.abs() <= 1.0 {
             return self.series(t);
         }
-        let e = (-self.s * t).exp();
+        let e = exp_small(-self.s * t);
         let z = self.d * t * t;
         if self.d < 0.0 {
             let (cc, ss) = if z.abs() <= 1.0 {
@@ -149,6 +149,21 @@ impl Kernel {
     }
 }
 
+/// `e^x`: for `|x| ≤ 1/4` (the damping's decay over a piece, `ct/2`, on every lightly damped
+/// gear) by its Taylor series to `x¹²`, whose rest is below `3e-18` of the sum, in one Horner
+/// sum instead of the library's call; otherwise the library's.
+#[inline]
+fn exp_small(x: f64) -> f64 {
+    if x.abs() > 0.25 {
+        return x.exp();
+    }
+    let mut p = INV_FACT[12];
+    for k in (0..12).rev() {
+        p = p * x + INV_FACT[k];
+    }
+    p
+}
+
 /// `(cosh √z, sinh √z / √z)` by their series, for `|z| ≤ 1` (either sign of `z`).
 fn cosh_sinhc(z: f64) -> (f64, f64) {
     let (mut c, mut s) = (1.0, 1.0);
@@ -200,6 +215,18 @@ mod tests {
                 assert!((p - p0).abs() <= 1e-12 * p0.abs().max(1.0), "P a={a} c={c} t={t}: {p} {p0}");
             }
         }
+    }
+
+    #[test]
+    fn the_short_exponential_agrees_with_the_library() {
+        let n = 200_000;
+        for i in 0..=n {
+            let x = -0.3 + 0.6 * i as f64 / n as f64;
+            let (e, e0) = (super::exp_small(x), x.exp());
+            assert!((e - e0).abs() <= f64::EPSILON * e0, "exp {x}: {e} {e0}");
+        }
+        assert!(super::exp_small(f64::NAN).is_nan());
+        assert_eq!(super::exp_small(-3.0), (-3.0f64).exp());
     }
 
     #[test]

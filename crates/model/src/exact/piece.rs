@@ -100,7 +100,8 @@ impl Piece {
     pub fn from_shape(shape: &Shape, f0: f64, theta: f64, tau0: f64, x0: f64, v0: f64) -> Piece {
         let Shape { kernel, f1, alpha, beta, amplitude } = *shape;
         let (a, c) = (kernel.a, kernel.c);
-        let (sin0, cos0) = (tau0 + theta).sin_cos();
+        // The phase from the exact sum τ₀ + Θ: its rounding would cost ulp(τ₀)/2 of phase.
+        let (sin0, cos0) = super::trig::sin_cos_phase(tau0, theta);
         let xh0 = alpha * cos0 + beta * sin0;
         let vh0 = -alpha * sin0 + beta * cos0;
         let zv = v0 - vh0;
