@@ -13,10 +13,10 @@
 //! ```
 //!
 //! where `∫cos φ e^{iφ} = T/2 − (i/4)[e^{2iφ}]`. These divide by `a` and `c`, and the end
-//! states' own rounding, `O(|x|)` on any stretch, with them: on a short stretch the brackets
-//! are taken as increments from its start instead (`[x]`, `[v]` from the kernel,
-//! `[e^{iφ}] = e^{iφ_a}(e^{iT} − 1)`, `[v²] = [v](v_a + v_b)`, …), each `O(T)` with its
-//! relative accuracy.
+//! states' own rounding (`O(|x|)`, `O(|v|²)` in `[v²]`, on any stretch) with them. Where that
+//! is too much for the stretch, an underdamped piece's integrals come from its modes instead
+//! (`x = x̄ + Re(B e^{rs}) + Re(C e^{is})` from the stretch's start, `contact_modes`), which
+//! divide by neither.
 //!
 //! The gap (`a = 0`) has identities too, but they divide by `c³`, and `c T` is small there.
 //! Instead its solution from the stretch's start (`s = τ − τ_a`) is written in four functions
@@ -372,10 +372,6 @@ mod tests {
 
     /// `(∫x, ∫x²)` by composite Gauss–Legendre on the closed form, summed with Neumaier's
     /// compensation so that the oracle's own round-off stays below the identities'.
-    pub(super) fn quadrature_pub(piece: &Piece, t0: f64, t1: f64) -> (f64, f64) {
-        quadrature(piece, t0, t1)
-    }
-
     fn quadrature(piece: &Piece, t0: f64, t1: f64) -> (f64, f64) {
         const G: [(f64, f64); 3] =
             [(-0.774_596_669_241_483_4, 5.0 / 9.0), (0.0, 8.0 / 9.0), (0.774_596_669_241_483_4, 5.0 / 9.0)];
