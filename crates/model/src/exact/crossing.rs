@@ -73,9 +73,7 @@ fn edge_at(e: &Edge, p: &PointOnPiece) -> (f64, f64, f64) {
 /// `H'(t+s) ≤ h1 + h2 s + m3 s²/2` (`h1 < 0`); `None` if the local quadratic's root does not
 /// give one.
 pub fn cubic_bracket(h: f64, h1: f64, h2: f64, m3: f64) -> Option<f64> {
-    let newton = -h / h1;
-    let disc = 1.0 - 2.0 * h * h2 / (h1 * h1);
-    let guess = if disc > 0.0 { 2.0 * newton / (1.0 + disc.sqrt()) } else { newton };
+    let guess = halley_step(h, h1, h2);
     [1.0, 1.02, 1.1, 1.3].into_iter().map(|f| f * guess).find(|&s| {
         // H' ≤ h1 + h2 s + m3 s²/2 is convex in s: negative at both ends, negative between.
         let upper = h + s * (h1 + s * (0.5 * h2 + s * m3 / 6.0));
@@ -134,6 +132,15 @@ fn cubic_lower(h: f64, h1: f64, h2: f64, m3: f64) -> impl Fn(f64) -> f64 {
     move |s: f64| h + s * (h1 - s * (0.5 * m0 + s * m3 / 6.0))
 }
 
+/// The root of `h + h1 s + h2 s²/2` next to Newton's step `−h/h1` (Newton's where it has
+/// none): Halley's step, which the polish, the brackets and the meter's extrema all take.
+#[inline]
+pub fn halley_step(h: f64, h1: f64, h2: f64) -> f64 {
+    let newton = -h / h1;
+    let disc = 1.0 - 2.0 * h * h2 / (h1 * h1);
+    if disc > 0.0 { 2.0 * newton / (1.0 + disc.sqrt()) } else { newton }
+}
+
 /// The first positive root of `h + h1 s − m s²/2` (`h ≥ 0`): how far no root can lie.
 pub fn parabola_step(h: f64, h1: f64, m: f64) -> f64 {
     let disc = (h1 * h1 + 2.0 * m * h).sqrt();
@@ -177,6 +184,13 @@ struct Rest {
     h1: f64,
     h2: f64,
     parabola: f64,
+}
+
+/// Whether a step of `step` from a point `rem` before the end reaches the end's cover, within
+/// which no root lies.
+#[inline]
+fn covers(end: Option<AtEnd>, rem: f64, step: f64) -> bool {
+    matches!(end, Some(en) if en.h > 0.0 && step >= rem - en.reach)
 }
 
 struct Searcher<'a> {
@@ -236,10 +250,7 @@ impl Searcher<'_> {
             if hi - lo <= res {
                 return if h < 0.0 { t } else { hi };
             }
-            // The root of h + h1 s + h2 s²/2 next to Newton's (Newton's where it has none).
-            let newton = -h / h1;
-            let disc = 1.0 - 2.0 * h * h2 / (h1 * h1);
-            let s = if disc > 0.0 { 2.0 * newton / (1.0 + disc.sqrt()) } else { newton };
+            let s = halley_step(h, h1, h2);
             let next = t + s;
             if !(h1 < 0.0 && next > lo && next < hi) {
                 t = 0.5 * (lo + hi);
@@ -349,10 +360,7 @@ impl Searcher<'_> {
         let h = h_raw.max(0.0);
         // Clear from the end backwards: H(L − r) ≥ H(L) − H'(L) r − M₂ r²/2 (M₂ of the start
         // bounds |x''| on the whole piece).
-        let covered = |step: f64| match end {
-            Some(en) if en.h > 0.0 => step >= rem - en.reach,
-            _ => false,
-        };
+        let covered = |step: f64| covers(end, rem, step);
         if h1 < 0.0 && h1 * h1 >= 2.0 * m2 * h {
             // Certified: H falls monotonically on [t, t + |H'|/M₂] and the upper parabola
             // H + H's + M₂s²/2 reaches zero at s_up within it.
@@ -370,7 +378,7 @@ impl Searcher<'_> {
             }
             let hi = t + s_up.min(rem);
             let t1 = t + s_lo.min(s_up.min(rem));
-            let first = self.halley_guess(h, h1, h2).clamp(s_lo, s_up.min(rem));
+            let first = halley_step(h, h1, h2).clamp(s_lo, s_up.min(rem));
             let start = if first > s_lo { t + first } else { t1 };
             let q = self.eval(start);
             return Advance::Root(self.polish(e, t + s_lo.min(rem), hi, start, q, m3, p));
@@ -382,7 +390,7 @@ impl Searcher<'_> {
             // Certified by the cubic bounds: H falls monotonically on [t, t + s_up] and is not
             // positive at its end, so the first root lies in [t + s_lo, t + s_up].
             let s_lo = parabola_step(h, h1, m2).min(s_up);
-            let guess = self.halley_guess(h, h1, h2).clamp(s_lo, s_up);
+            let guess = halley_step(h, h1, h2).clamp(s_lo, s_up);
             let q = self.eval(t + guess);
             return Advance::Root(self.polish(e, t + s_lo, t + s_up, t + guess, q, m3, p));
         }
@@ -417,10 +425,7 @@ impl Searcher<'_> {
         if parabola >= need && window <= parabola && parabola > self.res(t) {
             return Ok(parabola.min(rem));
         }
-        let covered = |step: f64| match end {
-            Some(en) if en.h > 0.0 => step >= rem - en.reach,
-            _ => false,
-        };
+        let covered = |step: f64| covers(end, rem, step);
         // The cubic lower bound at the two lengths that settle the walk: where it is not
         // negative there, no root lies before, and its own root need not be found.
         let lower = cubic_lower(h, h1, h2, m3);
@@ -459,13 +464,6 @@ impl Searcher<'_> {
             return Err(t);
         }
         Ok(step.min(rem))
-    }
-
-    /// The first root of `h + h1 s + h2 s²/2` (`h ≥ 0 > h1`), or Newton's step where none.
-    fn halley_guess(&self, h: f64, h1: f64, h2: f64) -> f64 {
-        let newton = -h / h1;
-        let disc = 1.0 - 2.0 * h * h2 / (h1 * h1);
-        if disc > 0.0 { 2.0 * newton / (1.0 + disc.sqrt()) } else { newton }
     }
 }
 

@@ -17,7 +17,7 @@
 //! Otherwise the window is halved at one evaluation and each half tested again, a few levels
 //! deep; a stretch that none settles is left to the caller ([`range`] returns `None`).
 
-use super::crossing::parabola_step;
+use super::crossing::{halley_step, parabola_step};
 use super::piece::{Piece, PointOnPiece};
 
 /// How often a stretch may be halved before the caller takes over.
@@ -110,9 +110,7 @@ fn root_value(
     for _ in 0..60 {
         let (v, acc, jerk) = (p.v, p.acc, piece.jerk(&p));
         // The root of v + x''s + x'''s²/2 next to Newton's step (Newton's where it has none).
-        let newton = -v / acc;
-        let disc = 1.0 - 2.0 * v * jerk / (acc * acc);
-        let s = if disc > 0.0 { 2.0 * newton / (1.0 + disc.sqrt()) } else { newton };
+        let s = halley_step(v, acc, jerk);
         // The root lies within 2|s| of t once s is this small (and its step stays in the
         // window, where v is monotone); x there from the quartic Taylor polynomial, whose
         // remainder is at most M₅(2s)⁵/120 (the error of s itself enters only squared).
