@@ -58,6 +58,7 @@ fn dopri5_error_follows_its_tolerance_down_to_1e_13() {
         // About the tolerance at every tolerance (1.1–2.6 of it), and falling by most of each
         // tenfold step. Before the step length was booked as the clock makes it, the error
         // stopped at about 1.2e-11 from 1e-12 on and rose again at 1e-13 (2.7e-11).
+        eprintln!("dopri5 at {tol:e}: strobe error {err:e} (points 201-300)");
         assert!(err <= 3.0 * tol, "tol {tol:e}: error {err:e}");
         assert!(err < previous / 3.0, "tol {tol:e}: error {err:e} after {previous:e}");
         previous = err;
@@ -71,6 +72,7 @@ fn the_exact_method_is_accurate_to_round_off() {
         (error(&exact, &reference, 1), error(&exact, &reference, 201), error(&exact, &reference, 293));
     // A few ulps of |x| ≈ 10 on the orbit (the last 8 points: 8.9e-15); the transient amplifies
     // the rounding about tenfold near n = 14 (2.5e-14).
+    eprintln!("exact: strobe error {tail:e} (last 8), {orbit:e} (points 201-300), {all:e} (all 300)");
     assert!(tail <= 2e-14, "the last 8 points: {tail:e}");
     assert!(orbit <= 1e-14, "on the orbit: {orbit:e}");
     assert!(all <= 3e-14, "over all 300 periods: {all:e}");
