@@ -2,7 +2,7 @@
 //! so every labelled period is integrated), 500 transient and 1000 labelled periods, with
 //! Dormand–Prince at 1e-8, run `TASKS` times (default 8) bare (`off`), with a `SignalRecorder`
 //! (`spectra`), a `MeshForceMeter` (`force`) or both (`on`) attached and finished. Timed as a
-//! whole process (docs/performance.md):
+//! whole process (docs/performance.md, the dated log in docs/performance-history.md):
 //!
 //! ```sh
 //! cargo build --release -p gearbif-analysis --example signals_cost

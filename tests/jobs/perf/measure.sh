@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The measurements of the "Batch engine (issue #3)" section of docs/performance.md.
+# The measurements of the "Batch engine (issue #3)" section of docs/performance-history.md.
 # Run from the repository root after `cargo build --release`; needs /usr/bin/time
 # (apt-get install -y time). About five minutes on two cores.
 set -euo pipefail
