@@ -222,4 +222,25 @@ fn print_gear(g: &GearRecord, at: Option<String>) {
         "gear maps to: omega = {}, zeta = {}, eta = {}, b0 = {}, b1 = {}, stiffness.k_max = 1, stiffness.k_min = {}, stiffness.duty = {}, stiffness.period = 2π, stiffness.wheel_teeth = {}",
         m.omega, m.zeta, m.eta, m.b0, m.b1, m.k_min, m.duty, m.wheel_teeth
     );
+    let kv = s.iso.map_or("K_v (Method B) needs gear.face_width_mm".to_string(), |i| {
+        format!(
+            "K_v (Method B) = {} (c' = {} and c_γα = {} N/(mm·µm), m_red = {} kg/mm, F_t/b = {} N/mm, N_S = {}, B_p = {}, B_f = {}, B_k = {})",
+            i.kv,
+            i.single_stiffness_n_per_mm_um,
+            i.mean_stiffness_n_per_mm_um,
+            i.reduced_mass_kg_per_mm,
+            i.line_load_n_per_mm,
+            i.n_s,
+            i.b_p,
+            i.b_f,
+            i.b_k
+        )
+    });
+    println!(
+        "gear ISO 6336-1: n_E1 = {} rpm on the mean mesh stiffness (n_res = {} rpm is on k_max), N = n1/n_E1 = {}, K_A = {} (1 + F1/F0), {kv}",
+        s.resonance_speed_n_e1_rpm, s.resonance_speed_k_max_rpm, s.resonance_ratio_n, s.application_factor
+    );
+    for w in g.input.warnings() {
+        println!("warning: {w}");
+    }
 }

@@ -99,6 +99,11 @@ impl Signals {
 
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let job = load_job(&args.job)?;
+    if !args.quiet {
+        for w in job.gear.iter().flat_map(|g| g.input.warnings()) {
+            eprintln!("{}: warning: {w}", args.job.display());
+        }
+    }
     let out = args.out.clone().unwrap_or_else(|| default_out_dir(&job));
     let signals = Signals::install()?;
     let opts = RunOptions {

@@ -3,7 +3,10 @@
 //! mapping, model → gear by `GearPair::matching`), for the ideal gear, a broken tooth, noise and
 //! a speed sweep; the mapping is in the manifest, the Parquet metadata and `gearbif check`; the
 //! physical columns of a linear, never-separating pair agree with its closed-form steady
-//! response, and jobs without `[gear]` have no such columns.
+//! response (under a torque fluctuation and under a static transmission error), and jobs
+//! without `[gear]` have no such columns; the signals in m/s², µm and Hz agree with the
+//! nondimensional ones scaled by hand at each task's own speed; a quasi-static transmission
+//! error makes no dynamic force; `trace --set gear.KEY=…` maps the changed pair.
 
 mod run_support;
 use gearbif_model::{GearPair, ModelParams};
@@ -53,8 +56,7 @@ fn run(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
 /// The columns two equivalent jobs share, bit for bit: every column but the sweep axes' (named
 /// by their paths, `gear.*` or `model.*`) and the physical block of the `[gear]` job.
 fn shared(t: &Table) -> Vec<(String, Vec<Cell>)> {
-    let physical =
-        ["dte_mean_um", "dte_rms_um", "dte_pp_um", "mesh_force_mean_n", "mesh_force_max_n", "dynamic_factor"];
+    let physical = gearbif_store::PHYSICAL_COLUMNS;
     t.columns
         .iter()
         .map(|(n, _)| n.clone())
@@ -327,5 +329,201 @@ fn trace_reads_a_gear_file_as_the_model_it_maps_to() {
     let out = gearbif(&["trace", "--model", s(&bad), "--x0", "-9", "--v0", "1", "--periods", "4"]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("model.omega"), "{}", stderr(&out));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Physical units at each task's own speed, by hand: the hand pair (Z1 = 20, Z2 = 50,
+/// b_c = 10 µm) at 3000 and 6000 rpm has a mesh frequency of 1000 and 2000 Hz, Ω = 2π·that,
+/// a unit of acceleration b_c Ω² = 1e-5 Ω² m/s²: `vib_rms_m_s2 = vib_rms · 1e-5 Ω²`,
+/// `vib_peak_m_s2 = vib_crest_factor · vib_rms_m_s2`, each spectral line's `frequency_hz =
+/// order · Z1 n/60`, `pinion_order = 20 order`, `wheel_order = 50 order`, `amplitude_si` the
+/// amplitude times 10 µm (`x`, unit `um`) or 1e-5 Ω² (`acceleration`, unit `m/s^2`); the DTE's
+/// AC RMS and mean make up its RMS.
+#[test]
+fn signals_are_in_physical_units_at_each_tasks_own_speed() {
+    let dir = scratch("gear-units");
+    let pair = GEAR.replace("te_amplitude_um = 40.0", "torque_fluctuation_nm = 20.0");
+    let text = job_text("units", &pair, "\"gear.speed_rpm\" = { list = [3000.0, 6000.0] }\n");
+    let out = run(&dir, "units", &text);
+    let t = table(&[out.join("tasks.parquet")]);
+    let rel = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol * b.abs();
+    let mut scale_of = std::collections::BTreeMap::new();
+    for (i, row) in t.rows.iter().enumerate() {
+        let get = |name: &str| row[t.col(name)].clone();
+        let n = get("gear.speed_rpm").f64();
+        let mesh_hz = 20.0 * n / 60.0;
+        let big_omega = std::f64::consts::TAU * mesh_hz;
+        let accel = 10e-6 * big_omega * big_omega;
+        scale_of.insert(get("task_id").u64(), (mesh_hz, accel));
+        assert!(rel(get("mesh_frequency_hz").f64(), mesh_hz, 1e-15), "task {i}");
+        let (vib, vib_si) = (get("vib_rms").f64(), get("vib_rms_m_s2").f64());
+        assert!(rel(vib_si, vib * accel, 1e-13), "task {i} at {n} rpm: {vib_si} against {vib} × {accel}");
+        let peak = get("vib_peak_m_s2").f64();
+        assert!(rel(peak, get("vib_crest_factor").f64() * vib_si, 1e-13), "task {i}");
+        let (mean, rms, ac) = (get("dte_mean_um").f64(), get("dte_rms_um").f64(), get("dte_ac_rms_um").f64());
+        assert!(rel(ac * ac + mean * mean, rms * rms, 1e-9), "task {i}: {ac}² + {mean}² against {rms}²");
+        assert!(ac > 0.0 && ac < rms);
+        assert_eq!(get("mesh_force_peak_factor"), get("dynamic_factor"));
+        // K_A = 1 + 20/50.
+        assert_eq!(get("application_factor").f64(), 1.4);
+        assert!(rel(get("mesh_force_peak_over_ka").f64(), get("dynamic_factor").f64() / 1.4, 1e-15));
+        assert_eq!(get("kv_iso_b"), Cell::Null, "no face width, no K_v");
+    }
+    // The unit of acceleration grows with the speed squared: 4× from 3000 to 6000 rpm.
+    let first = |n: f64| t.rows.iter().find(|r| r[t.col("gear.speed_rpm")].f64() == n).unwrap().clone();
+    let (slow, fast) = (first(3000.0), first(6000.0));
+    let ratio = |name: &str| fast[t.col(name)].f64() / slow[t.col(name)].f64();
+    assert!(rel(ratio("vib_rms_m_s2") / ratio("vib_rms"), 4.0, 1e-12));
+
+    let sp = table(&[out.join("spectra.parquet")]);
+    let names: Vec<&str> = sp.columns.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "task_id",
+            "signal",
+            "order",
+            "amplitude",
+            "frequency_hz",
+            "pinion_order",
+            "wheel_order",
+            "amplitude_si",
+            "unit"
+        ]
+    );
+    assert!(sp.rows.len() > 100);
+    for row in &sp.rows {
+        let get = |name: &str| row[sp.col(name)].clone();
+        let (mesh_hz, accel) = scale_of[&get("task_id").u64()];
+        let (order, amp) = (get("order").f64(), get("amplitude").f64());
+        assert!(rel(get("frequency_hz").f64(), order * mesh_hz, 1e-15) || order == 0.0);
+        assert_eq!(get("pinion_order").f64(), order * 20.0);
+        assert_eq!(get("wheel_order").f64(), order * 50.0);
+        let (unit, scale) = match get("signal").str() {
+            "x" => ("um", 10.0),
+            _ => ("m/s^2", accel),
+        };
+        assert_eq!(get("unit").str(), unit);
+        assert!(rel(get("amplitude_si").f64(), amp * scale, 1e-13) || amp == 0.0, "{row:?}");
+    }
+    // The DC line of x is the mean deflection: b_c × the signed mean.
+    let x_dc =
+        sp.rows.iter().find(|r| r[sp.col("signal")].str() == "x" && r[sp.col("order")].f64() == 0.0).unwrap();
+    assert!(rel(x_dc[sp.col("amplitude_si")].f64(), 10.0 * x_dc[sp.col("amplitude")].f64(), 1e-15));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The hand pair with k_min = k_max (a constant stiffness) and a static transmission error.
+fn linear_pair(speed_rpm: f64, fluctuation: &str) -> String {
+    GEAR.replace("speed_rpm = 9000.0", &format!("speed_rpm = {speed_rpm:?}"))
+        .replace("k_min_n_per_m = 1e8", "k_min_n_per_m = 2e8")
+        .replace("te_amplitude_um = 40.0", fluctuation)
+}
+
+fn linear_job(name: &str, pair: &str) -> String {
+    format!(
+        "name = \"{name}\"\n{pair}[integrator]\nmethod = \"exact\"\n[run]\ntransient = 200\nrecord = 10\n[analysis]\nlabel_periods = 50\nwindow = 25\nspectra = false\n[sweep]\ninitial = {{ list = [[1.0, 0.0]] }}\n"
+    )
+}
+
+/// A static transmission error `e_a cos(Ωt)` is a displacement: in the deflection `Y = X − e`
+/// its forcing is `m_e Ω² e_a`, `B1 = ω² e_a / b_c`. A constant-stiffness pair that never
+/// separates is then `y = 1 + A cos(τ − φ)`, `A = ω² (e_a/b_c) / √((1 − ω²)² + (2ζω)²)`: by
+/// hand `dte_mean = b_c`, `dte_rms = b_c √(1 + A²/2)`, `dte_ac_rms = b_c A/√2`, `dte_pp =
+/// 2 A b_c`, `mesh_force_max = F0 (1 + A)`, to 1e-9 with the exact method. At 3000 rpm the hand
+/// pair has ω = π/10; 40 µm of TE gives A = 0.42.
+#[test]
+fn a_never_separating_pair_under_a_static_te_is_its_closed_form() {
+    let dir = scratch("gear-static-te");
+    let out = run(&dir, "te", &linear_job("te", &linear_pair(3000.0, "static_te_um = 40.0")));
+    let t = table(&[out.join("tasks.parquet")]);
+    let (omega, zeta) = (std::f64::consts::PI / 10.0, 0.08);
+    let b1 = omega * omega * 4.0;
+    let a = b1 / ((1.0 - omega * omega).powi(2) + (2.0 * zeta * omega).powi(2)).sqrt();
+    assert!(a < 1.0 && a > 0.3, "the teeth never separate: A = {a}");
+    let (b_c, f0) = (10.0, 2000.0);
+    assert_eq!(t.column("regime")[0].str(), "no-impact");
+    for (col, v) in [
+        ("dte_mean_um", b_c),
+        ("dte_rms_um", b_c * (1.0 + a * a / 2.0).sqrt()),
+        ("dte_ac_rms_um", b_c * a / 2f64.sqrt()),
+        ("dte_pp_um", 2.0 * a * b_c),
+        ("mesh_force_mean_n", f0),
+        ("mesh_force_max_n", f0 * (1.0 + a)),
+        ("mesh_force_peak_factor", 1.0 + a),
+        ("application_factor", 1.0),
+    ] {
+        let got = t.column(col)[0].f64();
+        assert!((got - v).abs() <= 1e-9 * v, "{col}: {got} against the closed form {v}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// At 1 % of the resonance speed a static TE is quasi-static and makes no dynamic force: the
+/// constant-stiffness pair's peak factor stays within 1.02 under 40 µm of TE (four static
+/// deflections), where the legacy `te_amplitude_um`, a force at every speed, gives 1 + 4; and
+/// the shipped pair (`jobs/gear-pair-speed.toml`) at 1 % of its n_res has the same largest mesh
+/// force, to 1 %, with and without 10 µm of TE.
+#[test]
+fn a_quasi_static_transmission_error_makes_no_dynamic_force() {
+    let dir = scratch("gear-quasi-static");
+    // The hand pair's n_res = 60 ω_n / (2π Z1) = 60·2e4 / (40π) = 9549.3 rpm.
+    let slow = 0.01 * 60.0 * 2e4 / (std::f64::consts::TAU * 20.0);
+    let peak = |name: &str, pair: &str| {
+        let out = run(&dir, name, &linear_job(name, pair));
+        let t = table(&[out.join("tasks.parquet")]);
+        t.column("mesh_force_peak_factor")[0].f64()
+    };
+    let te = peak("te", &linear_pair(slow, "static_te_um = 40.0"));
+    assert!((1.0..=1.02).contains(&te), "peak factor {te} under a quasi-static TE");
+    let legacy = peak("legacy", &linear_pair(slow, "te_amplitude_um = 40.0"));
+    assert!((legacy - 5.0).abs() < 0.01, "the legacy force TE: {legacy}");
+
+    let shipped =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("jobs/gear-pair-speed.toml"))
+            .unwrap();
+    let gear = &shipped[shipped.find("[gear]").unwrap()..shipped.find("[integrator]").unwrap()];
+    let n_res = 5682.0;
+    let job = |name: &str, extra: &str| {
+        format!(
+            "name = \"{name}\"\n{gear}speed_rpm = {:?}\n{extra}\n[integrator]\nmethod = \"exact\"\n[run]\ntransient = 100\nrecord = 10\n[analysis]\nlabel_periods = 60\nwindow = 30\nspectra = false\n[sweep]\ninitial = {{ list = [[1.0, 0.0]] }}\n",
+            0.01 * n_res
+        )
+    };
+    let force = |name: &str, extra: &str| {
+        let out = run(&dir, name, &job(name, extra));
+        table(&[out.join("tasks.parquet")]).column("mesh_force_max_n")[0].f64()
+    };
+    let (plain, with_te) = (force("shipped", ""), force("shipped-te", "static_te_um = 10.0"));
+    assert!((with_te / plain - 1.0).abs() <= 0.01, "{with_te} N with the TE, {plain} N without");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `trace --model JOB --set gear.speed_rpm=…`: the pair at that speed, the strobe points those
+/// of the same file with the speed written in; a gear key without a `[gear]` file is exit 2.
+#[test]
+fn trace_sets_a_gear_key_before_the_pair_is_mapped() {
+    let dir = scratch("gear-trace-set");
+    let no_speed = GEAR.replace("speed_rpm = 9000.0\n", "");
+    let file = dir.join("sweep.toml");
+    std::fs::write(&file, format!("{no_speed}[sweep]\n\"gear.speed_rpm\" = {{ list = [6000.0, 7000.0] }}\n"))
+        .unwrap();
+    let fixed = dir.join("fixed.toml");
+    std::fs::write(&fixed, GEAR.replace("speed_rpm = 9000.0", "speed_rpm = 7000.0")).unwrap();
+    let tail = |args: &[&str]| {
+        let mut all = vec!["trace"];
+        all.extend(args);
+        all.extend(["--x0", "-9", "--v0", "1", "--periods", "30"]);
+        let out = gearbif(&all);
+        ok(&out);
+        let v: serde_json::Value = serde_json::from_str(String::from_utf8_lossy(&out.stdout).trim()).unwrap();
+        v["strobe_tail"].clone()
+    };
+    let set = tail(&["--model", s(&file), "--set", "gear.speed_rpm=7000"]);
+    assert_eq!(set, tail(&["--model", s(&fixed)]));
+    assert_ne!(set, tail(&["--model", s(&file), "--set", "gear.speed_rpm=6000"]));
+    let out = gearbif(&["trace", "--set", "gear.speed_rpm=7000", "--x0", "0", "--v0", "0", "--periods", "2"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("gear.speed_rpm"), "{}", stderr(&out));
     let _ = std::fs::remove_dir_all(&dir);
 }

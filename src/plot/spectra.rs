@@ -1,11 +1,13 @@
 //! The figures of a job that records spectra (SPEC §12):
 //!
 //! - `waterfall`: for a sweep of one model axis, the order spectrum of the acceleration of every
-//!   task of realization 0 against the swept parameter, one panel per initial condition. Each
-//!   stored line (`spectra.parquet`, orders above 0) is a cell at its order and sweep point,
-//!   coloured by its amplitude in dB below the figure's largest line; lines more than
-//!   [`FLOOR_DB`] below it are left white. Weaker lines are drawn first, so where cells touch
-//!   the stronger one shows.
+//!   task of realization 0 against the swept parameter, one panel per initial condition and,
+//!   for a follow job, per direction (the run-up and the run-down side by side, so hysteresis
+//!   shows). Each stored line (`spectra.parquet`, orders above 0) is a cell at its order and
+//!   sweep point, coloured by its amplitude in dB: for a `[gear]` job in dB re 1 m/s² of the
+//!   physical amplitude at the task's own speed (`amplitude_si`), otherwise in dB below the
+//!   figure's largest line; lines more than [`FLOOR_DB`] below the largest are left white.
+//!   Weaker lines are drawn first, so where cells touch the stronger one shows.
 //! - `indicators`: each fault indicator (`vib_rms`, `vib_crest_factor`, `vib_kurtosis`, `fm0`,
 //!   `fm4`) against the `x_axis` parameter: per case (a point of the other axes and an initial
 //!   condition) the median over its realizations as a line and the 10–90 % band
@@ -50,10 +52,12 @@ pub fn db_colour(db: f64) -> RGBColor {
     viridis(1.0 + db / FLOOR_DB)
 }
 
-/// The lines `(order, amplitude)` of `signal` of the tasks `want` accepts, orders above 0.
+/// The lines `(order, amplitude)` of `signal` of the tasks `want` accepts, orders above 0: the
+/// physical amplitude (`amplitude_si`) where the file has one and `physical` asks for it.
 fn lines(
     run: &RunData,
     signal: &str,
+    physical: bool,
     want: impl Fn(u64) -> bool,
 ) -> anyhow::Result<BTreeMap<u64, Vec<(f64, f64)>>> {
     let path = run.dir.join("spectra.parquet");
@@ -66,7 +70,11 @@ fn lines(
         let ids = column::<UInt64Array>(&batch, "task_id", &path)?;
         let sig = column::<StringArray>(&batch, "signal", &path)?;
         let order = column::<Float64Array>(&batch, "order", &path)?;
-        let amp = column::<Float64Array>(&batch, "amplitude", &path)?;
+        let amp = if physical {
+            column::<Float64Array>(&batch, "amplitude_si", &path)?
+        } else {
+            column::<Float64Array>(&batch, "amplitude", &path)?
+        };
         for i in 0..batch.num_rows() {
             let id = ids.value(i);
             if id >= run.tasks.len() {
@@ -101,12 +109,21 @@ pub fn waterfall(run: &RunData, path: &Path) -> anyhow::Result<()> {
         .iter()
         .position(|a| a.spec.len() >= 2)
         .ok_or_else(|| anyhow!("the waterfall needs a model axis of more than one value"))?;
-    let k = run.initial_count();
+    // A panel per initial condition, and per direction of a follow job (up first).
+    let both = job.sweep.follow.as_ref().is_some_and(|f| f.direction == gearbif_sweep::Direction::Both);
+    let directions: u64 = if both { 2 } else { 1 };
+    let down =
+        |id: u64| run.tasks.task(id).link.is_some_and(|l| l.direction == gearbif_sweep::Direction::Down);
+    let panel_of = |id: u64| run.initial_index(id) * directions + (directions == 2 && down(id)) as u64;
+    let k = run.initial_count() * directions;
     let panel_count = k.min(job.plot.max_panels as u64) as usize;
-    let want =
-        |id: u64| run.tasks.task(id).realization == 0 && (run.initial_index(id) as usize) < panel_count;
-    let by_task = lines(run, "acceleration", want)?;
-    let top = by_task.values().flatten().map(|l| l.1).fold(0.0f64, f64::max);
+    let want = |id: u64| run.tasks.task(id).realization == 0 && (panel_of(id) as usize) < panel_count;
+    // A [gear] job's lines in m/s² at each task's own speed, in dB re 1 m/s².
+    let physical = job.gear.is_some();
+    let by_task = lines(run, "acceleration", physical, want)?;
+    let top = by_task.values().flatten().map(|l| l.1.abs()).fold(0.0f64, f64::max);
+    let reference = if physical { 1.0 } else { top };
+    let top_db = 20.0 * (top / reference).log10();
     let max_order = job.analysis.spectrum_max_order;
     let z = job.model.stiffness.wheel_teeth as f64;
     let xs = axes[ax].spec.values();
@@ -117,36 +134,54 @@ pub fn waterfall(run: &RunData, path: &Path) -> anyhow::Result<()> {
     // A line's cell is 1/Z of the mesh order high, but at least a pixel or two of the panel.
     let half = (0.5 / z).max(max_order / 400.0);
     let mut cells: Vec<Vec<(f64, f64, f64, f64)>> = vec![Vec::new(); panel_count];
+    let caption_of = |id: u64| {
+        let t = run.tasks.task(id);
+        let c = initial_caption(t.x0, t.v0);
+        match directions {
+            2 if down(id) => format!("{c}, run-down"),
+            2 => format!("{c}, run-up"),
+            _ => c,
+        }
+    };
     let mut captions = vec![String::new(); panel_count];
     for (&id, ls) in &by_task {
         let t = run.tasks.task(id);
-        let s = run.initial_index(id) as usize;
-        captions[s] = initial_caption(t.x0, t.v0);
+        let s = panel_of(id) as usize;
+        captions[s] = caption_of(id);
         let x = run.tasks.point_values(t.point)[ax];
         let i = sorted.partition_point(|&v| v < x);
         for &(order, a) in ls {
-            let db = 20.0 * (a.abs() / top).log10();
-            if db >= -FLOOR_DB {
+            let db = 20.0 * (a.abs() / reference).log10();
+            if db >= top_db - FLOOR_DB {
                 cells[s].push((xe[i], xe[i + 1], order, db));
             }
         }
     }
     for s in 0..panel_count {
         if captions[s].is_empty() {
-            let t = run.tasks.task(run.tasks.id_at(0, s as u64, 0));
+            let t = run.tasks.task(run.tasks.id_at(0, s as u64 / directions, 0));
             captions[s] = initial_caption(t.x0, t.v0);
         }
         cells[s].sort_by(|a, b| a.3.total_cmp(&b.3));
     }
     let sym = symbol(&axes[ax].path);
-    let title = format!(
-        "{}: order spectrum of the acceleration x'' against {sym}, dB below the largest line ({})",
-        job.name,
-        num(top)
-    );
+    let title = if physical {
+        format!(
+            "{}: order spectrum of the acceleration against {sym}, dB re 1 m/s² at each speed (largest {} m/s²)",
+            job.name,
+            num(top)
+        )
+    } else {
+        format!(
+            "{}: order spectrum of the acceleration x'' against {sym}, dB below the largest line ({})",
+            job.name,
+            num(top)
+        )
+    };
+    let steps: Vec<f64> = (0..=8).map(|i| top_db - (i as f64) * FLOOR_DB / 8.0).collect();
     let legend = [LegendGroup {
-        heading: Some("amplitude, dB".into()),
-        entries: (0..=8).map(|i| -(i as f64) * FLOOR_DB / 8.0).map(|db| (db_colour(db), num(db))).collect(),
+        heading: Some(if physical { "dB re 1 m/s²".into() } else { "amplitude, dB".into() }),
+        entries: steps.iter().map(|&db| (db_colour(db - top_db), num(db))).collect(),
     }];
     let (xr, yr) = (xe[0]..xe[xe.len() - 1], 0.0..max_order + half);
     figure(run, path, &title, |area| {
@@ -155,7 +190,7 @@ pub fn waterfall(run: &RunData, path: &Path) -> anyhow::Result<()> {
             let mut chart = chart(a, caption, xr.clone(), yr.clone(), &sym, "order of the mesh frequency")?;
             chart
                 .draw_series(cs.iter().map(|&(x0, x1, o, db)| {
-                    Rectangle::new([(x0, o - half), (x1, o + half)], db_colour(db).filled())
+                    Rectangle::new([(x0, o - half), (x1, o + half)], db_colour(db - top_db).filled())
                 }))
                 .map_err(de)?;
             if cs.is_empty() {

@@ -30,6 +30,18 @@ fn plausible_scales() -> GearPair {
     }
 }
 
+trait EquivalentMass {
+    fn map_mass(&self) -> f64;
+}
+
+impl EquivalentMass for GearPair {
+    /// `1 / (r1²/I1 + r2²/I2)` of a pair given by its inertias.
+    fn map_mass(&self) -> f64 {
+        let (r1, r2) = (self.pinion_base_radius_m.unwrap(), self.wheel_base_radius_m.unwrap());
+        1.0 / (r1 * r1 / self.pinion_inertia_kg_m2.unwrap() + r2 * r2 / self.wheel_inertia_kg_m2.unwrap())
+    }
+}
+
 fn bits(p: &ModelParams) -> Vec<u64> {
     let s = &p.stiffness;
     [p.omega, p.zeta, p.b0, p.b1, p.eta, p.theta, s.period, s.duty, s.k_max, s.k_min, s.phase]
@@ -154,6 +166,12 @@ fn model_to_gear_to_model_is_exact_or_within_one_ulp() {
             scales.faults_on = FaultyMember::Pinion;
             scales.wheel_teeth = Some(97);
         }
+        // The faulty member's teeth come from the model, so the base radii (which must be in
+        // the ratio of the teeth) give way to the same equivalent mass.
+        let m_e = scales.map_mass();
+        (scales.pinion_inertia_kg_m2, scales.wheel_inertia_kg_m2, scales.wheel_base_radius_m) =
+            (None, None, None);
+        scales.mass_kg = Some(m_e);
         let pair = scales.matching(&m).unwrap();
         let back = pair.map().unwrap().apply(&m);
         let s = (&m.stiffness, &back.stiffness);

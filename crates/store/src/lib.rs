@@ -48,11 +48,11 @@ pub use feature_table::{
 };
 pub use hysteresis_table::{HysteresisRow, HysteresisRows};
 pub use indicator_columns::{IndicatorCells, indicator_column_names};
-pub use physical_columns::{PHYSICAL_COLUMNS, PhysicalCells};
+pub use physical_columns::{PHYSICAL_COLUMNS, PHYSICAL_MEASURED, PhysicalCells};
 pub use read::{BatchIter, ParquetSource};
 pub use reconcile_table::{EventSide, ReconcileRow, ReconcileRows};
 pub use response_columns::{ResponseCells, blank_rows, response_column_names};
 pub use sink::{ParquetSink, StoreError, partial_target, temporary_path};
-pub use spectra_table::SpectraRows;
+pub use spectra_table::{PhysicalLine, SpectraRows};
 pub use tables::{SeriesRows, StrobeRows};
 pub use task_table::{TaskBlocks, TaskRow, TaskRows, TaskStart};

@@ -1,21 +1,47 @@
 //! Rows of `spectra.parquet` (SPEC §12): one row per (task, signal, line) of the order spectra
-//! of a task's transmission error and acceleration.
+//! of a task's transmission error and acceleration; a `[gear]` job's rows add the line in the
+//! pair's units.
 
 use arrow_array::builder::{ArrayBuilder, Float64Builder, StringBuilder, UInt64Builder};
 use arrow_array::{ArrayRef, RecordBatch};
 use arrow_schema::{DataType, Field, Schema, SchemaRef};
 use std::sync::Arc;
 
+/// A line in a pair's units: its frequency, its orders of the two shafts, its amplitude in
+/// µm (`x`) or m/s² (`acceleration`) at the task's own speed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhysicalLine {
+    pub frequency_hz: f64,
+    /// Multiples of the pinion's rotation frequency (`Z1` per mesh order).
+    pub pinion_order: f64,
+    /// Multiples of the wheel's rotation frequency (`Z2` per mesh order).
+    pub wheel_order: f64,
+    pub amplitude_si: f64,
+}
+
+/// The physical columns' buffers.
+#[derive(Debug)]
+struct PhysicalBuilders {
+    frequency_hz: Float64Builder,
+    pinion_order: Float64Builder,
+    wheel_order: Float64Builder,
+    amplitude_si: Float64Builder,
+    unit: StringBuilder,
+}
+
 /// Column buffers of `spectra.parquet`: `task_id` (u64), `signal` (string: `x` or
 /// `acceleration`), `order` (f64, in multiples of the mesh frequency), `amplitude` (f64: the
-/// signed mean at order 0, the one-sided peak amplitude elsewhere; `docs/analysis.md`).
-/// (Parquet's dictionary encoding stores `signal`'s two values once per page.)
+/// signed mean at order 0, the one-sided peak amplitude elsewhere; `docs/analysis.md`); for a
+/// `[gear]` job ([`SpectraRows::with_physical`]) then `frequency_hz`, `pinion_order`,
+/// `wheel_order`, `amplitude_si` and `unit` (`um` for `x`, `m/s^2` for `acceleration`).
+/// (Parquet's dictionary encoding stores `signal`'s and `unit`'s two values once per page.)
 #[derive(Debug)]
 pub struct SpectraRows {
     task_id: UInt64Builder,
     signal: StringBuilder,
     order: Float64Builder,
     amplitude: Float64Builder,
+    physical: Option<PhysicalBuilders>,
 }
 
 impl Default for SpectraRows {
@@ -25,28 +51,90 @@ impl Default for SpectraRows {
             signal: StringBuilder::new(),
             order: Float64Builder::new(),
             amplitude: Float64Builder::new(),
+            physical: None,
         }
     }
 }
 
 impl SpectraRows {
+    /// Rows with the physical columns of a `[gear]` job.
+    pub fn with_physical() -> Self {
+        SpectraRows {
+            physical: Some(PhysicalBuilders {
+                frequency_hz: Float64Builder::new(),
+                pinion_order: Float64Builder::new(),
+                wheel_order: Float64Builder::new(),
+                amplitude_si: Float64Builder::new(),
+                unit: StringBuilder::new(),
+            }),
+            ..SpectraRows::default()
+        }
+    }
+
+    /// The schema without the physical columns.
     pub fn schema() -> SchemaRef {
-        Arc::new(Schema::new(vec![
+        Self::schema_with(false)
+    }
+
+    /// The schema, with the physical columns if `physical`.
+    pub fn schema_with(physical: bool) -> SchemaRef {
+        let mut fields = vec![
             Field::new("task_id", DataType::UInt64, false),
             Field::new("signal", DataType::Utf8, false),
             Field::new("order", DataType::Float64, false),
             Field::new("amplitude", DataType::Float64, false),
-        ]))
+        ];
+        if physical {
+            fields.extend([
+                Field::new("frequency_hz", DataType::Float64, false),
+                Field::new("pinion_order", DataType::Float64, false),
+                Field::new("wheel_order", DataType::Float64, false),
+                Field::new("amplitude_si", DataType::Float64, false),
+                Field::new("unit", DataType::Utf8, false),
+            ]);
+        }
+        Arc::new(Schema::new(fields))
     }
 
-    /// The lines `(order, amplitude)` of one signal of one task, in order.
+    /// This buffer's schema.
+    pub fn own_schema(&self) -> SchemaRef {
+        Self::schema_with(self.physical.is_some())
+    }
+
+    /// The lines `(order, amplitude)` of one signal of one task, in order (rows without the
+    /// physical columns).
     pub fn push_lines(&mut self, task_id: u64, signal: &str, lines: impl IntoIterator<Item = (f64, f64)>) {
+        assert!(self.physical.is_none(), "rows with the physical columns take push_physical_lines");
         for (order, amplitude) in lines {
-            self.task_id.append_value(task_id);
-            self.signal.append_value(signal);
-            self.order.append_value(order);
-            self.amplitude.append_value(amplitude);
+            self.push_line(task_id, signal, order, amplitude);
         }
+    }
+
+    /// The lines `(order, amplitude, physical)` of one signal of one task, its amplitudes in
+    /// `unit` (rows made by [`SpectraRows::with_physical`]).
+    pub fn push_physical_lines(
+        &mut self,
+        task_id: u64,
+        signal: &str,
+        unit: &str,
+        lines: impl IntoIterator<Item = (f64, f64, PhysicalLine)>,
+    ) {
+        for (order, amplitude, p) in lines {
+            self.push_line(task_id, signal, order, amplitude);
+            let b = self.physical.as_mut().expect("rows made by SpectraRows::with_physical");
+            b.frequency_hz.append_value(p.frequency_hz);
+            b.pinion_order.append_value(p.pinion_order);
+            b.wheel_order.append_value(p.wheel_order);
+            b.amplitude_si.append_value(p.amplitude_si);
+            b.unit.append_value(unit);
+        }
+    }
+
+    fn push_line(&mut self, task_id: u64, signal: &str, order: f64, amplitude: f64) {
+        self.task_id.append_value(task_id);
+        self.signal.append_value(signal);
+        self.order.append_value(order);
+        self.amplitude.append_value(amplitude);
     }
 
     pub fn len(&self) -> usize {
@@ -59,13 +147,22 @@ impl SpectraRows {
 
     /// The rows as a record batch, leaving the buffer empty.
     pub fn take_batch(&mut self) -> RecordBatch {
-        let cols: Vec<ArrayRef> = vec![
+        let mut cols: Vec<ArrayRef> = vec![
             Arc::new(self.task_id.finish()),
             Arc::new(self.signal.finish()),
             Arc::new(self.order.finish()),
             Arc::new(self.amplitude.finish()),
         ];
-        RecordBatch::try_new(Self::schema(), cols).expect("columns match the schema")
+        if let Some(b) = &mut self.physical {
+            cols.extend::<[ArrayRef; 5]>([
+                Arc::new(b.frequency_hz.finish()),
+                Arc::new(b.pinion_order.finish()),
+                Arc::new(b.wheel_order.finish()),
+                Arc::new(b.amplitude_si.finish()),
+                Arc::new(b.unit.finish()),
+            ]);
+        }
+        RecordBatch::try_new(self.own_schema(), cols).expect("columns match the schema")
     }
 }
 

@@ -349,7 +349,15 @@ fn check_spectra(r: &Reader<'_>, job: &Job) -> Result<(), JobError> {
     }
     let at = ["analysis", "spectra"];
     let axis_moves = |p: &str| job.sweep.axes.iter().any(|x| x.path == p);
-    if axis_moves("model.stiffness.period") || axis_moves("model.stiffness.wheel_teeth") {
+    // A [gear] job's faulty member's teeth are the model's wheel_teeth.
+    let faulty_teeth_axis = match job.gear.as_ref().map(|g| g.input.faults_on) {
+        Some(gearbif_model::gear_pair::FaultyMember::Pinion) => "gear.pinion_teeth",
+        _ => "gear.wheel_teeth",
+    };
+    if axis_moves("model.stiffness.period")
+        || axis_moves("model.stiffness.wheel_teeth")
+        || axis_moves(faulty_teeth_axis)
+    {
         return Err(r.error(
             &at,
             "needs one wheel revolution for the whole sweep: the mesh period and the wheel's teeth cannot be sweep axes",

@@ -15,6 +15,7 @@
 
 use super::mapping::{
     contact_ratio_of, equivalent_mass, length_scale_um, natural_frequency, resonance_speed_rpm,
+    with_static_te,
 };
 use super::{FaultyMember, GearPair};
 use crate::params::{ModelParams, ParamError};
@@ -66,9 +67,13 @@ impl GearPair {
         out.contact_ratio = Some(1.5);
         out.damping_ratio = Some(0.0);
         out.backlash_um = Some(1.0);
+        // The form of the fluctuation that takes B1: the torque, else the legacy force TE, else
+        // (a pair with only `static_te_um`) the static TE; a static TE beside another form is
+        // kept as given and the other form takes the rest of B1.
         let torque_form = self.torque_fluctuation_nm.is_some();
+        let static_only = !torque_form && self.te_amplitude_um.is_none() && self.static_te_um.is_some();
         (out.torque_fluctuation_nm, out.te_amplitude_um) =
-            if torque_form { (Some(0.0), None) } else { (None, Some(0.0)) };
+            if torque_form || static_only { (Some(0.0), None) } else { (None, Some(0.0)) };
         let p = out.validate()?;
 
         let omega_n = natural_frequency(p.k_max, equivalent_mass(p.mass, p.r1));
@@ -80,10 +85,17 @@ impl GearPair {
         out.damping_ratio = Some(model.zeta);
         let b_c_um = length_scale_um(p.torque, p.r1, p.k_max);
         out.backlash_um = Some(model.eta * b_c_um);
+        if static_only {
+            // B1 = ω² e_a / b_c.
+            out.torque_fluctuation_nm = None;
+            out.static_te_um = Some(model.b1 / (model.omega * model.omega) * b_c_um);
+            return Ok(out);
+        }
+        let rest = model.b1 - with_static_te(0.0, model.omega, p.static_te_um, b_c_um);
         if torque_form {
-            out.torque_fluctuation_nm = Some(model.b1 * p.torque);
+            out.torque_fluctuation_nm = Some(rest * p.torque);
         } else {
-            out.te_amplitude_um = Some(model.b1 * b_c_um);
+            out.te_amplitude_um = Some(rest * b_c_um);
         }
         Ok(out)
     }

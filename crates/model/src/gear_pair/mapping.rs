@@ -2,7 +2,8 @@
 //! turn them back into SI. Each formula is one small function; the inverse (`inverse.rs`) uses
 //! the scales' own, and undoes each division of a free value by one multiplication.
 
-use super::{FaultyMember, Fluctuation, Mass, Valid};
+use super::iso::KvMethodB;
+use super::{FaultyMember, Fluctuation, IsoInput, Mass, Valid};
 use crate::params::ModelParams;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
@@ -39,6 +40,53 @@ pub struct PairScales {
     pub acceleration_scale_m_s2: f64,
     /// The teeth of the member that carries the faults: the model's `wheel_teeth`.
     pub faulty_teeth: u32,
+    /// ISO 6336-1's resonance speed `n_E1` (Formula (6)), rpm: on the mean mesh stiffness
+    /// `c_γα` (`mean_stiffness_n_per_m`), where `resonance_speed_rpm` is on `k_max`.
+    #[serde(default)]
+    pub resonance_speed_n_e1_rpm: f64,
+    /// `resonance_speed_rpm` under the name that says which stiffness it is on.
+    #[serde(default)]
+    pub resonance_speed_k_max_rpm: f64,
+    /// `Z1`, `Z2`: a spectrum's mesh order `q` is order `q Z1` of the pinion and `q Z2` of the
+    /// wheel.
+    #[serde(default)]
+    pub pinion_teeth: u32,
+    #[serde(default)]
+    pub wheel_teeth: u32,
+    /// ISO's resonance ratio `N = n1 / n_E1` at this speed.
+    #[serde(default)]
+    pub resonance_ratio_n: f64,
+    /// `K_A = 1 + F1/F0`: the external load's peak over its mean, from the load fluctuation
+    /// (`torque_fluctuation_nm`, or the legacy `te_amplitude_um`'s force); a `static_te_um` is
+    /// an internal excitation and is not in it.
+    #[serde(default)]
+    pub application_factor: f64,
+    /// ISO 6336-1's Method B at this speed, where the pair gives its face width.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iso: Option<IsoScales>,
+}
+
+/// ISO 6336-1's Method B for the pair at one speed (`docs/model.md`, "ISO 6336-1 beside the
+/// model").
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct IsoScales {
+    /// `c′ = k_min / b`, N/(mm·µm).
+    pub single_stiffness_n_per_mm_um: f64,
+    /// `c_γα = mean stiffness / b`, N/(mm·µm).
+    pub mean_stiffness_n_per_mm_um: f64,
+    /// `m_red = m_e / b`, kg/mm.
+    pub reduced_mass_kg_per_mm: f64,
+    /// `F_t / b`, N/mm.
+    pub line_load_n_per_mm: f64,
+    /// The lower limit `N_S` of the main resonance range.
+    pub n_s: f64,
+    /// `B_p`, `B_f`, `B_k`.
+    pub b_p: f64,
+    pub b_f: f64,
+    pub b_k: f64,
+    /// `K_v` by Method B at this speed (the formula's value: ISO's floor at 1 and cap at 2 are
+    /// rating rules left to the reader).
+    pub kv: f64,
 }
 
 /// A pair mapped to the model: the parameters it determines (on the paper's defaults for the
@@ -60,11 +108,13 @@ impl GearMapping {
         let duty = duty_of(p.contact_ratio);
         let z = faulty_teeth(p.faults_on, p.z_pinion, p.z_wheel);
         let resonance_rpm = resonance_speed_rpm(omega_n, p.z_pinion);
+        let omega = ratio(p.speed_rpm, resonance_rpm);
+        let external = b1_of(p.fluctuation, p.torque, b_c_um);
         let mut params = ModelParams {
-            omega: ratio(p.speed_rpm, resonance_rpm),
+            omega,
             zeta: p.zeta,
             b0: 1.0,
-            b1: b1_of(p.fluctuation, p.torque, b_c_um),
+            b1: with_static_te(external, omega, p.static_te_um, b_c_um),
             eta: ratio(p.backlash_um, b_c_um),
             ..ModelParams::default()
         };
@@ -75,10 +125,13 @@ impl GearMapping {
         s.k_min = ratio(p.k_min, p.k_max);
         s.wheel_teeth = z;
         let big_omega = TAU * mesh_hz;
+        let mean_stiffness = duty * p.k_max + (1.0 - duty) * p.k_min;
+        let n_e1 = resonance_speed_rpm(natural_frequency(mean_stiffness, m_e), p.z_pinion);
+        let application_factor = 1.0 + external;
         let scales = PairScales {
             equivalent_mass_kg: m_e,
             stiffness_scale_n_per_m: p.k_max,
-            mean_stiffness_n_per_m: duty * p.k_max + (1.0 - duty) * p.k_min,
+            mean_stiffness_n_per_m: mean_stiffness,
             natural_frequency_hz: omega_n / TAU,
             mesh_frequency_hz: mesh_hz,
             pinion_speed_rpm: p.speed_rpm,
@@ -89,6 +142,13 @@ impl GearMapping {
             time_scale_s: 1.0 / big_omega,
             acceleration_scale_m_s2: b_c_um * 1e-6 * big_omega * big_omega,
             faulty_teeth: z,
+            resonance_speed_n_e1_rpm: n_e1,
+            resonance_speed_k_max_rpm: resonance_rpm,
+            pinion_teeth: p.z_pinion,
+            wheel_teeth: p.z_wheel,
+            resonance_ratio_n: p.speed_rpm / n_e1,
+            application_factor,
+            iso: iso_scales(p, m_e, mean_stiffness, application_factor),
         };
         GearMapping { params, scales }
     }
@@ -148,6 +208,45 @@ fn b1_of(f: Fluctuation, torque: f64, b_c_um: f64) -> f64 {
         Fluctuation::Torque(t) => ratio(t, torque),
         Fluctuation::TransmissionError(e) => ratio(e, b_c_um),
     }
+}
+
+/// `B1` with a static transmission error `e_a` (µm) added as the inertial forcing of the
+/// deflection frame: in `Y = X − e` the mesh force is `k g(Y)` and `m_e e''` moves to the right
+/// side, `m_e Ω² e_a cos(Ωt + Θ)`, which is `ω² e_a / b_c` in units of `F0`. (The damping acts
+/// on the mesh deflection's rate `Y'`, so `e` adds no damping force.) No TE, no change.
+pub(super) fn with_static_te(external: f64, omega: f64, te_um: f64, b_c_um: f64) -> f64 {
+    if te_um == 0.0 { external } else { external + omega * omega * ratio(te_um, b_c_um) }
+}
+
+/// ISO 6336-1's Method B with the model's stiffness and mass, where the face width is given.
+fn iso_scales(p: &Valid, m_e: f64, mean_stiffness: f64, application_factor: f64) -> Option<IsoScales> {
+    let IsoInput { face_width_mm, pitch_deviation_um, profile_deviation_um, tip_relief_um } = p.iso;
+    let b = face_width_mm?;
+    // N/m over mm is 1e-6 N/(mm·µm).
+    let kv = KvMethodB {
+        z_pinion: p.z_pinion,
+        contact_ratio: p.contact_ratio,
+        single_stiffness: p.k_min * 1e-6 / b,
+        mean_stiffness: mean_stiffness * 1e-6 / b,
+        reduced_mass: m_e / b,
+        line_load: p.torque / p.r1 / b,
+        application_factor,
+        pitch_deviation_um,
+        profile_deviation_um,
+        tip_relief_um,
+    };
+    let (b_p, b_f, b_k) = kv.b_factors();
+    Some(IsoScales {
+        single_stiffness_n_per_mm_um: kv.single_stiffness,
+        mean_stiffness_n_per_mm_um: kv.mean_stiffness,
+        reduced_mass_kg_per_mm: kv.reduced_mass,
+        line_load_n_per_mm: kv.line_load,
+        n_s: kv.n_s(),
+        b_p,
+        b_f,
+        b_k,
+        kv: kv.kv(p.speed_rpm),
+    })
 }
 
 fn ratio(a: f64, b: f64) -> f64 {

@@ -29,10 +29,12 @@
 //! pair with this one's scales whose mapping is a given `[model]`.
 
 mod inverse;
+pub mod iso;
 mod mapping;
 mod physical;
 
-pub use mapping::{GearMapping, PairScales};
+pub use iso::{CvFactors, KvMethodB};
+pub use mapping::{GearMapping, IsoScales, PairScales};
 pub use physical::{DisplacementStats, ForceStats, PhysicalResponse};
 
 use crate::params::{ParamError, override_at};
@@ -63,7 +65,13 @@ pub enum FaultyMember {
 /// - load: `torque_nm` on the pinion with `pinion_base_radius_m`; the fluctuation as either
 ///   `torque_fluctuation_nm` (the amplitude of a harmonic torque at the mesh frequency) or
 ///   `te_amplitude_um` (a static transmission error `e_a cos Ωt`, whose force `k_max e_a` is
-///   taken at the double-contact stiffness);
+///   taken at the double-contact stiffness, equivalent to a torque `k_max e_a r1`: kept for old
+///   job files, not a displacement); `static_te_um`, a static transmission error
+///   `e(t) = e_a cos(Ωt + Θ)` as the displacement it is (the mesh force is `k g(X − e)`), alone or
+///   beside either of the other two;
+/// - for ISO 6336-1's `K_v` (Method B) beside the model's mesh force: `face_width_mm`, and the
+///   effective deviations `pitch_deviation_um` (`f_pb,eff`), `profile_deviation_um`
+///   (`f_fα,eff`) and `tip_relief_um` (`C_a`), each 0 by default, as the model's gear has none;
 /// - `pinion_teeth`, `wheel_teeth`, `speed_rpm` (of the pinion's shaft), `faults_on`.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -101,6 +109,21 @@ pub struct GearPair {
     pub torque_fluctuation_nm: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub te_amplitude_um: Option<f64>,
+    /// A static transmission error's amplitude, µm: a displacement excitation.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub static_te_um: Option<f64>,
+    /// The face width `b`, mm (ISO's specific loading `F_t / b`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub face_width_mm: Option<f64>,
+    /// ISO's effective base pitch deviation `f_pb,eff`, µm.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pitch_deviation_um: Option<f64>,
+    /// ISO's effective profile form deviation `f_fα,eff`, µm.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub profile_deviation_um: Option<f64>,
+    /// ISO's tip relief `C_a` (or `C_ay` of running-in), µm.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tip_relief_um: Option<f64>,
     pub faults_on: FaultyMember,
 }
 
@@ -121,6 +144,15 @@ enum Mass {
     Inertias(f64, f64, f64),
 }
 
+/// What ISO 6336-1's Method B needs beyond the model's pair.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct IsoInput {
+    face_width_mm: Option<f64>,
+    pitch_deviation_um: f64,
+    profile_deviation_um: f64,
+    tip_relief_um: f64,
+}
+
 /// A validated pair: every value present, positive where it must be.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Valid {
@@ -136,6 +168,9 @@ struct Valid {
     backlash_um: f64,
     torque: f64,
     fluctuation: Fluctuation,
+    /// A static transmission error's amplitude, µm (0 for none).
+    static_te_um: f64,
+    iso: IsoInput,
     faults_on: FaultyMember,
 }
 
@@ -219,7 +254,20 @@ impl GearPair {
             }
         };
         if let Some(r2) = self.wheel_base_radius_m {
-            positive("wheel_base_radius_m", Some(r2), "")?;
+            let r2 = positive("wheel_base_radius_m", Some(r2), "")?;
+            // Base radii are m z cos α / 2 for either member, profile shift or not: their ratio
+            // is the tooth ratio, or the line of action is not one line.
+            let teeth = z_wheel as f64 / z_pinion as f64;
+            if ((r2 / r1) / teeth - 1.0).abs() > BASE_RADIUS_TOLERANCE {
+                return Err(err(
+                    "wheel_base_radius_m",
+                    format!(
+                        "{r2} m over pinion_base_radius_m = {r1} m is {}, not the tooth ratio {z_wheel}/{z_pinion} = {teeth}: \
+                         base radii of a meshing pair are in the ratio of their teeth",
+                        r2 / r1
+                    ),
+                ));
+            }
         }
         let k_max =
             positive("k_max_n_per_m", self.k_max_n_per_m, "the double-contact mesh stiffness in N/m")?;
@@ -242,15 +290,29 @@ impl GearPair {
             ));
         }
         let zeta = non_negative("damping_ratio", required("damping_ratio", self.damping_ratio, "ζ")?)?;
+        if zeta > 1.0 {
+            return Err(err(
+                "damping_ratio",
+                format!(
+                    "{zeta} is above critical damping (1): a gear mesh's damping ratio is of order 0.02–0.2, \
+                     relative to k_max and the equivalent mass"
+                ),
+            ));
+        }
         let backlash_um = positive("backlash_um", self.backlash_um, "the total backlash in µm")?;
         let torque = positive("torque_nm", self.torque_nm, "the static torque on the pinion in N·m")?;
+        let static_te_um = match self.static_te_um {
+            Some(e) => non_negative("static_te_um", e)?,
+            None => 0.0,
+        };
         let fluctuation = match (self.torque_fluctuation_nm, self.te_amplitude_um) {
             (Some(t), None) => Fluctuation::Torque(non_negative("torque_fluctuation_nm", t)?),
             (None, Some(e)) => Fluctuation::TransmissionError(non_negative("te_amplitude_um", e)?),
+            (None, None) if self.static_te_um.is_some() => Fluctuation::Torque(0.0),
             (None, None) => {
                 return Err(err(
                     "torque_fluctuation_nm",
-                    "missing: the load fluctuation, as torque_fluctuation_nm (N·m) or te_amplitude_um (µm); 0 for none",
+                    "missing: the load fluctuation, as torque_fluctuation_nm (N·m), static_te_um (µm) or te_amplitude_um (µm); 0 for none",
                 ));
             }
             (Some(_), Some(_)) => {
@@ -259,6 +321,17 @@ impl GearPair {
                     "give either torque_fluctuation_nm or te_amplitude_um, not both",
                 ));
             }
+        };
+        let face_width_mm = match self.face_width_mm {
+            Some(b) => Some(positive("face_width_mm", Some(b), "")?),
+            None => None,
+        };
+        let deviation = |key: &str, v: Option<f64>| v.map_or(Ok(0.0), |v| non_negative(key, v));
+        let iso = IsoInput {
+            face_width_mm,
+            pitch_deviation_um: deviation("pitch_deviation_um", self.pitch_deviation_um)?,
+            profile_deviation_um: deviation("profile_deviation_um", self.profile_deviation_um)?,
+            tip_relief_um: deviation("tip_relief_um", self.tip_relief_um)?,
         };
         Ok(Valid {
             z_pinion,
@@ -273,10 +346,41 @@ impl GearPair {
             backlash_um,
             torque,
             fluctuation,
+            static_te_um,
+            iso,
             faults_on: self.faults_on,
         })
     }
+
+    /// What a valid pair may still get wrong, in words (`gearbif check` and `run` print them):
+    /// a load fluctuation larger than the static load, which reverses the mesh force every
+    /// cycle (rattle: the teeth cross the backlash to the back flank), and the legacy
+    /// `te_amplitude_um`, a force rather than a displacement. Empty for an invalid pair.
+    pub fn warnings(&self) -> Vec<String> {
+        // The speed does not enter them (a `gear.speed_rpm` axis may give it).
+        let pair = GearPair { speed_rpm: self.speed_rpm.or(Some(1.0)), ..self.clone() };
+        let Ok(p) = pair.validate() else { return Vec::new() };
+        let mut out = Vec::new();
+        match p.fluctuation {
+            Fluctuation::Torque(t) if t > p.torque => out.push(format!(
+                "gear.torque_fluctuation_nm: {t} N·m exceeds the static torque_nm = {} N·m: the load \
+                 reverses every mesh cycle (the teeth cross the backlash to the back flank)",
+                p.torque
+            )),
+            Fluctuation::TransmissionError(e) => out.push(format!(
+                "gear.te_amplitude_um: {e} µm is taken as the force k_max·e_a at every speed (a torque \
+                 fluctuation of k_max·e_a·r1), not as a displacement; static_te_um is the transmission \
+                 error as a displacement excitation"
+            )),
+            _ => {}
+        }
+        out
+    }
 }
+
+/// How far the base radii's ratio may be from the tooth ratio (relative): the rounding of
+/// radii given to four or five digits.
+const BASE_RADIUS_TOLERANCE: f64 = 1e-3;
 
 #[cfg(test)]
 mod tests;

@@ -15,8 +15,8 @@ use crate::tasks::TaskList;
 use arrow_array::{Array, ArrayRef, Float64Array, RecordBatch, StringArray, UInt32Array};
 use gearbif_analysis::{Catalogue, Label};
 use gearbif_store::{
-    AttractorRow, AttractorRows, PHYSICAL_COLUMNS, ParquetSink, ParquetSource, TaskRows, WindowRows,
-    blank_rows, response_column_names,
+    AttractorRow, AttractorRows, PHYSICAL_COLUMNS, PHYSICAL_MEASURED, ParquetSink, ParquetSource, TaskRows,
+    WindowRows, blank_rows, response_column_names,
 };
 use std::path::Path;
 use std::sync::Arc;
@@ -245,8 +245,10 @@ fn assemble(
     let (id_col, label_col, period_col) = (column("attractor_id"), column("label"), column("period"));
     let (reason_col, joined_col, regular_col) =
         (column("label_reason"), column("joined_by"), column("regular_fraction"));
-    // The physical block (a `[gear]` job's) is measured over the same stretch as the response.
-    let physical = job.task_blocks().physical.then_some(PHYSICAL_COLUMNS.iter().copied());
+    // The physical block's DTE and mesh force (a `[gear]` job's) are measured over the same
+    // stretch as the response; its point and vibration columns are not.
+    let physical =
+        job.task_blocks().physical.then_some(PHYSICAL_COLUMNS[..PHYSICAL_MEASURED].iter().copied());
     let response_cols: Vec<usize> =
         response_column_names().chain(physical.into_iter().flatten()).map(column).collect();
     let mut failed = vec![0u64; tasks.points() as usize];

@@ -260,7 +260,9 @@ impl Executor<'_> {
         let window_rows: u64 = outputs.iter().map(|o| o.mapped.windows.len() as u64).sum();
         let spectra = super::signals::chunk_rows(
             self.tasks,
-            outputs.iter().map(|o| (o.task.id, o.mapped.signals.as_ref())),
+            outputs
+                .iter()
+                .map(|o| (o.task.id, o.mapped.signals.as_ref(), models[slot(o.task.point)].2.as_ref())),
         );
         let mut chunk_meta = json!({
             "chunk": c, "first_task": range.start, "tasks": range.end - range.start, "strobe_rows": strobe_rows,

@@ -2,8 +2,10 @@
 //! µm from the task's response (its `x_mean`, `x_rms`, `x_min`, `x_max`), and the elastic mesh
 //! force in N from the mapper's mesh-force meter over the labelled periods
 //! ([`gearbif_analysis::MapperSettings::mesh_force`]), both by the pair's scales at the task's
-//! sweep point ([`gearbif_model::PairScales::physical`]). Jobs without `[gear]` get neither the
-//! columns nor the meter.
+//! sweep point ([`gearbif_model::PairScales::physical`]); the point's own numbers (`K_A`, ISO's
+//! `K_v` and `N`, the mesh frequency); and the vibration in m/s² from the task's spectrum window
+//! (its `vib_rms` and peak `vib_crest_factor · vib_rms`, times `b_c Ω²` at the task's speed).
+//! Jobs without `[gear]` get neither the columns nor the meter.
 
 use crate::tasks::TaskList;
 use gearbif_analysis::Mapped;
@@ -26,10 +28,17 @@ pub(crate) fn scales_at(tasks: &TaskList, point: u64) -> Result<Option<PairScale
     Ok(Some(pair.map()?.scales))
 }
 
-/// A task's physical cells: null for a failed run, each half null where it was not measured.
+/// A task's physical cells: null for a failed run but the point's, each group null where it
+/// was not measured.
 pub(crate) fn cells(scales: &PairScales, m: &Mapped) -> PhysicalCells {
+    let point = Some([
+        Some(scales.application_factor),
+        scales.iso.map(|i| i.kv),
+        Some(scales.resonance_ratio_n),
+        Some(scales.mesh_frequency_hz),
+    ]);
     if m.status != TrajectoryStatus::Ok {
-        return PhysicalCells::default();
+        return PhysicalCells { point, ..PhysicalCells::default() };
     }
     let x =
         m.response.map(|r| DisplacementStats { mean: r.x_mean, rms: r.x_rms, min: r.x_min, max: r.x_max });
@@ -38,8 +47,20 @@ pub(crate) fn cells(scales: &PairScales, m: &Mapped) -> PhysicalCells {
     let none = ForceStats { mean: f64::NAN, max: f64::NAN };
     let blank = DisplacementStats { mean: f64::NAN, rms: f64::NAN, min: f64::NAN, max: f64::NAN };
     let p = scales.physical(x.as_ref().unwrap_or(&blank), m.mesh_force.as_ref().unwrap_or(&none));
+    let vibration = match &m.signals {
+        Some(Ok(s)) => {
+            let i = &s.indicators;
+            let rms = scales.acceleration_m_s2(i.vib_rms);
+            Some([Some(rms), i.vib_crest_factor.map(|c| c * rms)])
+        }
+        _ => None,
+    };
     PhysicalCells {
-        dte: x.map(|_| [p.dte_mean_um, p.dte_rms_um, p.dte_pp_um]),
-        force: m.mesh_force.map(|_| [p.mesh_force_mean_n, p.mesh_force_max_n, p.dynamic_factor]),
+        dte: x.map(|_| [p.dte_mean_um, p.dte_rms_um, p.dte_pp_um, p.dte_ac_rms_um]),
+        force: m.mesh_force.map(|_| {
+            [p.mesh_force_mean_n, p.mesh_force_max_n, p.mesh_force_peak_factor, p.mesh_force_peak_over_ka]
+        }),
+        point,
+        vibration,
     }
 }

@@ -10,7 +10,8 @@ use crate::error::SweepError;
 use crate::layout::Layout;
 use crate::tasks::TaskList;
 use gearbif_analysis::signals::{Signal, SignalError, Signals};
-use gearbif_store::{IndicatorCells, ParquetSink, ParquetSource, SpectraRows};
+use gearbif_model::PairScales;
+use gearbif_store::{IndicatorCells, ParquetSink, ParquetSource, PhysicalLine, SpectraRows};
 use std::path::Path;
 
 /// Rows per batch when `spectra.parquet` is assembled.
@@ -29,20 +30,41 @@ pub(super) fn indicator_cells(signals: Option<&Result<Signals, SignalError>>) ->
 }
 
 /// The lines of a chunk's tasks, in task order (`x`, then `acceleration`, each by order), when
-/// the job records spectra.
+/// the job records spectra; a `[gear]` job's with each line in the pair's units at the task's
+/// sweep point (its `scales`).
 pub(super) fn chunk_rows<'a>(
     tasks: &TaskList,
-    outputs: impl Iterator<Item = (u64, Option<&'a Result<Signals, SignalError>>)>,
+    outputs: impl Iterator<Item = (u64, Option<&'a Result<Signals, SignalError>>, Option<&'a PairScales>)>,
 ) -> Option<SpectraRows> {
     if !tasks.job().spectra() {
         return None;
     }
-    let mut rows = SpectraRows::default();
-    for (id, signals) in outputs {
+    let physical = tasks.job().gear.is_some();
+    let mut rows = if physical { SpectraRows::with_physical() } else { SpectraRows::default() };
+    for (id, signals, scales) in outputs {
         let Some(Ok(s)) = signals else { continue };
         for signal in [Signal::X, Signal::Acceleration] {
             let lines = s.lines(signal).iter().filter(|l| l.amplitude.is_finite());
-            rows.push_lines(id, signal.as_str(), lines.map(|l| (l.order, l.amplitude)));
+            match scales.filter(|_| physical) {
+                None => rows.push_lines(id, signal.as_str(), lines.map(|l| (l.order, l.amplitude))),
+                Some(sc) => {
+                    let (unit, amplitude) = match signal {
+                        Signal::X => ("um", sc.length_scale_um),
+                        Signal::Acceleration => ("m/s^2", sc.acceleration_scale_m_s2),
+                    };
+                    let (z1, z2) = (sc.pinion_teeth as f64, sc.wheel_teeth as f64);
+                    let physical = lines.map(|l| {
+                        let p = PhysicalLine {
+                            frequency_hz: sc.frequency_hz(l.order),
+                            pinion_order: l.order * z1,
+                            wheel_order: l.order * z2,
+                            amplitude_si: l.amplitude * amplitude,
+                        };
+                        (l.order, l.amplitude, p)
+                    });
+                    rows.push_physical_lines(id, signal.as_str(), unit, physical);
+                }
+            }
         }
     }
     Some(rows)
@@ -55,7 +77,7 @@ pub(super) fn write_chunk(
     meta: &[(String, String)],
 ) -> Result<(), SweepError> {
     let Some(mut rows) = rows.filter(|r| !r.is_empty()) else { return Ok(()) };
-    let mut sink = ParquetSink::create(path, SpectraRows::schema(), meta)?;
+    let mut sink = ParquetSink::create(path, rows.own_schema(), meta)?;
     sink.write(&rows.take_batch())?;
     sink.finish()?;
     Ok(())
@@ -71,7 +93,8 @@ pub(super) fn assemble(
     if !tasks.job().spectra() {
         return Ok(());
     }
-    let mut sink = ParquetSink::create(&layout.spectra(), SpectraRows::schema(), meta)?;
+    let schema = SpectraRows::schema_with(tasks.job().gear.is_some());
+    let mut sink = ParquetSink::create(&layout.spectra(), schema, meta)?;
     for c in 0..tasks.chunks() {
         let path = layout.chunk_spectra(c);
         if !path.is_file() {
