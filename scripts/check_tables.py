@@ -104,8 +104,25 @@ PHYSICAL_COLUMNS = {
     "mesh_force_mean_n": pa.float64(),
     "mesh_force_max_n": pa.float64(),
     "dynamic_factor": pa.float64(),
+    "dte_ac_rms_um": pa.float64(),
+    "mesh_force_peak_factor": pa.float64(),
+    "mesh_force_peak_over_ka": pa.float64(),
+    "application_factor": pa.float64(),
+    "kv_iso_b": pa.float64(),
+    "resonance_ratio_n": pa.float64(),
+    "mesh_frequency_hz": pa.float64(),
+    "vib_rms_m_s2": pa.float64(),
+    "vib_peak_m_s2": pa.float64(),
 }
 SPECTRA_COLUMNS = {"task_id": pa.uint64(), "signal": pa.string(), "order": pa.float64(), "amplitude": pa.float64()}
+# A [gear] job's lines in the pair's units, after the nondimensional ones.
+SPECTRA_PHYSICAL_COLUMNS = {
+    "frequency_hz": pa.float64(),
+    "pinion_order": pa.float64(),
+    "wheel_order": pa.float64(),
+    "amplitude_si": pa.float64(),
+    "unit": pa.string(),
+}
 WINDOW_COLUMNS = {
     "task_id": pa.uint64(),
     "window": pa.uint32(),
@@ -178,8 +195,11 @@ def check_spectra(path: str, tasks: pa.Table, job: dict, con) -> str:
     finite and non-negative above order 0, every task_id a task's; the indicators finite or
     null, and present exactly for the tasks with lines."""
     t = pq.read_table(path)
-    check_schema(path, t.schema, SPECTRA_COLUMNS)
-    check(list(t.column_names) == list(SPECTRA_COLUMNS), f"{path}: column order {t.column_names}")
+    expected = dict(SPECTRA_COLUMNS)
+    if job.get("gear") is not None:
+        expected.update(SPECTRA_PHYSICAL_COLUMNS)
+    check_schema(path, t.schema, expected)
+    check(list(t.column_names) == list(expected), f"{path}: column order {t.column_names}")
     check(file_job(path) == job, f"{path}: gearbif.job differs from the manifest's job")
     check(set(t.column("signal").to_pylist()) <= {"x", "acceleration"}, f"{path}: unknown signal")
     df = pl.read_parquet(path)

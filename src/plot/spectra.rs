@@ -123,7 +123,11 @@ pub fn waterfall(run: &RunData, path: &Path) -> anyhow::Result<()> {
     let by_task = lines(run, "acceleration", physical, want)?;
     let top = by_task.values().flatten().map(|l| l.1.abs()).fold(0.0f64, f64::max);
     let reference = if physical { 1.0 } else { top };
-    let top_db = 20.0 * (top / reference).log10();
+    // The colour scale's top: the largest line, up to a whole 10 dB for a physical scale.
+    let top_db = match 20.0 * (top / reference).log10() {
+        db if physical => (db / 10.0).ceil() * 10.0,
+        db => db,
+    };
     let max_order = job.analysis.spectrum_max_order;
     let z = job.model.stiffness.wheel_teeth as f64;
     let xs = axes[ax].spec.values();

@@ -20,9 +20,9 @@
 //!   `N ≥ 1.5`: `K_v = C_v5 B_p + C_v6 B_f + C_v7` (21); in between, linear in `N` (22);
 //! - `C_v1 … C_v7` from Table 8 for the total contact ratio `ε_γ` (for a spur pair `ε_α`).
 //!
-//! ISO's floor (`K_v < 1` is taken as 1, 6.3) and its cap (`K_v > 2` outside resonance is set
-//! to 2 for rating, 6.2.6) are rating rules, not part of the estimate: [`KvMethodB::kv`] returns
-//! the formula's value and the two rules are left to the reader (`docs/model.md`).
+//! [`KvMethodB::kv`] returns the formulae's value; ISO's floor (`K_v < 1` is taken as 1, 6.3) is
+//! applied where a pair's scales record it (`IsoScales::kv`), its cap (`K_v > 2` outside
+//! resonance is set to 2 for rating, 6.2.6) is left to the reader (`docs/model.md`).
 
 /// The inputs of Method B for one pair, in the units ISO uses.
 #[derive(Debug, Clone, Copy, PartialEq)]

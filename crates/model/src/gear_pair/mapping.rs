@@ -84,8 +84,9 @@ pub struct IsoScales {
     pub b_p: f64,
     pub b_f: f64,
     pub b_k: f64,
-    /// `K_v` by Method B at this speed (the formula's value: ISO's floor at 1 and cap at 2 are
-    /// rating rules left to the reader).
+    /// `K_v` by Method B at this speed, at least 1 (ISO 6336-1, 6.3: a calculated value below
+    /// 1 is taken as 1); ISO's cap at 2 for rating outside resonance (6.2.6) is left to the
+    /// reader.
     pub kv: f64,
 }
 
@@ -245,7 +246,7 @@ fn iso_scales(p: &Valid, m_e: f64, mean_stiffness: f64, application_factor: f64)
         b_p,
         b_f,
         b_k,
-        kv: kv.kv(p.speed_rpm),
+        kv: kv.kv(p.speed_rpm).max(1.0),
     })
 }
 
