@@ -67,15 +67,20 @@ fn continuation(args: &CheckArgs, job: ContinuationJob) -> Result<(), Failure> {
         preview.base_period,
         if preview.base_period == 1 { "" } else { "s" }
     );
-    let method = job.integrator.method;
-    let unused = if method == gearbif_model::Method::Dopri5 {
-        String::new()
-    } else {
-        format!(" (method = \"{method}\" is not used: continuation integrates by Dormand–Prince)")
+    // The reader has resolved the method (the exact one by default wherever ζ > 0 over the
+    // range), and every map, monodromy matrix and survey of the run uses it.
+    let integration = match job.integrator.method {
+        gearbif_model::Method::Exact => {
+            "the exact method (integrator.method = \"exact\": closed-form pieces between stiffness switches and backlash edges)".to_string()
+        }
+        gearbif_model::Method::Dopri5 => format!(
+            "Dormand–Prince 5(4) (integrator.method = \"dopri5\") at rtol {:e}, atol {:e}",
+            job.integrator.rtol, job.integrator.atol
+        ),
     };
     println!(
-        "method: pseudo-arclength continuation, Newton corrector with the monodromy matrix; Dormand–Prince 5(4) at rtol {:e}, atol {:e}, escape |x|, |v| > {:e}{unused}",
-        job.integrator.rtol, job.integrator.atol, job.integrator.escape
+        "method: pseudo-arclength continuation, Newton corrector with the monodromy matrix; maps integrated by {integration}, escape |x|, |v| > {:e}",
+        job.integrator.escape
     );
     println!(
         "steps: first step {} in [min_step {:e}, max_step {}], at most {} points per direction of a branch",

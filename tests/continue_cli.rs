@@ -232,3 +232,32 @@ fn bad_curves_exit_2_naming_the_key() {
         "base period of the strobe map",
     );
 }
+
+/// `gearbif check` names the method the run integrates by: the exact one wherever the reader
+/// chooses it (ζ > 0 over the range, the default), Dormand–Prince with its tolerances when the
+/// job asks for it; and that is the method `continue` records in its manifest.
+#[test]
+fn check_names_the_method_the_continuation_uses() {
+    let dir = scratch("continue-check-method");
+    let said = |text: &str| {
+        let job = write_job(&dir, text);
+        let check = gearbif(&["check", &job]);
+        assert_eq!(check.status.code(), Some(0), "{}", stderr(&check));
+        let out = String::from_utf8_lossy(&check.stdout).to_string();
+        out.lines()
+            .find(|l| l.starts_with("method:"))
+            .unwrap_or_else(|| panic!("no method line: {out}"))
+            .to_string()
+    };
+    let exact = said(LINEAR);
+    assert!(exact.contains("the exact method") && !exact.contains("Dormand"), "{exact}");
+    let out = dir.join("out");
+    ok(&gearbif(&["continue", &write_job(&dir, LINEAR), "--out", out.to_str().unwrap(), "--no-plots"]));
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["method"], "exact", "{manifest}");
+    let dopri5 =
+        said(&LINEAR.replace("[model]\n", "[integrator]\nmethod = \"dopri5\"\nrtol = 1e-9\n[model]\n"));
+    assert!(dopri5.contains("Dormand–Prince 5(4)") && dopri5.contains("rtol 1e-9"), "{dopri5}");
+    assert!(!dopri5.contains("exact"), "{dopri5}");
+}
