@@ -186,7 +186,10 @@ pub fn continue_job(job: &ContinuationJob) -> Result<Continuation, ContinuationE
             match doubled_start(&out.problem, &pd, &steps) {
                 Ok((head, first)) => {
                     let id = out.branches.len() as u32;
-                    let child_steps = Steps { half: Some(pd.period), ..steps };
+                    // Its first step no longer than its split: the parent is that far away.
+                    let d = first.split(pd.period);
+                    let step = (2.0 * d[0].hypot(d[1])).clamp(steps.min_step, steps.step);
+                    let child_steps = Steps { half: Some(pd.period), step, ..steps };
                     let plus = walk(&out.problem, first, 1.0, &child_steps);
                     record(&mut out, Walked { head, minus: None, plus }, Some(sp.branch));
                     format!("switched to branch {id}, period {}", 2 * pd.period)
@@ -269,26 +272,56 @@ fn doubled_start(prob: &Problem, pd: &Point, steps: &Steps) -> Result<(Vec<Marke
         }
         // Next to the doubling the fold test has the sign it has at the nearer correction.
         head.fold_limit = Some(nearest.fold_test().signum() * f64::MIN_POSITIVE);
-        let mut points = vec![(head, None)];
+        // The tangent at `far` from the normal form: the derivative in `s` of the quadratic
+        // through the doubling (s = 0), `near` and `far`, parameter part included (λ − λ_pd is
+        // even in s), pointing away from the doubling. The null vector of `[M − I | ∂F/∂λ]`
+        // is ill-conditioned there (`M` has a multiplier near +1), and its orientation along
+        // the eigenvector alone is a guess where the branch is steep in λ.
+        let (u0, u1, u2) = (pd.u(), near.u(), far.u());
+        let d = [0, 1, 2].map(|i| 3.0 * u2[i] - 4.0 * u1[i] + u0[i]);
+        let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if !(n > 0.0 && n.is_finite()) {
+            why = format!("no tangent to the doubled branch at a split of {s:.1e}");
+            continue;
+        }
+        let mut far = far;
+        far.tangent = d.map(|c| c / n);
+        let mut points = vec![(head.clone(), None)];
         let range = steps.range;
         let mut cur = points[0].0.clone();
+        let probe = |m: f64| at(m, kappa).ok();
+        // Every change between the doubling and `far` located on the split, or a smaller split.
+        let mut missed = false;
         for _ in 0..8 {
-            let probe = |m: f64| at(m, kappa).ok();
-            let found = changes(&cur, &far, range)
+            let kinds = changes(&cur, &far, range);
+            if kinds.is_empty() {
+                break;
+            }
+            let d = cur.split(pd.period);
+            let from = -0.5 * (d[0] * e[0] + d[1] * e[1]);
+            let len = s - from;
+            let located = kinds
                 .into_iter()
-                .filter_map(|kind| {
-                    let d = cur.split(pd.period);
-                    let from = -0.5 * (d[0] * e[0] + d[1] * e[1]);
-                    let (len, shift) = (s - from, from);
-                    locate_on(|m| probe(shift + m), (&cur, &far), len, kind, range).map(|(m, p)| (m, kind, p))
+                .map(|kind| {
+                    locate_on(|m| probe(from + m), (&cur, &far), len, kind, range).map(|(m, p)| (m, kind, p))
                 })
-                .min_by(|a, b| a.0.total_cmp(&b.0));
-            let Some((_, kind, p)) = found else { break };
+                .collect::<Option<Vec<_>>>();
+            let Some((_, kind, p)) = located.and_then(|v| v.into_iter().min_by(|a, b| a.0.total_cmp(&b.0)))
+            else {
+                missed = true;
+                break;
+            };
             if matches!(kind, Kind::Range(_)) {
                 return Err(format!("its first split of {s:.1e} already leaves the range"));
             }
             cur = p.clone();
             points.push((p, Some(kind)));
+        }
+        if missed || !changes(&cur, &far, range).is_empty() {
+            why = format!(
+                "a special point between the doubling and the doubled orbit could not be located down to a split of {s:.1e}"
+            );
+            continue;
         }
         return Ok((points, far));
     }

@@ -50,8 +50,14 @@ fn same_side(kind: Kind, a: &Point, p: &Point, range: [f64; 2]) -> bool {
         Kind::Fold => (a.fold_test() > 0.0) == (p.fold_test() > 0.0),
         Kind::PeriodDoubling => (a.flip_test() > 0.0) == (p.flip_test() > 0.0),
         Kind::Grazing(e) => a.survey.crossings[e] == p.survey.crossings[e],
-        Kind::Range(i) => (a.lambda - range[i] > 0.0) == (p.lambda - range[i] > 0.0),
+        Kind::Range(i) => outside(i, a.lambda, range) == outside(i, p.lambda, range),
     }
+}
+
+/// Whether `lambda` lies beyond the range's low (`i = 0`) or high (`i = 1`) bound; the bound
+/// itself is inside.
+pub fn outside(i: usize, lambda: f64, range: [f64; 2]) -> bool {
+    if i == 0 { lambda < range[0] } else { lambda > range[1] }
 }
 
 /// Whether the point `p` on `b`'s side is at the special point: a fold or doubling whose
@@ -97,6 +103,10 @@ pub fn locate_on(
     kind: Kind,
     range: [f64; 2],
 ) -> Option<(f64, Point)> {
+    // A walk from a point on the bound leaves the range at once: it ends where it starts.
+    if matches!(kind, Kind::Range(_)) && value(kind, a, range) == 0.0 {
+        return Some((0.0, a.clone()));
+    }
     let (lo, hi) = illinois(
         (a, b),
         s,

@@ -1,7 +1,7 @@
 //! Following a branch in one direction: predictor along the tangent, Newton corrector, an
 //! adaptive arclength step, and the special points between two points located on the way.
 
-use crate::locate::{Kind, locate};
+use crate::locate::{Kind, locate, locate_on, outside};
 use crate::point::{Failure, Point, correct};
 use crate::problem::Problem;
 use gearbif_analysis::periodic::OrbitError;
@@ -116,9 +116,8 @@ pub fn changes(a: &Point, b: &Point, range: [f64; 2]) -> Vec<Kind> {
             kinds.push(Kind::Grazing(edge));
         }
     }
-    for (i, bound) in range.into_iter().enumerate() {
-        let outside = |l: f64| if i == 0 { l < bound } else { l > bound };
-        if !outside(a.lambda) && outside(b.lambda) {
+    for i in 0..2 {
+        if !outside(i, a.lambda, range) && outside(i, b.lambda, range) {
             kinds.push(Kind::Range(i));
         }
     }
@@ -162,6 +161,89 @@ fn monotone(a: &Point, b: &Point, len: f64) -> bool {
     q * qa > 0.0
 }
 
+/// A special point on a range bound: a located point whose parameter is this close to the
+/// bound it lies beyond is the branch's last point, not dropped with what lies outside.
+pub const ON_BOUND: f64 = 1e-9;
+
+/// What a step does to a doubled branch's split `F^h(y) − y` ([`Point::split`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Split {
+    /// It stays away from zero, or comes down towards it as the last step said it would.
+    Keeps,
+    /// It changes sign on the way back to an orbit of half the period: the branch rejoins.
+    Rejoins,
+    /// It collapses or flips where the branch was not heading for zero: the corrector fell onto
+    /// the parent (whose split is zero), or onto the branch's mirror across its own doubling.
+    Refused,
+}
+
+fn norm2(a: [f64; 2]) -> f64 {
+    a[0].hypot(a[1])
+}
+
+/// How the step from the last of `points` to `next` changes the split of a doubled branch
+/// (`half` its half period; `widest` the largest split so far). A doubled branch meets an orbit
+/// of half its period only at a doubling, where its split passes through zero along the
+/// arclength; so a step may shrink the split by more than a factor 4, or flip it, only where
+/// the split's linear extrapolation from the last step heads for zero. The first step of a walk
+/// has no last step: it starts away from its doubling ([`crate::branches`]), so it may not.
+fn split_step(points: &[Point], next: &Point, half: usize, widest: f64) -> Split {
+    let cur = points.last().expect("a walk has its start");
+    let (a, b) = (cur.split(half), next.split(half));
+    let (na, nb) = (norm2(a), norm2(b));
+    let flipped = a[0] * b[0] + a[1] * b[1] < 0.0;
+    if !flipped && nb >= 0.25 * na {
+        return Split::Keeps;
+    }
+    let heading = points.len() >= 2 && {
+        let before = &points[points.len() - 2];
+        let a0 = before.split(half);
+        let r = dist(cur.u(), next.u()) / dist(before.u(), cur.u()).max(f64::MIN_POSITIVE);
+        let pred = [a[0] + r * (a[0] - a0[0]), a[1] + r * (a[1] - a0[1])];
+        pred[0] * a[0] + pred[1] * a[1] < 0.0 || norm2(pred) < 0.5 * na
+    };
+    // A split that lands next to zero is not told from the parent's: a shorter step decides.
+    if !heading || nb < 1e-3 * na {
+        return Split::Refused;
+    }
+    match flipped {
+        // Back towards that orbit (half its largest split): a step across the tight parabola
+        // next to its own doubling flips the split too, onto its mirror.
+        true if na <= 0.5 * widest => Split::Rejoins,
+        true => Split::Refused,
+        false => Split::Keeps,
+    }
+}
+
+/// Whether `p`, located inside the step from `a` to `b`, lies between its ends: on an arc whose
+/// tangent turns by less than `acos 0.9` no point is farther from either end than the other
+/// end is; and on a doubled branch (`half`) its split is not collapsed below both ends'.
+fn between(a: &Point, b: &Point, p: &Point, half: Option<usize>) -> bool {
+    let len = dist(a.u(), b.u()) * (1.0 + 1e-9) + 1e-12;
+    let inside = dist(a.u(), p.u()) <= len && dist(b.u(), p.u()) <= len;
+    inside && half.is_none_or(|h| norm2(p.split(h)) >= 0.25 * norm2(a.split(h)).min(norm2(b.split(h))))
+}
+
+/// Each change of `kinds` in the step from `a` to `b` (at arclength `s` along `t`), located
+/// with every iterate between the step's ends ([`between`]), in arclength order; `None` if any
+/// of them cannot be: no sign change of a test function is skipped.
+fn locate_all(
+    prob: &Problem,
+    (a, b): (&Point, &Point),
+    t: [f64; 3],
+    s: f64,
+    kinds: &[Kind],
+    steps: &Steps,
+) -> Option<Vec<(f64, Kind, Point)>> {
+    let at = |m: f64| step_to(prob, a, t, m).ok().filter(|p| between(a, b, p, steps.half));
+    let mut located = kinds
+        .iter()
+        .map(|&k| locate_on(at, (a, b), s, k, steps.range).map(|(sigma, p)| (sigma, k, p)))
+        .collect::<Option<Vec<_>>>()?;
+    located.sort_by(|x, y| x.0.total_cmp(&y.0));
+    Some(located)
+}
+
 /// Follows the branch from `start` along `direction · start.tangent`.
 pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk {
     let mut t = start.tangent.map(|c| c * direction);
@@ -169,10 +251,7 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
     let mut found = Vec::new();
     let mut s = steps.step;
     let mut travelled = 0.0;
-    let mut widest = steps.half.map_or(0.0, |h| {
-        let d = points[0].split(h);
-        d[0].hypot(d[1])
-    });
+    let mut widest = steps.half.map_or(0.0, |h| norm2(points[0].split(h)));
     let mut last_failure = Failure::Newton;
     let mut why = None;
     let end = loop {
@@ -190,7 +269,15 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
                 None
             }
         };
-        let Some(next) = next else {
+        // A doubled branch keeps its split away from zero until it rejoins (see `split_step`).
+        let split = match (&next, steps.half) {
+            (Some(p), Some(h)) => split_step(&points, p, h, widest),
+            _ => Split::Keeps,
+        };
+        if split == Split::Rejoins {
+            break EndReason::Rejoined;
+        }
+        let (Some(next), Split::Keeps) = (next, split) else {
             s *= 0.5;
             if s < steps.min_step {
                 let (end, reason) = failed_end(last_failure);
@@ -199,24 +286,10 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
             }
             continue;
         };
-        // A doubled branch whose split changes sign has passed an orbit of half its period:
-        // it rejoins there (its continuation is its own orbit shifted by half a period).
-        // It must have come back towards that orbit (half its largest split): a step across
-        // the tight parabola next to its own doubling flips the split too, onto its mirror.
         if let Some(h) = steps.half {
-            let (a, b) = (cur.split(h), next.split(h));
-            if a[0] * b[0] + a[1] * b[1] < 0.0 {
-                if a[0].hypot(a[1]) <= 0.5 * widest {
-                    break EndReason::Rejoined;
-                }
-                s *= 0.5;
-                if s < steps.min_step {
-                    break EndReason::NewtonFailed;
-                }
-                continue;
-            }
-            widest = widest.max(b[0].hypot(b[1]));
+            widest = widest.max(norm2(next.split(h)));
         }
+        let cur = points.last().expect("a walk has its start");
         let kinds = changes(cur, &next, steps.range);
         if kinds.is_empty() {
             travelled += dist(cur.u(), next.u());
@@ -233,26 +306,39 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
             }
             continue;
         }
-        // Locate each change in the step, keep the first, and go on from it.
-        let located = kinds
-            .iter()
-            .filter_map(|&k| locate(prob, (cur, &next), t, s, k, steps.range).map(|(sigma, p)| (sigma, k, p)))
-            .min_by(|a, b| a.0.total_cmp(&b.0));
-        let Some((sigma, kind, point)) = located else {
-            // Could not be located (the corrector failed inside the step): take a smaller one.
+        // Locate every change in the step and go on from the first; where one cannot be
+        // located (the corrector failed inside the step, or left it), take a smaller step.
+        let Some(located) = locate_all(prob, (cur, &next), t, s, &kinds, steps) else {
             s *= 0.5;
             if s < steps.min_step {
                 break EndReason::NewtonFailed;
             }
             continue;
         };
-        travelled += sigma;
-        t = point.tangent;
-        points.push(point);
-        found.push(Found { at: points.len() - 1, kind });
-        if let Kind::Range(_) = kind {
-            break EndReason::Range;
+        let (sigma, kind, point) = located[0].clone();
+        let Kind::Range(i) = kind else {
+            travelled += sigma;
+            t = point.tangent;
+            points.push(point);
+            found.push(Found { at: points.len() - 1, kind });
+            continue;
+        };
+        // The range's end. Special points located on its bound (beyond it by the location's
+        // own bracket) end the branch with it, the last of them its last point.
+        let on_bound: Vec<_> = located[1..]
+            .iter()
+            .filter(|(_, k, p)| !matches!(k, Kind::Range(_)) && (p.lambda - steps.range[i]).abs() <= ON_BOUND)
+            .collect();
+        if on_bound.is_empty() && sigma > 0.0 {
+            points.push(point);
         }
+        for (_, k, p) in on_bound {
+            points.push(p.clone());
+            found.push(Found { at: points.len() - 1, kind: *k });
+        }
+        // A walk that starts on the bound and leaves the range at once ends at its start.
+        found.push(Found { at: points.len() - 1, kind });
+        break EndReason::Range;
     };
     Walk { points, found, end, why }
 }
