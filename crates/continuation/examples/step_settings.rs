@@ -8,7 +8,7 @@ use gearbif_continuation::{ContinuationJob, continue_job};
 use std::path::Path;
 
 const DEFAULT: [(f64, f64); 6] =
-    [(0.01, 0.05), (0.005, 0.02), (0.02, 0.1), (0.05, 0.05), (0.05, 0.2), (0.1, 0.5)];
+    [(0.01, 0.05), (0.005, 0.02), (0.05, 0.05), (0.05, 0.2), (0.1, 0.1), (0.1, 0.5)];
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();

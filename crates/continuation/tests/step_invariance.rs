@@ -1,16 +1,28 @@
 //! What a continuation finds must not depend on its step settings or its method (SPEC §9,
-//! issue #18): each shipped continuation job run with (step, max_step) = (0.01, 0.05),
-//! (0.005, 0.02), (0.02, 0.1) and (0.01, 0.03) gives the same branches (period, parameter
-//! interval to 1e-6, stable stretches to 1e-6) and the same special points (kind and parameter
-//! to 1e-8); Dormand–Prince gives the exact method's special points to 1e-8. Every located fold
+//! issues #18 and #28): every shipped one-parameter continuation job (`jobs/continue-*.toml`
+//! but `continue2-*`) run with (step, max_step) = (0.01, 0.05), (0.005, 0.02), (0.05, 0.05),
+//! (0.05, 0.2), (0.1, 0.1) and (0.1, 0.5) gives the same branches (period, parameter interval
+//! to 1e-6, stable stretches to 1e-6) and the same special points (kind and parameter to
+//! 1e-8); Dormand–Prince gives the exact method's special points to 1e-8. Every located fold
 //! has a multiplier at +1 to 1e-6, every doubling one at −1, every grazing its extremum on its
-//! edge to 1e-8.
+//! edge to 1e-8, and every point of a doubled branch between its ends keeps a split away from
+//! zero (a point of the parent taken for one of the doubled branch has none).
+//!
+//! In a debug build (CI) the two cascades in ω (`continue-period1-omega`,
+//! `continue-period1-omega-low`) run at three of the six settings, the larger first steps
+//! among them; a release build (`cargo test --release`) runs every job at all six.
 
 use gearbif_continuation::{Continuation, ContinuationJob, continue_job, output::stable_stretches};
 use gearbif_model::Method;
 use std::path::Path;
 
-const SETTINGS: [(f64, f64); 4] = [(0.01, 0.05), (0.005, 0.02), (0.02, 0.1), (0.01, 0.03)];
+const SETTINGS: [(f64, f64); 6] =
+    [(0.01, 0.05), (0.005, 0.02), (0.05, 0.05), (0.05, 0.2), (0.1, 0.1), (0.1, 0.5)];
+
+/// The settings a heavy job runs at: all six in release, three in debug.
+fn heavy() -> &'static [(f64, f64)] {
+    if cfg!(debug_assertions) { &[(0.01, 0.05), (0.05, 0.05), (0.1, 0.5)] } else { &SETTINGS }
+}
 
 fn job(name: &str, step: f64, max_step: f64, method: Method) -> ContinuationJob {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../jobs/{name}.toml"));
@@ -96,14 +108,27 @@ fn located_points_are_at_their_conditions(c: &Continuation) {
             _ => {}
         }
     }
+    for b in c.branches.iter().filter(|b| b.parent.is_some()) {
+        let half = b.period / 2;
+        for p in &b.points[1..b.points.len() - 1] {
+            let d = p.split(half);
+            assert!(
+                d[0].hypot(d[1]) > 1e-6,
+                "branch {} (period {}) at {}: split {d:?}, an orbit of period {half}",
+                b.id,
+                b.period,
+                p.lambda
+            );
+        }
+    }
 }
 
-fn invariant(name: &str) {
+fn invariant(name: &str, settings: &[(f64, f64)]) {
     let runs: Vec<Continuation> =
-        SETTINGS.iter().map(|&(s, m)| continue_job(&job(name, s, m, Method::Exact)).unwrap()).collect();
-    for (c, setting) in runs.iter().zip(SETTINGS) {
+        settings.iter().map(|&(s, m)| continue_job(&job(name, s, m, Method::Exact)).unwrap()).collect();
+    for (c, setting) in runs.iter().zip(settings) {
         located_points_are_at_their_conditions(c);
-        let what = format!("{name} at {setting:?} against {:?}", SETTINGS[0]);
+        let what = format!("{name} at {setting:?} against {:?}", settings[0]);
         same_branches(&runs[0], c, &what);
         same_special(&runs[0], c, &what);
     }
@@ -111,17 +136,52 @@ fn invariant(name: &str) {
 
 #[test]
 fn the_period_3_isola_in_omega_is_step_invariant() {
-    invariant("continue-period3-omega");
+    invariant("continue-period3-omega", &SETTINGS);
+}
+
+#[test]
+fn the_period_3_isola_at_low_speed_is_step_invariant() {
+    invariant("continue-period3-omega-low", &SETTINGS);
 }
 
 #[test]
 fn the_period_3_branch_in_b1_is_step_invariant() {
-    invariant("continue-period3-b1");
+    invariant("continue-period3-b1", &SETTINGS);
+}
+
+#[test]
+fn the_period_1_branch_in_b1_is_step_invariant() {
+    invariant("continue-period1-b1", &SETTINGS);
+}
+
+#[test]
+fn the_period_2_cascade_in_b1_is_step_invariant() {
+    invariant("continue-period2-b1", &SETTINGS);
 }
 
 #[test]
 fn the_period_1_cascade_is_step_invariant() {
-    invariant("continue-period1-omega");
+    invariant("continue-period1-omega", heavy());
+}
+
+#[test]
+fn the_period_1_cascade_at_low_speed_is_step_invariant() {
+    invariant("continue-period1-omega-low", heavy());
+}
+
+/// Every shipped one-parameter continuation job has its test above.
+#[test]
+fn every_shipped_one_parameter_job_is_tested() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../jobs");
+    let this = include_str!("step_invariance.rs");
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let name = entry.unwrap().file_name().into_string().unwrap();
+        if let Some(stem) = name.strip_suffix(".toml")
+            && stem.starts_with("continue-")
+        {
+            assert!(this.contains(&format!("invariant(\"{stem}\"")), "{stem} has no invariance test");
+        }
+    }
 }
 
 /// Dormand–Prince at the job's tolerance (1e-10) finds the exact method's special points.
