@@ -57,6 +57,30 @@ fn main() {
             t.elapsed().as_secs_f64(),
             ends.join(", ")
         );
+        if std::env::var_os("VERBOSE").is_some() {
+            for sp in &c.special {
+                let p = &c.branches[sp.branch as usize].points[sp.point];
+                println!(
+                    "  branch {} point {} period {} {} at {:.10}: {}",
+                    sp.branch, sp.point, p.period, sp.kind, p.lambda, sp.detail
+                );
+            }
+        }
+        if let Some(b) = std::env::var("TAIL").ok().and_then(|v| v.parse::<usize>().ok()) {
+            let br = &c.branches[b];
+            for (i, p) in br.points.iter().enumerate().skip(br.points.len().saturating_sub(10)) {
+                let d = if br.parent.is_some() { p.split(br.period / 2) } else { [0.0, 0.0] };
+                println!(
+                    "  {i}: {:.10} split {:.3e} fold {:.3e} flip {:.3e} mu {:?} t {:?}",
+                    p.lambda,
+                    d[0].hypot(d[1]),
+                    p.fold_test(),
+                    p.flip_test(),
+                    p.multipliers,
+                    p.tangent
+                );
+            }
+        }
         all.push(keys);
     }
     let same = |a: &(usize, String, f64), b: &(usize, String, f64)| {

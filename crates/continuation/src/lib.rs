@@ -14,11 +14,14 @@
 //! - [`point`]: Newton's corrector on `F^p(y) − y = 0` with the arclength condition (or, next to
 //!   a period doubling, with the split condition that no orbit of half the period meets), the
 //!   multipliers, and the test functions `det(M − I)` (fold) and `det(M + I)` (period doubling);
-//! - [`walk`]: one direction of a branch, with a step control that cannot jump a turning point
-//!   and its closing segment tested; [`locate`]: its special points (folds, period doublings,
-//!   grazings, the ends of the range), each at its condition and to 1e-10 in the parameter;
+//! - [`walk`]: one direction of a branch, with a step control that cannot jump a turning point,
+//!   keeps a doubled branch's split away from zero until it rejoins, and locates every change
+//!   in a step (or halves it), its closing segment tested; [`locate`]: its special points
+//!   (folds, period doublings, grazings, the ends of the range), each at its condition and to
+//!   1e-10 in the parameter;
 //! - [`branches`]: the first orbit, its branch both ways, and the doubled branches, started at
-//!   their doubling and counted as switched by identity (a branch begins or ends at it);
+//!   their doubling on its normal form and counted as switched by identity (a branch begins or
+//!   ends at it);
 //! - [`curves`]: with `[continuation.curves]`, every located fold, period doubling and grazing
 //!   continued in two parameters on its own defining system, and the codimension-two points on
 //!   the curves (`curves.parquet`, `codim2_points.parquet`, SPEC §11);

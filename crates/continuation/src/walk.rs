@@ -181,20 +181,25 @@ fn norm2(a: [f64; 2]) -> f64 {
     a[0].hypot(a[1])
 }
 
+/// A doubled branch heading for zero split is at its rejoin once its split is below this share
+/// of its largest: closer to the doubling, `[M − I | ∂F/∂λ]` of the doubled orbit loses rank
+/// (the two branches cross there), and a point corrected at the split `δ` is off the branch by
+/// about `1e-9/δ` (3.5e-6 in λ at δ = 1e-3 on the period-6 branch of the period-3 isola).
+pub const REJOIN_SPLIT: f64 = 0.02;
+
 /// How the step from the last of `points` to `next` changes the split of a doubled branch
 /// (`half` its half period; `widest` the largest split so far). A doubled branch meets an orbit
 /// of half its period only at a doubling, where its split passes through zero along the
-/// arclength; so a step may shrink the split by more than a factor 4, or flip it, only where
-/// the split's linear extrapolation from the last step heads for zero. The first step of a walk
-/// has no last step: it starts away from its doubling ([`crate::branches`]), so it may not.
+/// arclength; so a step may shrink the split by more than a factor 4, flip it or take it below
+/// [`REJOIN_SPLIT`] of its largest only where the split's linear extrapolation from the last
+/// step heads for zero, and then only on the way back (below half its largest: a step across
+/// the tight parabola next to its own doubling flips the split too, onto its mirror). The first
+/// step of a walk has no last step: it starts away from its doubling ([`crate::branches`]), so
+/// it may not.
 fn split_step(points: &[Point], next: &Point, half: usize, widest: f64) -> Split {
     let cur = points.last().expect("a walk has its start");
     let (a, b) = (cur.split(half), next.split(half));
     let (na, nb) = (norm2(a), norm2(b));
-    let flipped = a[0] * b[0] + a[1] * b[1] < 0.0;
-    if !flipped && nb >= 0.25 * na {
-        return Split::Keeps;
-    }
     let heading = points.len() >= 2 && {
         let before = &points[points.len() - 2];
         let a0 = before.split(half);
@@ -202,16 +207,13 @@ fn split_step(points: &[Point], next: &Point, half: usize, widest: f64) -> Split
         let pred = [a[0] + r * (a[0] - a0[0]), a[1] + r * (a[1] - a0[1])];
         pred[0] * a[0] + pred[1] * a[1] < 0.0 || norm2(pred) < 0.5 * na
     };
-    // A split that lands next to zero is not told from the parent's: a shorter step decides.
-    if !heading || nb < 1e-3 * na {
-        return Split::Refused;
-    }
-    match flipped {
-        // Back towards that orbit (half its largest split): a step across the tight parabola
-        // next to its own doubling flips the split too, onto its mirror.
-        true if na <= 0.5 * widest => Split::Rejoins,
-        true => Split::Refused,
-        false => Split::Keeps,
+    let flipped = a[0] * b[0] + a[1] * b[1] < 0.0;
+    let collapsed = flipped || nb < 0.25 * na;
+    match (collapsed, heading) {
+        (false, true) if nb < REJOIN_SPLIT * widest && na <= 0.5 * widest => Split::Rejoins,
+        (false, _) => Split::Keeps,
+        (true, true) if na <= 0.5 * widest => Split::Rejoins,
+        (true, _) => Split::Refused,
     }
 }
 

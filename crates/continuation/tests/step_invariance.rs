@@ -29,6 +29,9 @@ fn job(name: &str, step: f64, max_step: f64, method: Method) -> ContinuationJob 
     let mut job = ContinuationJob::load(&path).unwrap();
     job.continuation.step = step;
     job.continuation.max_step = max_step;
+    // The smallest steps need more points than a job's own limit allows on its longest branch
+    // (continue-period1-omega-low's at (0.005, 0.02)): a limit, not a step setting.
+    job.continuation.max_points = job.continuation.max_points.max(10_000);
     job.integrator.method = method;
     job
 }
