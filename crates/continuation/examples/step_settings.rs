@@ -86,6 +86,22 @@ fn main() {
     let same = |a: &(usize, String, f64), b: &(usize, String, f64)| {
         a.0 == b.0 && a.1 == b.1 && (a.2 - b.2).abs() <= 1e-8
     };
+    // The largest difference in the parameter between a point and its partner at the first
+    // setting (the nearest of its kind and period within 1e-8).
+    let mut largest = 0.0f64;
+    for keys in &all[1..] {
+        for k in keys {
+            if let Some(d) = all[0]
+                .iter()
+                .filter(|x| same(x, k))
+                .map(|x| (x.2 - k.2).abs())
+                .min_by(|a, b| a.total_cmp(b))
+            {
+                largest = largest.max(d);
+            }
+        }
+    }
+    println!("largest difference from the first setting's points: {largest:.1e}");
     for (i, keys) in all.iter().enumerate() {
         for k in keys {
             let seen = all.iter().filter(|o| o.iter().any(|x| same(x, k))).count();
