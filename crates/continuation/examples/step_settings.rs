@@ -91,11 +91,8 @@ fn main() {
     let mut largest = 0.0f64;
     for keys in &all[1..] {
         for k in keys {
-            if let Some(d) = all[0]
-                .iter()
-                .filter(|x| same(x, k))
-                .map(|x| (x.2 - k.2).abs())
-                .min_by(|a, b| a.total_cmp(b))
+            if let Some(d) =
+                all[0].iter().filter(|x| same(x, k)).map(|x| (x.2 - k.2).abs()).min_by(|a, b| a.total_cmp(b))
             {
                 largest = largest.max(d);
             }

@@ -1,7 +1,7 @@
 //! Following a branch in one direction: predictor along the tangent, Newton corrector, an
 //! adaptive arclength step, and the special points between two points located on the way.
 
-use crate::locate::{Kind, locate, locate_on, outside};
+use crate::locate::{Kind, locate_on, outside};
 use crate::point::{Failure, Point, correct};
 use crate::problem::Problem;
 use gearbif_analysis::periodic::OrbitError;
@@ -170,7 +170,8 @@ pub const ON_BOUND: f64 = 1e-9;
 enum Split {
     /// It stays away from zero, or comes down towards it as the last step said it would.
     Keeps,
-    /// It changes sign on the way back to an orbit of half the period: the branch rejoins.
+    /// On the way back to an orbit of half the period it flips, collapses or comes within
+    /// [`REJOIN_SPLIT`] of zero: the branch rejoins that orbit (its last point the current one).
     Rejoins,
     /// It collapses or flips where the branch was not heading for zero: the corrector fell onto
     /// the parent (whose split is zero), or onto the branch's mirror across its own doubling.
@@ -303,7 +304,7 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
             if travelled > 20.0 * s
                 && let Some(k) = closes(prob, &points[0], p, s)
             {
-                close(prob, &mut points, &mut found, k, steps.range);
+                close(prob, &mut points, &mut found, k, steps);
                 break EndReason::Closed;
             }
             continue;
@@ -346,23 +347,39 @@ pub fn walk(prob: &Problem, start: Point, direction: f64, steps: &Steps) -> Walk
 }
 
 /// The last segment of a closed branch, from its last point back to its start (at the strobe
-/// point `k` of the start's orbit): its special points are located like any other's.
-fn close(prob: &Problem, points: &mut Vec<Point>, found: &mut Vec<Found>, k: usize, range: [f64; 2]) {
+/// point `k` of the start's orbit): its special points are located like any other's, every
+/// iterate between the segment's ends; where one cannot be, the segment is shortened to its
+/// first half (a point corrected halfway, added to the branch) and tried again.
+fn close(prob: &Problem, points: &mut Vec<Point>, found: &mut Vec<Found>, k: usize, steps: &Steps) {
     let first = if k == 0 { Ok(points[0].clone()) } else { crate::point::as_period(prob, &points[0], 1, k) };
     let Ok(first) = first else { return };
-    for _ in 0..8 {
+    let mut end = first.clone();
+    for _ in 0..64 {
         let cur = points.last().expect("a walk has its start");
-        let s = dist(cur.u(), first.u());
+        let s = dist(cur.u(), end.u());
         let t = cur.tangent;
-        let located = changes(cur, &first, range)
-            .into_iter()
-            .filter_map(|kind| {
-                locate(prob, (cur, &first), t, s, kind, range).map(|(sigma, p)| (sigma, kind, p))
-            })
-            .min_by(|a, b| a.0.total_cmp(&b.0));
-        let Some((_, kind, point)) = located else { return };
-        points.push(point);
-        found.push(Found { at: points.len() - 1, kind });
+        let kinds = changes(cur, &end, steps.range);
+        if kinds.is_empty() {
+            if dist(end.u(), first.u()) == 0.0 {
+                return;
+            }
+            // The first half had nothing: go on from its end to the start.
+            points.push(end);
+            end = first.clone();
+            continue;
+        }
+        match locate_all(prob, (cur, &end), t, s, &kinds, steps) {
+            Some(located) => {
+                let (_, kind, point) = located[0].clone();
+                points.push(point);
+                found.push(Found { at: points.len() - 1, kind });
+                end = first.clone();
+            }
+            None => match step_to(prob, cur, t, 0.5 * s) {
+                Ok(mid) if between(cur, &end, &mid, steps.half) => end = mid,
+                _ => return,
+            },
+        }
     }
 }
 
