@@ -374,7 +374,11 @@ fn record(out: &mut Continuation, w: Walked, parent: Option<u32>) {
         ends[0] = Some(EndReason::Closed);
     }
     let base = points.len();
-    let located = plus.end != EndReason::Rejoined || rejoin(out, &mut plus, period / 2);
+    let (located, missed) = if plus.end == EndReason::Rejoined {
+        rejoin(out, &mut plus, period / 2).map_or((false, Vec::new()), |m| (true, m))
+    } else {
+        (true, Vec::new())
+    };
     found.extend(plus.found.iter().map(|f| (base + f.at, f.kind)));
     points.extend(plus.points);
     for (at, kind) in found {
@@ -393,7 +397,15 @@ fn record(out: &mut Continuation, w: Walked, parent: Option<u32>) {
         if let Some(reason) = end
             && !matches!(reason, EndReason::Range | EndReason::Closed)
         {
-            let detail = if located {
+            let detail = if located && !missed.is_empty() && at == last {
+                let flanks: Vec<&str> =
+                    missed.iter().map(|&e| if e == 0 { "drive" } else { "back" }).collect();
+                format!(
+                    "{}; the {} flank's grazing between its last point and the doubling could not be located",
+                    end_detail(reason, why, parent),
+                    flanks.join(" and ")
+                )
+            } else if located {
                 end_detail(reason, why, parent)
             } else {
                 format!(
@@ -410,9 +422,9 @@ fn record(out: &mut Continuation, w: Walked, parent: Option<u32>) {
 /// A doubled branch (period `2·half`) that rejoined an orbit of period `half`: the doubling
 /// there, among those located so far, whose orbit its last point is next to, is appended as its
 /// end (as an orbit of period `2·half`, from the strobe point nearest the last point), after
-/// the grazings located on the way to it; without one (`false`) the branch ends at its last
-/// point.
-fn rejoin(out: &Continuation, w: &mut Walk, half: usize) -> bool {
+/// the grazings located on the way to it (the edges of those that could not be located are
+/// returned, for the end's detail); without one (`None`) the branch ends at its last point.
+fn rejoin(out: &Continuation, w: &mut Walk, half: usize) -> Option<Vec<usize>> {
     let prob = &out.problem;
     let a = w.points.last().expect("a walk has its start").clone();
     let mid = [0.5 * (a.y[0] + a.survey.points[half][0]), 0.5 * (a.y[1] + a.survey.points[half][1])];
@@ -435,8 +447,8 @@ fn rejoin(out: &Continuation, w: &mut Walk, half: usize) -> bool {
         })
         .filter(|c| c.0 < near)
         .min_by(|x, y| x.0.total_cmp(&y.0));
-    let Some((_, q, k)) = candidate else { return false };
-    let (Ok(pd), Ok(mut end)) = (as_period(prob, q, 1, k), as_period(prob, q, 2, k)) else { return false };
+    let (_, q, k) = candidate?;
+    let (Ok(pd), Ok(mut end)) = (as_period(prob, q, 1, k), as_period(prob, q, 2, k)) else { return None };
     end.fold_limit = Some(a.fold_test().signum() * f64::MIN_POSITIVE);
     // The grazings between the last point and the doubling, on the split coordinate.
     let e = pd.flip_vector();
@@ -447,16 +459,21 @@ fn rejoin(out: &Continuation, w: &mut Walk, half: usize) -> bool {
         let l = a.lambda + (pd.lambda - a.lambda) * m / s_a.abs();
         correct_split(prob, &pd, e, s, [pd.y[0] + s * e[0], pd.y[1] + s * e[1], l]).ok()
     };
-    for edge in 0..2 {
-        if a.survey.crossings[edge] != end.survey.crossings[edge]
-            && let Some((_, p)) = locate_on(probe, (&a, &end), s_a.abs(), Kind::Grazing(edge), range)
-        {
-            w.points.push(p);
-            w.found.push(Found { at: w.points.len() - 1, kind: Kind::Grazing(edge) });
+    let mut missed = Vec::new();
+    let mut located = Vec::new();
+    for edge in (0..2).filter(|&e| a.survey.crossings[e] != end.survey.crossings[e]) {
+        match locate_on(probe, (&a, &end), s_a.abs(), Kind::Grazing(edge), range) {
+            Some((m, p)) => located.push((m, edge, p)),
+            None => missed.push(edge),
         }
     }
+    located.sort_by(|x, y| x.0.total_cmp(&y.0));
+    for (_, edge, p) in located {
+        w.points.push(p);
+        w.found.push(Found { at: w.points.len() - 1, kind: Kind::Grazing(edge) });
+    }
     w.points.push(end);
-    true
+    Some(missed)
 }
 
 /// The `detail` of an `end` special point: the reason, and why the orbit could not be
