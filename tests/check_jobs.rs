@@ -73,7 +73,8 @@ fn check_of_a_continuation_says_what_from_where_over_which_range_and_how() {
         "across model.omega over [1, 2.5], both ways from model.omega = 1.5",
         "settled from (x0, v0) = (-9, 1) over run.transient = 500 periods: a period-3 orbit",
         "stable",
-        "Dormand–Prince 5(4) at rtol 1e-10, atol 1e-10",
+        // ζ > 0 over the range: the reader chose the exact method, and check names it.
+        "maps integrated by the exact method (integrator.method = \"exact\"",
         "first step 0.01 in [min_step 1e-7, max_step 0.05]",
         "switching: at period doublings",
         "output: results/continue-period3-omega/",

@@ -37,6 +37,8 @@ fn main() {
         job.continuation.step = step;
         job.continuation.max_step = max_step;
         job.continuation.min_step = job.continuation.min_step.min(step);
+        // As tests/step_invariance.rs: the smallest steps need more points than some jobs allow.
+        job.continuation.max_points = job.continuation.max_points.max(10_000);
         let t = std::time::Instant::now();
         let c = continue_job(&job).expect("the job continues");
         let keys: Vec<(usize, String, f64)> =
