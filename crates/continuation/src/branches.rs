@@ -186,7 +186,10 @@ pub fn continue_job(job: &ContinuationJob) -> Result<Continuation, ContinuationE
             match doubled_start(&out.problem, &pd, &steps) {
                 Ok((head, first)) => {
                     let id = out.branches.len() as u32;
-                    let child_steps = Steps { half: Some(pd.period), ..steps };
+                    // Its first step no longer than its split: the parent is that far away.
+                    let d = first.split(pd.period);
+                    let step = (2.0 * d[0].hypot(d[1])).clamp(steps.min_step, steps.step);
+                    let child_steps = Steps { half: Some(pd.period), step, ..steps };
                     let plus = walk(&out.problem, first, 1.0, &child_steps);
                     record(&mut out, Walked { head, minus: None, plus }, Some(sp.branch));
                     format!("switched to branch {id}, period {}", 2 * pd.period)
@@ -269,26 +272,56 @@ fn doubled_start(prob: &Problem, pd: &Point, steps: &Steps) -> Result<(Vec<Marke
         }
         // Next to the doubling the fold test has the sign it has at the nearer correction.
         head.fold_limit = Some(nearest.fold_test().signum() * f64::MIN_POSITIVE);
-        let mut points = vec![(head, None)];
+        // The tangent at `far` from the normal form: the derivative in `s` of the quadratic
+        // through the doubling (s = 0), `near` and `far`, parameter part included (λ − λ_pd is
+        // even in s), pointing away from the doubling. The null vector of `[M − I | ∂F/∂λ]`
+        // is ill-conditioned there (`M` has a multiplier near +1), and its orientation along
+        // the eigenvector alone is a guess where the branch is steep in λ.
+        let (u0, u1, u2) = (pd.u(), near.u(), far.u());
+        let d = [0, 1, 2].map(|i| 3.0 * u2[i] - 4.0 * u1[i] + u0[i]);
+        let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if !(n > 0.0 && n.is_finite()) {
+            why = format!("no tangent to the doubled branch at a split of {s:.1e}");
+            continue;
+        }
+        let mut far = far;
+        far.tangent = d.map(|c| c / n);
+        let mut points = vec![(head.clone(), None)];
         let range = steps.range;
         let mut cur = points[0].0.clone();
+        let probe = |m: f64| at(m, kappa).ok();
+        // Every change between the doubling and `far` located on the split, or a smaller split.
+        let mut missed = false;
         for _ in 0..8 {
-            let probe = |m: f64| at(m, kappa).ok();
-            let found = changes(&cur, &far, range)
+            let kinds = changes(&cur, &far, range);
+            if kinds.is_empty() {
+                break;
+            }
+            let d = cur.split(pd.period);
+            let from = -0.5 * (d[0] * e[0] + d[1] * e[1]);
+            let len = s - from;
+            let located = kinds
                 .into_iter()
-                .filter_map(|kind| {
-                    let d = cur.split(pd.period);
-                    let from = -0.5 * (d[0] * e[0] + d[1] * e[1]);
-                    let (len, shift) = (s - from, from);
-                    locate_on(|m| probe(shift + m), (&cur, &far), len, kind, range).map(|(m, p)| (m, kind, p))
+                .map(|kind| {
+                    locate_on(|m| probe(from + m), (&cur, &far), len, kind, range).map(|(m, p)| (m, kind, p))
                 })
-                .min_by(|a, b| a.0.total_cmp(&b.0));
-            let Some((_, kind, p)) = found else { break };
+                .collect::<Option<Vec<_>>>();
+            let Some((_, kind, p)) = located.and_then(|v| v.into_iter().min_by(|a, b| a.0.total_cmp(&b.0)))
+            else {
+                missed = true;
+                break;
+            };
             if matches!(kind, Kind::Range(_)) {
                 return Err(format!("its first split of {s:.1e} already leaves the range"));
             }
             cur = p.clone();
             points.push((p, Some(kind)));
+        }
+        if missed || !changes(&cur, &far, range).is_empty() {
+            why = format!(
+                "a special point between the doubling and the doubled orbit could not be located down to a split of {s:.1e}"
+            );
+            continue;
         }
         return Ok((points, far));
     }
@@ -341,7 +374,11 @@ fn record(out: &mut Continuation, w: Walked, parent: Option<u32>) {
         ends[0] = Some(EndReason::Closed);
     }
     let base = points.len();
-    let located = plus.end != EndReason::Rejoined || rejoin(out, &mut plus, period / 2);
+    let (located, missed) = if plus.end == EndReason::Rejoined {
+        rejoin(out, &mut plus, period / 2).map_or((false, Vec::new()), |m| (true, m))
+    } else {
+        (true, Vec::new())
+    };
     found.extend(plus.found.iter().map(|f| (base + f.at, f.kind)));
     points.extend(plus.points);
     for (at, kind) in found {
@@ -360,7 +397,15 @@ fn record(out: &mut Continuation, w: Walked, parent: Option<u32>) {
         if let Some(reason) = end
             && !matches!(reason, EndReason::Range | EndReason::Closed)
         {
-            let detail = if located {
+            let detail = if located && !missed.is_empty() && at == last {
+                let flanks: Vec<&str> =
+                    missed.iter().map(|&e| if e == 0 { "drive" } else { "back" }).collect();
+                format!(
+                    "{}; the {} flank's grazing between its last point and the doubling could not be located",
+                    end_detail(reason, why, parent),
+                    flanks.join(" and ")
+                )
+            } else if located {
                 end_detail(reason, why, parent)
             } else {
                 format!(
@@ -377,9 +422,9 @@ fn record(out: &mut Continuation, w: Walked, parent: Option<u32>) {
 /// A doubled branch (period `2·half`) that rejoined an orbit of period `half`: the doubling
 /// there, among those located so far, whose orbit its last point is next to, is appended as its
 /// end (as an orbit of period `2·half`, from the strobe point nearest the last point), after
-/// the grazings located on the way to it; without one (`false`) the branch ends at its last
-/// point.
-fn rejoin(out: &Continuation, w: &mut Walk, half: usize) -> bool {
+/// the grazings located on the way to it (the edges of those that could not be located are
+/// returned, for the end's detail); without one (`None`) the branch ends at its last point.
+fn rejoin(out: &Continuation, w: &mut Walk, half: usize) -> Option<Vec<usize>> {
     let prob = &out.problem;
     let a = w.points.last().expect("a walk has its start").clone();
     let mid = [0.5 * (a.y[0] + a.survey.points[half][0]), 0.5 * (a.y[1] + a.survey.points[half][1])];
@@ -402,8 +447,8 @@ fn rejoin(out: &Continuation, w: &mut Walk, half: usize) -> bool {
         })
         .filter(|c| c.0 < near)
         .min_by(|x, y| x.0.total_cmp(&y.0));
-    let Some((_, q, k)) = candidate else { return false };
-    let (Ok(pd), Ok(mut end)) = (as_period(prob, q, 1, k), as_period(prob, q, 2, k)) else { return false };
+    let (_, q, k) = candidate?;
+    let (Ok(pd), Ok(mut end)) = (as_period(prob, q, 1, k), as_period(prob, q, 2, k)) else { return None };
     end.fold_limit = Some(a.fold_test().signum() * f64::MIN_POSITIVE);
     // The grazings between the last point and the doubling, on the split coordinate.
     let e = pd.flip_vector();
@@ -414,16 +459,21 @@ fn rejoin(out: &Continuation, w: &mut Walk, half: usize) -> bool {
         let l = a.lambda + (pd.lambda - a.lambda) * m / s_a.abs();
         correct_split(prob, &pd, e, s, [pd.y[0] + s * e[0], pd.y[1] + s * e[1], l]).ok()
     };
-    for edge in 0..2 {
-        if a.survey.crossings[edge] != end.survey.crossings[edge]
-            && let Some((_, p)) = locate_on(probe, (&a, &end), s_a.abs(), Kind::Grazing(edge), range)
-        {
-            w.points.push(p);
-            w.found.push(Found { at: w.points.len() - 1, kind: Kind::Grazing(edge) });
+    let mut missed = Vec::new();
+    let mut located = Vec::new();
+    for edge in (0..2).filter(|&e| a.survey.crossings[e] != end.survey.crossings[e]) {
+        match locate_on(probe, (&a, &end), s_a.abs(), Kind::Grazing(edge), range) {
+            Some((m, p)) => located.push((m, edge, p)),
+            None => missed.push(edge),
         }
     }
+    located.sort_by(|x, y| x.0.total_cmp(&y.0));
+    for (_, edge, p) in located {
+        w.points.push(p);
+        w.found.push(Found { at: w.points.len() - 1, kind: Kind::Grazing(edge) });
+    }
     w.points.push(end);
-    true
+    Some(missed)
 }
 
 /// The `detail` of an `end` special point: the reason, and why the orbit could not be
