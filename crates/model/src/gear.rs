@@ -133,8 +133,15 @@ impl<const N: usize> Gear<N> {
     /// The gear at time `t0` and position `x0`, with the stiffness of realization `seed`.
     /// The parameters must be valid (see [`ModelParams::validate`]).
     pub fn new(params: &ModelParams, seed: u64, t0: f64, x0: f64) -> Self {
+        Self::in_frame(params, seed, 0, t0, x0)
+    }
+
+    /// [`Gear::new`] with its times counted from `2π·frame` (`t0` is such a time): the forcing
+    /// is `cos(t + Θ)` of that time, and the stiffness is placed in the frame, so that a
+    /// trajectory can keep its time as a period count and a phase ([`Gear::next_frame`]).
+    pub fn in_frame(params: &ModelParams, seed: u64, frame: u64, t0: f64, x0: f64) -> Self {
         assert!(N == 2 || N == 6, "the gear has 2 states, or 6 with its tangent dynamics");
-        let mut stiffness = StiffnessStream::starting_near(&params.stiffness, seed, t0);
+        let mut stiffness = StiffnessStream::starting_near_in_frame(&params.stiffness, seed, frame, t0);
         let mut piece = stiffness.next_segment();
         stiffness.advance(&mut piece, t0);
         Gear {
@@ -144,6 +151,12 @@ impl<const N: usize> Gear<N> {
             piece,
             contact: Contact::of(x0, params.eta),
         }
+    }
+
+    /// Counts the gear's times from one forcing period later: time `t` becomes `t − 2π`, exactly
+    /// for the forcing (a phase) and for the stiffness (placed anew in the next frame).
+    pub fn next_frame(&mut self) {
+        self.stiffness.rebase(1, &mut self.piece);
     }
 
     /// The stiffness now in force.

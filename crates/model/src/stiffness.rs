@@ -5,6 +5,14 @@
 //! after that one pair carries the load, at `k_min`, until `τ_{j+1}`. With amplitude noise
 //! `k_hi,j = max(0, k_max + σ_k ξ_j)`. Broken teeth change a cycle as [`FaultKind`] says.
 //!
+//! Times are those of a frame: a stream counts them from `2π·m` for a whole number `m` of
+//! forcing periods ([`StiffnessStream::rebase`]), so that a trajectory can keep its time as a
+//! period count and a phase. Each switch is kept as a cycle index and offsets from the cycle's
+//! nominal start `j·P`, which do not depend on the frame, and is placed in the frame as
+//! `(j·P − 2π·m) + offsets`: with `P = 2π` (the default, taken as exactly the forcing period)
+//! that is `(j − m)·2π + offsets`, the same numbers in every frame, so an ideal gear's
+//! stiffness is the same function of the phase in every period.
+//!
 //! The draws `ε_j ~ N(0, σ_δ²)` and `ξ_j ~ N(0, 1)` come from two ChaCha8 streams (stream 0
 //! and 1) keyed by the task's seed, in cycle order, so the pieces depend on the seed alone. In
 //! `tooth` mode the `Z` draws of each kind are made once, up front, and reused every revolution.
@@ -13,8 +21,31 @@ use crate::params::{FaultKind, NoiseMode, StiffnessParams};
 use rand_chacha::ChaCha8Rng;
 use rand_core::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
+use std::f64::consts::TAU;
 
-/// A piece of constant stiffness on `[start, end)`.
+/// The low part of 2π: `TAU + TAU_LO` is 2π to about 32 digits.
+const TAU_LO: f64 = 2.4492935982947064e-16;
+
+/// A switch time independent of the frame: `((j·P − 2π·m) + phase + eps) + extra` in frame `m`
+/// (summed in that order, as the absolute times always were).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Mark {
+    j: i64,
+    phase: f64,
+    eps: f64,
+    extra: f64,
+}
+
+impl Mark {
+    /// The same switch `d` later.
+    fn plus(self, d: f64) -> Mark {
+        Mark { extra: self.extra + d, ..self }
+    }
+
+    const NEVER: Mark = Mark { j: 0, phase: f64::NEG_INFINITY, eps: 0.0, extra: 0.0 };
+}
+
+/// A piece of constant stiffness on `[start, end)`, in the times of its stream's frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Segment {
     pub start: f64,
@@ -23,6 +54,9 @@ pub struct Segment {
     /// The high phases in it whose amplitude was clamped at zero (equal neighbours are merged,
     /// so a piece may hold more than one).
     pub clamps: u32,
+    /// `start` and `end` independent of the frame.
+    from: Mark,
+    to: Mark,
 }
 
 /// One mesh cycle before it is cut into pieces.
@@ -30,6 +64,7 @@ pub struct Segment {
 struct Cycle {
     j: i64,
     start: f64,
+    mark: Mark,
     k_hi: f64,
     /// `k_max + σ_k ξ_j` was negative and `k_hi` is its clamp at 0.
     clamped: bool,
@@ -60,12 +95,14 @@ pub struct StiffnessStream {
     first: bool,
     clamped: u64,
     cycles: u64,
+    /// Times are counted from `2π·frame`.
+    frame: i64,
 }
 
 impl StiffnessStream {
     /// The stiffness of the realization with this `seed`. The parameters must be valid.
     pub fn new(params: &StiffnessParams, seed: u64) -> Self {
-        Self::from_cycle(params, seed, Self::first_cycle(params))
+        Self::from_cycle(params, seed, Self::first_cycle(params), 0)
     }
 
     /// The same stream as [`StiffnessStream::new`], positioned so that its first pieces cover
@@ -77,6 +114,14 @@ impl StiffnessStream {
     /// integration of the same span). Continuing a trajectory at a later time (a quasi-static
     /// sweep's chain) calls this.
     pub fn starting_near(params: &StiffnessParams, seed: u64, t0: f64) -> Self {
+        Self::starting_near_in_frame(params, seed, 0, t0)
+    }
+
+    /// [`StiffnessStream::starting_near`] in frame `frame`: its times are counted from
+    /// `2π·frame`, and `t0` is such a time.
+    pub fn starting_near_in_frame(params: &StiffnessParams, seed: u64, frame: u64, t0: f64) -> Self {
+        let frame = frame as i64;
+        let t0 = t0 + frame as f64 * TAU;
         let first = Self::first_cycle(params);
         // Cycle starts are then `j·P + φ` (no pitch noise, and a high phase that cannot reach
         // the next cycle), and amplitudes are drawn up front or not at all.
@@ -85,9 +130,9 @@ impl StiffnessStream {
             && params.duty < 0.999;
         let near = ((t0 - params.phase) / params.period).floor();
         if by_index && near.is_finite() && near - 2.0 > first as f64 && near < 2f64.powi(52) {
-            Self::from_cycle(params, seed, near as i64 - 2)
+            Self::from_cycle(params, seed, near as i64 - 2, frame)
         } else {
-            Self::from_cycle(params, seed, first)
+            Self::from_cycle(params, seed, first, frame)
         }
     }
 
@@ -96,7 +141,7 @@ impl StiffnessStream {
         (-params.phase / params.period).floor() as i64 - 2
     }
 
-    fn from_cycle(params: &StiffnessParams, seed: u64, j0: i64) -> Self {
+    fn from_cycle(params: &StiffnessParams, seed: u64, j0: i64, frame: i64) -> Self {
         let z = params.wheel_teeth as usize;
         let mut pitch = ChaCha8Rng::seed_from_u64(seed);
         pitch.set_stream(0);
@@ -116,7 +161,7 @@ impl StiffnessStream {
         for &t in &params.fault.teeth {
             broken[t as usize] = true;
         }
-        let placeholder = Cycle { j: 0, start: 0.0, k_hi: 0.0, clamped: false };
+        let placeholder = Cycle { j: 0, start: 0.0, mark: Mark::NEVER, k_hi: 0.0, clamped: false };
         let mut s = StiffnessStream {
             p: params.clone(),
             sigma_delta,
@@ -134,6 +179,7 @@ impl StiffnessStream {
             first: true,
             clamped: 0,
             cycles: 0,
+            frame,
         };
         s.current = s.make_cycle(j0, None);
         s.next = s.make_cycle(j0 + 1, Some(s.current));
@@ -153,6 +199,48 @@ impl StiffnessStream {
         self.cycles
     }
 
+    /// The time of `mark` in the stream's frame.
+    #[inline]
+    fn time(&self, mark: Mark) -> f64 {
+        let origin = if self.p.period == TAU {
+            (mark.j - self.frame) as f64 * TAU
+        } else {
+            // j·P − 2π·m, the products exact (two-product) and 2π to 32 digits, so that the
+            // difference keeps its digits however large the frame.
+            let (j, m) = (mark.j as f64, self.frame as f64);
+            let p = j * self.p.period;
+            let q = m * TAU;
+            let (pe, qe) = (j.mul_add(self.p.period, -p), m.mul_add(TAU, -q));
+            (p - q) + (pe - qe - m * TAU_LO)
+        };
+        ((origin + mark.phase) + mark.eps) + mark.extra
+    }
+
+    /// Moves the stream's frame `periods` forcing periods on: its times, and those of `piece`
+    /// (a piece it handed out), are then counted from `2π·(frame + periods)`.
+    pub fn rebase(&mut self, periods: u64, piece: &mut Segment) {
+        self.frame += periods as i64;
+        let retime = |s: &Self, seg: &mut Segment| {
+            if seg.start != f64::NEG_INFINITY {
+                seg.start = s.time(seg.from);
+            }
+            seg.end = s.time(seg.to);
+        };
+        retime(self, piece);
+        self.current.start = self.time(self.current.mark);
+        self.next.start = self.time(self.next.mark);
+        let mut pending = self.pending;
+        for seg in pending.iter_mut().flatten() {
+            retime(self, seg);
+        }
+        self.pending = pending;
+        let mut peeked = self.peeked;
+        if let Some(seg) = peeked.as_mut() {
+            retime(self, seg);
+        }
+        self.peeked = peeked;
+    }
+
     fn tooth(&self, j: i64) -> usize {
         j.rem_euclid(self.p.wheel_teeth as i64) as usize
     }
@@ -170,16 +258,23 @@ impl StiffnessStream {
             NoiseMode::Cycle => normal(&mut self.amplitude),
             NoiseMode::Tooth => self.tooth_xi[tooth],
         };
-        let nominal = j as f64 * self.p.period + self.p.phase + eps;
+        let nominal_mark = Mark { j, phase: self.p.phase, eps, extra: 0.0 };
+        let nominal = self.time(nominal_mark);
         // Overlapping noisy windows: a cycle starts no earlier than the previous high phase ends.
-        let start = prev.map_or(nominal, |c| nominal.max(c.start + self.high_span));
+        let (start, mark) = match prev {
+            Some(c) if c.start + self.high_span > nominal => {
+                let m = c.mark.plus(self.high_span);
+                (self.time(m), m)
+            }
+            _ => (nominal, nominal_mark),
+        };
         let mut k_hi = self.p.k_max + self.sigma_k * xi;
         let clamped = k_hi < 0.0;
         if clamped {
             k_hi = 0.0;
             self.clamped += 1;
         }
-        Cycle { j, start, k_hi, clamped }
+        Cycle { j, start, mark, k_hi, clamped }
     }
 
     fn present(&self, j: i64) -> bool {
@@ -189,7 +284,8 @@ impl StiffnessStream {
     /// Cuts `current` into its high and low pieces.
     fn cut_current(&mut self) {
         let c = self.current;
-        let high_end = c.start + self.high_span;
+        let high_mark = c.mark.plus(self.high_span);
+        let high_end = self.time(high_mark);
         // Whether the high phase's stiffness is made from the (possibly clamped) draw.
         let (k_high, k_low, drawn) = match self.p.fault.kind {
             FaultKind::MissingPulse => {
@@ -214,12 +310,15 @@ impl StiffnessStream {
         let start = if self.first { f64::NEG_INFINITY } else { c.start };
         self.first = false;
         let clamps = u32::from(c.clamped && drawn);
-        self.pending[0] = Some(Segment { start, end: high_end, k: k_high, clamps });
+        self.pending[0] =
+            Some(Segment { start, end: high_end, k: k_high, clamps, from: c.mark, to: high_mark });
         self.pending[1] = (self.next.start > high_end).then_some(Segment {
             start: high_end,
             end: self.next.start,
             k: k_low,
             clamps: 0,
+            from: high_mark,
+            to: self.next.mark,
         });
     }
 
@@ -244,6 +343,7 @@ impl StiffnessStream {
             let n = self.raw_next();
             if n.k == s.k {
                 s.end = n.end;
+                s.to = n.to;
                 s.clamps += n.clamps;
             } else {
                 self.peeked = Some(n);

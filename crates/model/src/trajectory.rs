@@ -220,33 +220,107 @@ pub fn simulate<const N: usize, O: TrajectoryObserver<N>>(
         StepGuard { strobes: Grid::strobe(spec), escape: spec.escape, escaped: false, inner: observer };
     let mut integrator = integrator.into();
     integrator.options = state_controlled(&integrator.options);
-    let out = integrate_gear(&mut sys, 0.0, initial_state(spec), spec.end_time(), &integrator, &mut watch);
-    let clamped = sys.gear.clamped_until(out.t);
-    trajectory_end(out, watch.escaped, clamped)
+    let out = sys.run(initial_state(spec), &integrator, &mut watch);
+    sys.end(out, watch.escaped)
 }
 
-/// The gear with the strobe times added to its time events, so that the integration lands on
-/// each one and a hook may change the state there (the tangent vectors' re-orthonormalisation).
+/// The gear with the strobe times and the ends of the forcing periods added to its time
+/// events, so that the integration lands on each one and a hook may change the state at a
+/// strobe time (the tangent vectors' re-orthonormalisation).
+///
+/// Its clock is a period count and a phase: the integration's time is the phase `t ∈ [0, 2π]`
+/// within forcing period `frame`, and at the end of each period (`t = fl(2π)`, taken as 2π)
+/// the frame moves on and `t` starts again from 0. The forcing and the stiffness are evaluated
+/// from the phase, so the strobe map is the same map at every period: a run restarted from its
+/// own strobe point continues as it did. Observers are shown the unwrapped time
+/// `2π·frame + t`, which is how the strobe times have always been computed.
 struct Landing<const N: usize, H> {
     gear: Gear<N>,
     spec: RunSpec,
-    /// Strobe `n` of the run is strobe `offset + n` of the clock.
+    /// The forcing period the clock is in.
+    frame: u64,
+    /// The start, and the end `(frame, phase)` of the run.
+    start: (u64, f64),
+    finish: (u64, f64),
+    /// Strobe `n` of the run is strobe `offset + n` of the clock, in frame `offset + n`.
     offset: u64,
     next_n: u64,
     next_switch: f64,
+    /// The clock has just wrapped (for [`System::time_after_event`]).
+    wrapped: bool,
+    /// The run reached its end.
+    done: bool,
     hook: H,
 }
 
-impl<const N: usize, H> Landing<N, H> {
+impl<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>> Landing<N, H> {
     fn new(params: &ModelParams, seed: u64, offset: u64, spec: &RunSpec, hook: H) -> Self {
-        let t0 = start_time(spec, offset);
-        let mut gear = Gear::<N>::new(params, seed, t0, spec.x0);
-        let next_switch = gear.next_time_event(t0).unwrap_or(f64::INFINITY);
-        Landing { gear, spec: spec.clone(), offset, next_n: 1, next_switch, hook }
+        // A continued run starts on its clock's strobe time `offset`.
+        let start = if offset == 0 { (0, 0.0) } else { (offset, spec.section_phase) };
+        let finish = (offset + spec.transient + spec.record, spec.section_phase);
+        let mut gear = Gear::<N>::in_frame(params, seed, start.0, start.1, spec.x0);
+        let next_switch = gear.next_time_event(start.1).unwrap_or(f64::INFINITY);
+        Landing {
+            gear,
+            spec: spec.clone(),
+            frame: start.0,
+            start,
+            finish,
+            offset,
+            next_n: 1,
+            next_switch,
+            wrapped: false,
+            done: false,
+            hook,
+        }
     }
 
-    fn next_strobe(&self) -> f64 {
-        self.spec.strobe_time(self.offset + self.next_n)
+    /// Strobe `next_n`, when it is due at phase `t` of the current frame.
+    fn strobe_due(&self, t: f64) -> bool {
+        self.next_n <= *self.spec.strobe_range().end()
+            && self.frame == self.offset + self.next_n
+            && t == self.spec.section_phase
+    }
+
+    fn strobe(&mut self, t: f64, y: &mut [f64; N]) -> ControlFlow<()> {
+        if !self.strobe_due(t) {
+            return ControlFlow::Continue(());
+        }
+        let n = self.next_n;
+        self.next_n += 1;
+        let tau = self.shown(t);
+        (self.hook)(n, tau, y)
+    }
+
+    /// The unwrapped time `2π·frame + t`; the end of a period shows as the next one's start.
+    #[inline]
+    fn shown(&self, t: f64) -> f64 {
+        if t == TAU { (self.frame + 1) as f64 * TAU } else { self.frame as f64 * TAU + t }
+    }
+
+    /// Integrates from the start to the end (or until an observer or the hook stops it).
+    fn run<O: StepObserver<N>>(
+        &mut self,
+        y0: [f64; N],
+        integrator: &Integrator,
+        observer: &mut O,
+    ) -> Outcome<N> {
+        if self.finish <= self.start {
+            self.done = true;
+            return Outcome { status: Status::Finished, t: self.start.1, y: y0, stats: Stats::default() };
+        }
+        let mut out = integrate_gear(self, self.start.1, y0, f64::INFINITY, integrator, observer);
+        if self.done {
+            out.status = Status::Finished;
+        }
+        out
+    }
+
+    /// The trajectory's end, from the integration's.
+    fn end(&self, out: Outcome<N>, escaped: bool) -> TrajectoryEnd<N> {
+        let clamped = self.gear.clamped_until(out.t);
+        let tau = self.shown(out.t);
+        trajectory_end(Outcome { t: tau, ..out }, escaped, clamped)
     }
 }
 
@@ -255,20 +329,55 @@ impl<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>> Syste
     fn rhs(&self, t: f64, y: &[f64; N], dy: &mut [f64; N]) {
         self.gear.rhs(t, y, dy)
     }
-    fn next_time_event(&mut self, _t: f64) -> Option<f64> {
-        Some(self.next_switch.min(self.next_strobe()))
+    fn next_time_event(&mut self, t: f64) -> Option<f64> {
+        let mut next = self.next_switch.min(TAU);
+        let phase = self.spec.section_phase;
+        if phase > t && (self.strobe_due(phase) || self.frame == self.finish.0) {
+            next = next.min(phase);
+        }
+        Some(next)
     }
     fn apply_time_event(&mut self, t: f64, y: &mut [f64; N]) -> ControlFlow<()> {
+        let wrap = t == TAU;
+        let (frame, phase) = if wrap { (self.frame + 1, 0.0) } else { (self.frame, t) };
+        if (frame, phase) == self.finish {
+            // The end: its strobe point, and nothing after it (a stiffness switch there is the
+            // next run's, as before the clock wrapped).
+            self.done = true;
+            if wrap {
+                self.frame += 1;
+                let flow = self.strobe(0.0, y);
+                self.frame -= 1;
+                let _ = flow;
+            } else {
+                let _ = self.strobe(t, y);
+            }
+            return ControlFlow::Break(());
+        }
         if t == self.next_switch {
             self.gear.apply_time_event(t, y)?;
             self.next_switch = self.gear.next_time_event(t).unwrap_or(f64::INFINITY);
         }
-        if t == self.next_strobe() {
-            let n = self.next_n;
-            self.next_n += 1;
-            (self.hook)(n, t, y)?;
+        if wrap {
+            self.frame += 1;
+            self.gear.next_frame();
+            self.wrapped = true;
+            self.next_switch = self.gear.next_time_event(0.0).unwrap_or(f64::INFINITY);
+            // A switch within rounding of the period's end falls on the new period's start.
+            while self.next_switch <= 0.0 {
+                self.gear.apply_time_event(0.0, y)?;
+                self.next_switch = self.gear.next_time_event(0.0).unwrap_or(f64::INFINITY);
+            }
+            return self.strobe(0.0, y);
         }
-        ControlFlow::Continue(())
+        self.strobe(t, y)
+    }
+    fn time_after_event(&mut self, t: f64) -> f64 {
+        if std::mem::take(&mut self.wrapped) { 0.0 } else { t }
+    }
+    #[inline]
+    fn shown_time(&self, t: f64) -> f64 {
+        self.shown(t)
     }
     fn event_count(&self) -> usize {
         self.gear.event_count()
@@ -346,7 +455,6 @@ where
     H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>,
     S: FnMut(&Step<'_, N>),
 {
-    let t0 = start_time(spec, offset);
     let mut sys = Landing::new(params, seed, offset, spec, hook);
     let mut steps = StepsOnly(on_step);
     let mut watch = StepGuard::<N, _> {
@@ -355,19 +463,10 @@ where
         escaped: false,
         inner: &mut steps,
     };
-    let end = spec.strobe_time(offset + spec.transient + spec.record);
     let mut integrator = integrator.into();
     integrator.options = state_controlled(&integrator.options);
-    let mut out = integrate_gear(&mut sys, t0, initial_state(spec), end, &integrator, &mut watch);
-    // The integration ends on the last strobe time without applying it as an event.
-    if out.status == Status::Finished
-        && out.t == sys.next_strobe()
-        && sys.next_n <= *spec.strobe_range().end()
-    {
-        let _ = (sys.hook)(sys.next_n, out.t, &mut out.y);
-    }
-    let clamped = sys.gear.clamped_until(out.t);
-    trajectory_end(out, watch.escaped, clamped)
+    let out = sys.run(initial_state(spec), &integrator, &mut watch);
+    sys.end(out, watch.escaped)
 }
 
 /// An observer of steps alone (the landed integration has no strobe grid).

@@ -2,8 +2,8 @@
 //! Dormand–Prince's error against the exact method as its tolerance falls.
 
 use gearbif_model::{
-    FaultKind, FaultParams, Integrator, ModelParams, NoiseMode, RunSpec, Sample, StiffnessParams, flow,
-    simulate,
+    FaultKind, FaultParams, Integrator, ModelParams, NoiseMode, RunSpec, Sample, StiffnessParams,
+    TrajectoryEnd, flow, simulate, simulate_landed_from,
 };
 use rand_chacha::ChaCha8Rng;
 use rand_core::{Rng, SeedableRng};
@@ -88,10 +88,18 @@ fn every_variant_agrees_with_tight_dopri5_period_by_period_over_300_periods() {
         let seed = 3;
         let exact = strobes(&p, seed, -9.0, -1.0, 300, &Integrator::exact());
         let (mut worst, mut ev_exact, mut ev_dopri) = (0.0f64, 0, 0);
+        // One period of the realization's clock from strobe point n (phase 0 of period n).
+        let period =
+            |n: usize, integ: &Integrator| -> TrajectoryEnd<2> {
+                let [x0, v0] = exact[n];
+                let spec = RunSpec { x0, v0, transient: 0, record: 1, section_phase: 0.0, escape: 1e6 };
+                simulate_landed_from::<2, _>(&p, seed, n as u64, &spec, integ, |_, _, _| {
+                    ControlFlow::Continue(())
+                })
+            };
         for n in 0..300 {
-            let (t0, t1) = (n as f64 * TAU, (n + 1) as f64 * TAU);
-            let a = flow::<2>(&p, seed, t0, exact[n], t1, Integrator::exact());
-            let b = flow::<2>(&p, seed, t0, exact[n], t1, &tight);
+            let a = period(n, &Integrator::exact());
+            let b = period(n, &tight);
             assert_eq!(a.y, exact[n + 1], "{name}: a restart reproduces the run");
             worst = worst.max(distance(a.y, b.y));
             ev_exact += a.stats.events;

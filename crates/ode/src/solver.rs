@@ -65,7 +65,9 @@ pub struct Outcome<const N: usize> {
 /// [`crate::events`]) and the step is cut there, so no step straddles a mode boundary.
 ///
 /// The system must already be in the mode that is valid at `y0`; an event function that is
-/// negative at `t0` is applied as an event at once.
+/// negative at `t0` is applied as an event at once. A system whose clock wraps
+/// ([`System::time_after_event`]) has `t_end` in its last frame, or ends the integration
+/// itself (a time event that returns `Break`, with `t_end` infinite).
 pub fn integrate<const N: usize, S: System<N>, O: Observer<N>>(
     sys: &mut S,
     t0: f64,
@@ -291,7 +293,7 @@ impl<'a, const N: usize, S: System<N>> Integrator<'a, N, S> {
                     }
                     self.t = t_ev;
                     self.y = dense.y1;
-                    if observer.step(&dense).is_break() {
+                    if self.show(observer, &dense).is_break() {
                         return Status::Stopped;
                     }
                     if let Some(s) = self.apply_state_event(i) {
@@ -299,7 +301,7 @@ impl<'a, const N: usize, S: System<N>> Integrator<'a, N, S> {
                     }
                 }
                 other => {
-                    if observer.step(&dense).is_break() {
+                    if self.show(observer, &dense).is_break() {
                         self.t = t_new;
                         self.y = y_new;
                         return Status::Stopped;
@@ -404,6 +406,17 @@ impl<'a, const N: usize, S: System<N>> Integrator<'a, N, S> {
         None
     }
 
+    /// Hands a step to the observer, in the times the system shows ([`System::shown_time`]).
+    #[inline]
+    fn show<O: Observer<N>>(&self, observer: &mut O, dense: &Dense<N>) -> ControlFlow<()> {
+        let (t0, t1) = (self.sys.shown_time(dense.t0), self.sys.shown_time(dense.t1));
+        if t0 == dense.t0 && t1 == dense.t1 {
+            observer.step(dense)
+        } else {
+            observer.step(&Dense { t0, t1, ..dense.clone() })
+        }
+    }
+
     /// The step landed on the end or on a time event.
     fn land_on_stop(&mut self, t_end: f64) -> ControlFlow<()> {
         if self.t >= t_end {
@@ -412,6 +425,15 @@ impl<'a, const N: usize, S: System<N>> Integrator<'a, N, S> {
         if self.next_time_event.is_some_and(|te| te <= self.t) {
             self.stats.time_events += 1;
             let flow = self.sys.apply_time_event(self.t, &mut self.y);
+            let t = self.sys.time_after_event(self.t);
+            if t != self.t {
+                // The clock wrapped: the chattering guard's times move with it.
+                let shift = self.t - t;
+                for r in &mut self.recent_events {
+                    *r -= shift;
+                }
+                self.t = t;
+            }
             self.next_time_event = self.sys.next_time_event(self.t);
             self.eval_f();
             flow?;

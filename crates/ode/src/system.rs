@@ -37,6 +37,22 @@ pub trait System<const N: usize> {
         ControlFlow::Continue(())
     }
 
+    /// The time the integration goes on from after the time event at `t` was applied: `t`
+    /// itself, or for a system that keeps its time as a phase within a period (a periodic
+    /// forcing, so that its period map is the same map at every period), the same instant in
+    /// the system's next frame, earlier than `t`. Every time the system takes or reports after
+    /// that is in the new frame.
+    fn time_after_event(&mut self, t: f64) -> f64 {
+        t
+    }
+
+    /// The time an observer is shown for the system's own time `t` (the unwrapped time of a
+    /// system whose clock wraps, [`System::time_after_event`]), for the steps of the current
+    /// frame: `t` itself unless the clock has wrapped.
+    fn shown_time(&self, t: f64) -> f64 {
+        t
+    }
+
     /// The number of state-event functions (at most [`MAX_EVENTS`]).
     fn event_count(&self) -> usize {
         0

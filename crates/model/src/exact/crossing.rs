@@ -211,7 +211,7 @@ impl Searcher<'_> {
 
     /// The resolution of the time axis near local time `t`.
     fn res(&self, t: f64) -> f64 {
-        2.0 * f64::EPSILON * (self.piece.tau0 + t).abs().max(1.0)
+        2.0 * f64::EPSILON * (self.piece.s0 + t).abs().max(1.0)
     }
 
     /// The root of a monotonically falling `H` on `[lo, hi]` (`H(lo) ≥ 0 ≥ H(hi)`, `H' < 0`

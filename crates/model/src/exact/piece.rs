@@ -31,7 +31,12 @@ pub struct Coefficients {
 /// The closed-form solution of one piece from `(τ₀, x₀, v₀)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Piece {
+    /// The start as observers see the time (the unwrapped `τ`); the piece's own arguments are
+    /// durations from it.
     pub tau0: f64,
+    /// The start in the integration's own clock (a phase within a forcing period, once the
+    /// trajectory's clock wraps), from which the forcing's phase was taken.
+    pub s0: f64,
     pub x0: f64,
     pub v0: f64,
     kernel: Kernel,
@@ -98,15 +103,22 @@ impl Piece {
     /// `(τ₀, x₀, v₀)`: the same as [`Piece::new`] with those coefficients.
     #[inline]
     pub fn from_shape(shape: &Shape, f0: f64, theta: f64, tau0: f64, x0: f64, v0: f64) -> Piece {
+        Piece::from_shape_at(shape, f0, theta, tau0, tau0, x0, v0)
+    }
+
+    /// [`Piece::from_shape`] from the clock's time `s0` (the forcing's phase is `s0 + Θ`),
+    /// shown to observers as `tau0`.
+    #[inline]
+    pub fn from_shape_at(shape: &Shape, f0: f64, theta: f64, s0: f64, tau0: f64, x0: f64, v0: f64) -> Piece {
         let Shape { kernel, f1, alpha, beta, amplitude } = *shape;
         let (a, c) = (kernel.a, kernel.c);
-        // The phase from the exact sum τ₀ + Θ: its rounding would cost ulp(τ₀)/2 of phase.
-        let (sin0, cos0) = super::trig::sin_cos_phase(tau0, theta);
+        // The phase from the exact sum s₀ + Θ: its rounding would cost ulp(s₀)/2 of phase.
+        let (sin0, cos0) = super::trig::sin_cos_phase(s0, theta);
         let xh0 = alpha * cos0 + beta * sin0;
         let vh0 = -alpha * sin0 + beta * cos0;
         let zv = v0 - vh0;
         let w = [zv, f0 - a * (x0 - xh0) - c * zv];
-        Piece { tau0, x0, v0, kernel, f0, f1, alpha, beta, amplitude, cos0, sin0, w }
+        Piece { tau0, s0, x0, v0, kernel, f0, f1, alpha, beta, amplitude, cos0, sin0, w }
     }
 
     pub fn kernel(&self) -> &Kernel {

@@ -11,6 +11,8 @@ use gearbif_ode::{MAX_CHATTER_EVENTS, MAX_EVENTS, Options, Outcome, Stats, Statu
 #[derive(Debug, Clone)]
 pub struct Span<const N: usize> {
     piece: Piece,
+    /// The end in the integration's clock, and as observers see it.
+    t1_clock: f64,
     t1: f64,
     y0: [f64; N],
     y1: [f64; N],
@@ -25,15 +27,17 @@ impl<const N: usize> Span<N> {
     #[inline]
     fn begin(piece: Piece, y0: [f64; N]) -> Self {
         let end = piece.start();
-        Span { t1: piece.tau0, piece, y0, y1: y0, end }
+        Span { t1_clock: piece.s0, t1: piece.tau0, piece, y0, y1: y0, end }
     }
 
-    /// Ends the span at `t1`, whose point there is `end` if already evaluated.
+    /// Ends the span at `t1` of the integration's clock, shown as `shown`, whose point there is
+    /// `end` if already evaluated.
     #[inline]
-    fn finish(&mut self, t1: f64, end: Option<PointOnPiece>) {
-        let dt = t1 - self.piece.tau0;
+    fn finish(&mut self, t1: f64, shown: f64, end: Option<PointOnPiece>) {
+        let dt = t1 - self.piece.s0;
         self.end = end.unwrap_or_else(|| self.piece.point(dt));
-        self.t1 = t1;
+        self.t1_clock = t1;
+        self.t1 = shown;
         self.y1 = state_on(&self.piece, &self.y0, dt, [self.end.x, self.end.v]);
     }
 
@@ -43,12 +47,20 @@ impl<const N: usize> Span<N> {
         &self.end
     }
 
+    /// The start, as observers see the time (the unwrapped `τ`).
     pub fn t0(&self) -> f64 {
         self.piece.tau0
     }
 
+    /// The end, as observers see the time.
     pub fn t1(&self) -> f64 {
         self.t1
+    }
+
+    /// The piece's length in the integration's clock (`t1 − t0` up to the rounding of the
+    /// unwrapped times).
+    pub fn duration(&self) -> f64 {
+        self.t1_clock - self.piece.s0
     }
 
     pub fn y0(&self) -> [f64; N] {
@@ -64,7 +76,7 @@ impl<const N: usize> Span<N> {
         &self.piece
     }
 
-    /// The state at `t ∈ [t0, t1]`.
+    /// The state at `t ∈ [t0, t1]` (times as observers see them).
     #[inline]
     pub fn at(&self, t: f64) -> [f64; N] {
         if t == self.t1 { self.y1 } else { self.state(t - self.piece.tau0) }
@@ -195,7 +207,9 @@ fn run<const N: usize, S: GearSystem<N>, O: StepObserver<N>>(
         if stop > *t {
             let (coef, edges, n_edges) = sys.gear().linear_piece();
             let shape = shapes.get(coef.a, coef.c, coef.f1);
-            let mut span = Span::begin(Piece::from_shape(shape, coef.f0, coef.theta, *t, y[0], y[1]), *y);
+            let shown = sys.shown_time(*t);
+            let mut span =
+                Span::begin(Piece::from_shape_at(shape, coef.f0, coef.theta, *t, shown, y[0], y[1]), *y);
             let piece = &span.piece;
             let found = first_crossing(piece, &edges[..n_edges], stop - *t, &mut stats.rhs_evals);
             let (t_new, event) = match found.search {
@@ -204,11 +218,11 @@ fn run<const N: usize, S: GearSystem<N>, O: StepObserver<N>>(
                 Search::Failed => return Status::StepUnderflow,
             };
             // The search's last evaluation is the end state when it was made at the end.
-            let end = found.at.filter(|(dt, _)| *dt == t_new - piece.tau0).map(|(_, p)| p);
+            let end = found.at.filter(|(dt, _)| *dt == t_new - piece.s0).map(|(_, p)| p);
             if end.is_none() {
                 stats.rhs_evals += 1;
             }
-            span.finish(t_new, end);
+            span.finish(t_new, sys.shown_time(t_new), end);
             stats.steps += 1;
             let flow = observer.step(&Step::Exact(&span));
             *t = t_new;
@@ -234,6 +248,14 @@ fn run<const N: usize, S: GearSystem<N>, O: StepObserver<N>>(
         if next_te.is_some_and(|te| te <= *t) {
             stats.time_events += 1;
             let flow = sys.apply_time_event(*t, y);
+            let wrapped = sys.time_after_event(*t);
+            if wrapped != *t {
+                // The clock wrapped: the chattering guard's times move with it.
+                for r in &mut chatter.times {
+                    *r -= *t - wrapped;
+                }
+                *t = wrapped;
+            }
             next_te = sys.next_time_event(*t);
             if flow.is_break() || next_te.is_some_and(|te| te <= *t || te.is_nan()) {
                 return Status::Stopped;
