@@ -19,7 +19,10 @@ fn model() -> ModelParams {
 }
 
 fn map(transient: u64, record: u64, label_periods: u64, early: Option<&Catalogue>) -> Mapped {
-    let spec = RunSpec { x0: -9.0, v0: 1.0, transient, record, section_phase: 0.0, escape: 1e6 };
+    // A start whose chaotic transient lasts past the pilot's 250 periods and ends before 400
+    // (the transient's length depends on the last bits of the path: from [−9, 1] itself it
+    // ended earlier once the clock kept its phase, issue #31).
+    let spec = RunSpec { x0: -9.0, v0: 1.000000006, transient, record, section_phase: 0.0, escape: 1e6 };
     let settings = MapperSettings { lyapunov: true, label_periods, ..MapperSettings::default() };
     let watch = Watch { early_stop: early.map(|c| EarlyStop::new(c, 0)), references: &[] };
     map_trajectory(&model(), 0, &spec, Options::default(), &settings, watch, |_, _, _| {})

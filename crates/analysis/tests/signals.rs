@@ -276,15 +276,24 @@ fn the_mean_mesh_force_is_the_mean_of_the_equation_of_motion() {
         Integrator::exact(),
         &SpectrumSettings { spectrum_samples: 4096, spectrum_max_order: 5.0, ..SpectrumSettings::default() },
     );
-    let (x, _) = fine.recorder.samples(&fine.recorder.window(None).unwrap());
-    let mut probe = gearbif_model::FieldProbe::new(&p, 0, t0);
+    // The samples are the window's periods, the latest ones (not the first of a longer record),
+    // so the largest force is compared over the same stretch: that of a run of the same
+    // trajectory recording just those periods.
+    let window = fine.recorder.window(None).unwrap();
+    let (x, _) = fine.recorder.samples(&window);
+    let skip = record - window.periods;
+    let from = (transient + skip) as f64 * TAU;
+    let same = run(&p, -9.0, -1.0, transient + skip, window.periods, Integrator::exact(), &SpectrumSettings::default());
+    let max = same.force.finish().unwrap().max;
+    assert!(f.max >= max, "the stretch's largest force is at most the whole record's");
+    let mut probe = gearbif_model::FieldProbe::new(&p, 0, from);
     let dt = TAU / 4096.0;
     let sampled = x
         .iter()
         .enumerate()
-        .map(|(i, &xi)| probe.elastic_force(t0 + (i as f64 + 0.5) * dt, xi))
+        .map(|(i, &xi)| probe.elastic_force(from + (i as f64 + 0.5) * dt, xi))
         .fold(f64::NEG_INFINITY, f64::max);
-    assert!(f.max >= sampled && f.max - sampled < 1e-3 * f.max, "max k g = {} vs sampled {sampled}", f.max);
+    assert!(max >= sampled && max - sampled < 1e-3 * max, "max k g = {max} vs sampled {sampled}");
 }
 
 #[test]

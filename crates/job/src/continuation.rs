@@ -264,12 +264,20 @@ fn choose_method(
     if let Some(k) = c.curves.as_ref().filter(|k| k.parameter == "model.zeta") {
         zetas.extend(k.range);
     }
+    // The ends of a zeta range, and the model's own: the exact method's closed form must hold
+    // at each (no piece too near resonance for its damping).
+    let holds = |z: f64| {
+        let m = ModelParams { zeta: z, ..model.clone() };
+        Method::Exact.supports_zeta(z).is_ok() && Method::Exact.supports_model(&m).is_ok()
+    };
     if !given {
-        let exact = zetas.iter().all(|&z| Method::Exact.supports_zeta(z).is_ok());
+        let exact = zetas.iter().all(|&z| holds(z));
         integrator.method = if exact { Method::Exact } else { Method::Dopri5 };
     }
     for z in zetas {
         integrator.method.supports_zeta(z).map_err(|m| r.error(&["integrator", "method"], m))?;
+        let m = ModelParams { zeta: z, ..model.clone() };
+        integrator.method.supports_model(&m).map_err(|e| r.error(&["model", "zeta"], e))?;
     }
     Ok(integrator)
 }

@@ -56,6 +56,61 @@ impl Method {
     }
 }
 
+/// The largest harmonic amplitude `f₁/√((a − 1)² + c²)` of a piece (`a = k/ω²`, `c = 2ζ/ω`,
+/// `f₁ = B₁/ω²`) the exact method accepts. Near resonance (`a → 1`) with light damping the
+/// closed form's point is the difference of a particular solution and a homogeneous part each
+/// about that large, so it loses about `amplitude·ε` (about 3e-15·amplitude measured: 5.8e-9 at
+/// 2e6, ω = 1, ζ = 1e-6); past this the result could not hold 1e-11.
+pub const MAX_HARMONIC_AMPLITUDE: f64 = 1e7;
+
+/// `f₁/√((a − 1)² + c²)`, the harmonic particular solution's amplitude on a piece of stiffness
+/// `k` (the gap's is that of `k = 0`).
+pub fn harmonic_amplitude(params: &crate::ModelParams, k: f64) -> f64 {
+    let w2 = params.omega * params.omega;
+    let (a, c, f1) = (k / w2, 2.0 * params.zeta / params.omega, params.b1 / w2);
+    f1.abs() / ((a - 1.0) * (a - 1.0) + c * c).sqrt()
+}
+
+impl Method {
+    /// Whether the exact method's double-precision closed form holds for every piece these
+    /// parameters can produce (see [`MAX_HARMONIC_AMPLITUDE`]): a reason naming `model.zeta`
+    /// where a contact piece is at or near resonance (`k/ω² ≈ 1`) and too lightly damped.
+    /// Dormand–Prince is not limited so.
+    pub fn supports_model(self, params: &crate::ModelParams) -> Result<(), String> {
+        if self != Method::Exact {
+            return Ok(());
+        }
+        let s = &params.stiffness;
+        let w2 = params.omega * params.omega;
+        // The stiffnesses a piece can have: the two levels, a broken tooth's, no contact; with
+        // amplitude noise any k_hi in a wide band about k_max (clamped at 0).
+        let mut ks = vec![s.k_max, s.k_min, 0.0, s.k_max - s.fault.severity * (s.k_max - s.k_min)];
+        let sigma = s.sigma_k_abs();
+        if sigma > 0.0 {
+            let (lo, hi) = ((s.k_max - 8.0 * sigma).max(0.0), s.k_max + 8.0 * sigma);
+            ks.extend([lo, hi]);
+            if (lo..=hi).contains(&w2) {
+                ks.push(w2);
+            }
+        }
+        let (k, amp) = ks
+            .iter()
+            .map(|&k| (k, harmonic_amplitude(params, k)))
+            .fold((0.0, 0.0), |m, x| if x.1 > m.1 { x } else { m });
+        if amp > MAX_HARMONIC_AMPLITUDE {
+            return Err(format!(
+                "model.zeta = {}: a contact piece of stiffness {k} is at or near resonance \
+                 (k/omega^2 = {:.6}) with damping too light for the exact method's double-precision \
+                 closed form (its harmonic part's amplitude {amp:.3e} exceeds {MAX_HARMONIC_AMPLITUDE:e}, \
+                 so the result could not hold 1e-11); use method = \"dopri5\" or more damping",
+                params.zeta,
+                k / w2
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl std::fmt::Display for Method {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.as_str())

@@ -388,8 +388,16 @@ fn check_method(r: &Reader<'_>, job: &Job) -> Result<(), JobError> {
     for axis in job.sweep.axes.iter().filter(|a| a.path == "model.zeta" || a.path == "gear.damping_ratio") {
         zetas.extend((0..axis.spec.len()).map(|i| axis.spec.value(i)));
     }
+    let mut omegas = vec![job.model.omega];
+    for axis in job.sweep.axes.iter().filter(|a| a.path == "model.omega") {
+        omegas.extend((0..axis.spec.len()).map(|i| axis.spec.value(i)));
+    }
     for zeta in zetas {
         method.supports_zeta(zeta).map_err(|m| r.error(&["integrator", "method"], m))?;
+        for &omega in &omegas {
+            let model = gearbif_model::ModelParams { zeta, omega, ..job.model.clone() };
+            method.supports_model(&model).map_err(|m| r.error(&["model", "zeta"], m))?;
+        }
     }
     Ok(())
 }

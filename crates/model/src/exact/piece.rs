@@ -51,7 +51,16 @@ pub struct Piece {
     sin0: f64,
     /// `w = z'(τ₀)`: the homogeneous part's velocity and acceleration at the start.
     w: [f64; 2],
+    /// Near resonance: `(x, v)` from the response from rest to the harmonic forcing
+    /// ([`Piece::resonant_state`]), not from the particular solution.
+    resonant: bool,
 }
+
+/// Where the harmonic particular solution's amplitude exceeds this many times `f₁` (so
+/// `(a − 1)² + c² < 1/16²`, an underdamped piece near resonance), a piece's state is written as
+/// the response from rest to the forcing, without the particular solution: the latter and the
+/// homogeneous part that matches it cancel to about `ε·f₁/√((a − 1)² + c²)`.
+const RESONANT_FROM: f64 = 16.0;
 
 /// The solution at one time of a piece, with the parts the crossing search needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,6 +96,11 @@ impl Shape {
         Shape { kernel: Kernel::new(a, c), f1, alpha, beta, amplitude: alpha.hypot(beta) }
     }
 
+    /// The harmonic particular solution's amplitude `√(α² + β²)`.
+    pub fn amplitude(&self) -> f64 {
+        self.amplitude
+    }
+
     /// Whether this is the shape of `(a, c, f₁)`.
     #[inline]
     pub fn is_for(&self, a: f64, c: f64, f1: f64) -> bool {
@@ -118,7 +132,8 @@ impl Piece {
         let vh0 = -alpha * sin0 + beta * cos0;
         let zv = v0 - vh0;
         let w = [zv, f0 - a * (x0 - xh0) - c * zv];
-        Piece { tau0, s0, x0, v0, kernel, f0, f1, alpha, beta, amplitude, cos0, sin0, w }
+        let resonant = amplitude > RESONANT_FROM * f1.abs() && kernel.a > 0.25 * c * c;
+        Piece { tau0, s0, x0, v0, kernel, f0, f1, alpha, beta, amplitude, cos0, sin0, w, resonant }
     }
 
     pub fn kernel(&self) -> &Kernel {
@@ -156,14 +171,46 @@ impl Piece {
         let dsin = self.sin0 * cos_m1 + self.cos0 * sin_t;
         let dxh = self.alpha * dcos + self.beta * dsin;
         let dvh = -self.alpha * dsin + self.beta * dcos;
-        let x = self.x0 + ((h + c * p) * w0 + p * w1 + dxh);
-        let v = self.v0 + ((-a * p * w0 + h * w1) + dvh);
+        let (x, v) = if self.resonant {
+            self.resonant_state(t, h, p, sin_t, vers)
+        } else {
+            (self.x0 + ((h + c * p) * w0 + p * w1 + dxh), self.v0 + ((-a * p * w0 + h * w1) + dvh))
+        };
         let (cos_phi, sin_phi) = (self.cos0 + dcos, self.sin0 + dsin);
         let acc = self.f0 + self.f1 * cos_phi - a * x - c * v;
         // z_v = v − v_h and z_v' = x'' + x_h.
         let xh = self.alpha * cos_phi + self.beta * sin_phi;
         let vh = -self.alpha * sin_phi + self.beta * cos_phi;
         PointOnPiece { x, v, acc, w: [v - vh, acc + xh], phase: [cos_phi, sin_phi] }
+    }
+
+    /// `(x, v)` at `τ₀ + t` near resonance, given `h(t)`, `P(t)`, `sin t` and `1 − cos t`: the
+    /// free response from `(x₀, v₀)` under the constant forcing, plus the response from rest to
+    /// `f₁ cos(φ₀ + s)`, which is `f₁ Re(e^{iφ₀} e[r₁, r₂, i](t))` with the divided differences
+    /// of `r ↦ eʳᵗ` over the roots `r₁,₂ = −c/2 ± iq` and `i`. `r₁` is near `i`, so
+    /// `e[r₁, i] = e^{it}·t·φ₁((r₁ − i)t)` (`φ₁(z) = (eᶻ − 1)/z` by its series), with
+    /// `q − 1 = (a − 1 − c²/4)/(q + 1)`; the other differences have denominators near `2i`.
+    /// Every term is of the size of the result: nothing of size `f₁/√((a − 1)² + c²)` cancels.
+    fn resonant_state(&self, t: f64, h: f64, p: f64, sin_t: f64, vers: f64) -> (f64, f64) {
+        let (a, c) = (self.kernel.a, self.kernel.c);
+        let w1 = self.f0 - a * self.x0 - c * self.v0;
+        let x_free = self.x0 + ((h + c * p) * self.v0 + p * w1);
+        let v_free = self.v0 + (-a * p * self.v0 + h * w1);
+        let s = 0.5 * c;
+        let q = (a - s * s).sqrt();
+        let q_m1 = ((a - 1.0) - s * s) / (q + 1.0);
+        let eit = Cx::new(1.0 - vers, sin_t);
+        let (r1, r2) = (Cx::new(-s, q), Cx::new(-s, -q));
+        let e1 = eit.mul(phi1(Cx::new(-s * t, q_m1 * t))).scale(t);
+        let (sq, cq) = (q * t).sin_cos();
+        let e_r2 = Cx::new(cq, -sq).scale((-s * t).exp());
+        let e2 = e_r2.sub(eit).div(Cx::new(-s, -q - 1.0));
+        // 1/(r₁ − r₂) = 1/(2iq).
+        let inv = Cx::new(0.0, -0.5 / q);
+        let e3 = e1.sub(e2).mul(inv);
+        let de3 = r1.mul(e1).sub(r2.mul(e2)).mul(inv);
+        let ph = Cx::new(self.cos0, self.sin0);
+        (x_free + self.f1 * ph.mul(e3).re, v_free + self.f1 * ph.mul(de3).re)
     }
 
     /// The solution at the start, from the initial state alone (no closed-form evaluation).
@@ -212,5 +259,52 @@ impl Piece {
     #[inline]
     pub fn transition(&self, t: f64) -> [[f64; 2]; 2] {
         self.kernel.transition(t)
+    }
+}
+
+/// A complex number, for the resonant form's divided differences.
+#[derive(Debug, Clone, Copy)]
+struct Cx {
+    re: f64,
+    im: f64,
+}
+
+impl Cx {
+    fn new(re: f64, im: f64) -> Cx {
+        Cx { re, im }
+    }
+    fn mul(self, o: Cx) -> Cx {
+        Cx::new(self.re * o.re - self.im * o.im, self.re * o.im + self.im * o.re)
+    }
+    fn sub(self, o: Cx) -> Cx {
+        Cx::new(self.re - o.re, self.im - o.im)
+    }
+    fn scale(self, k: f64) -> Cx {
+        Cx::new(self.re * k, self.im * k)
+    }
+    fn div(self, o: Cx) -> Cx {
+        let d = o.re * o.re + o.im * o.im;
+        Cx::new((self.re * o.re + self.im * o.im) / d, (self.im * o.re - self.re * o.im) / d)
+    }
+}
+
+/// `φ₁(z) = (eᶻ − 1)/z`, to its relative accuracy for small `|z|` too.
+fn phi1(z: Cx) -> Cx {
+    if z.re.hypot(z.im) < 0.5 {
+        // Σ zᵏ/(k + 1)!, the tail past k = 18 under 1e-17 for |z| < 1/2.
+        let mut inv_fact = [1.0f64; 21];
+        for k in 1..21 {
+            inv_fact[k] = inv_fact[k - 1] / k as f64;
+        }
+        let mut acc = Cx::new(inv_fact[20], 0.0);
+        for k in (0..19).rev() {
+            acc = acc.mul(z);
+            acc.re += inv_fact[k + 1];
+        }
+        acc
+    } else {
+        let e = z.re.exp();
+        let (sn, cs) = z.im.sin_cos();
+        Cx::new(e * cs - 1.0, e * sn).div(z)
     }
 }

@@ -207,6 +207,11 @@ fn run<const N: usize, S: GearSystem<N>, O: StepObserver<N>>(
         if stop > *t {
             let (coef, edges, n_edges) = sys.gear().linear_piece();
             let shape = shapes.get(coef.a, coef.c, coef.f1);
+            if shape.amplitude() > crate::method::MAX_HARMONIC_AMPLITUDE {
+                // A resonant, lightly damped piece the double-precision closed form cannot
+                // hold (see `Method::supports_model`): stop rather than go on wrong.
+                return Status::StepUnderflow;
+            }
             let shown = sys.shown_time(*t);
             let mut span =
                 Span::begin(Piece::from_shape_at(shape, coef.f0, coef.theta, *t, shown, y[0], y[1]), *y);
