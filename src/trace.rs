@@ -96,6 +96,7 @@ pub fn run(args: &TraceArgs) -> Result<(), Failure> {
     let params = load_model(args.model.as_deref(), &args.sets)?;
     let method = Method::parse(&args.method).map_err(|e| Failure::input(format!("--method: {e}")))?;
     method.supports_zeta(params.zeta).map_err(|e| Failure::input(format!("--method: {e}")))?;
+    method.supports_model(&params).map_err(|e| Failure::input(format!("--method {method}: {e}")))?;
     let opts = Options::with_tolerances(args.rtol, args.atol);
     opts.validate().map_err(|e| Failure::input(format!("--rtol/--atol: {e}")))?;
     let integrator = Integrator::new(method, args.rtol, args.atol);

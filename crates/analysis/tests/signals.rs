@@ -283,7 +283,15 @@ fn the_mean_mesh_force_is_the_mean_of_the_equation_of_motion() {
     let (x, _) = fine.recorder.samples(&window);
     let skip = record - window.periods;
     let from = (transient + skip) as f64 * TAU;
-    let same = run(&p, -9.0, -1.0, transient + skip, window.periods, Integrator::exact(), &SpectrumSettings::default());
+    let same = run(
+        &p,
+        -9.0,
+        -1.0,
+        transient + skip,
+        window.periods,
+        Integrator::exact(),
+        &SpectrumSettings::default(),
+    );
     let max = same.force.finish().unwrap().max;
     assert!(f.max >= max, "the stretch's largest force is at most the whole record's");
     let mut probe = gearbif_model::FieldProbe::new(&p, 0, from);

@@ -50,7 +50,8 @@ mod trajectory;
 pub use gear::{Contact, EquationOfMotion, Gear, backlash};
 pub use gear_pair::{GearMapping, GearPair, PairScales};
 pub use method::{
-    GearSystem, Integrator, MAX_HARMONIC_AMPLITUDE, Method, Step, StepObserver, flow, harmonic_amplitude, integrate_gear,
+    GearSystem, Integrator, MAX_HARMONIC_AMPLITUDE, Method, Step, StepObserver, flow, harmonic_amplitude,
+    integrate_gear,
 };
 pub use params::{FaultKind, FaultParams, ModelParams, NoiseMode, ParamError, StiffnessParams};
 pub use probe::FieldProbe;

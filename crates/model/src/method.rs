@@ -57,10 +57,13 @@ impl Method {
 }
 
 /// The largest harmonic amplitude `f₁/√((a − 1)² + c²)` of a piece (`a = k/ω²`, `c = 2ζ/ω`,
-/// `f₁ = B₁/ω²`) the exact method accepts. Near resonance (`a → 1`) with light damping the
-/// closed form's point is the difference of a particular solution and a homogeneous part each
-/// about that large, so it loses about `amplitude·ε` (about 3e-15·amplitude measured: 5.8e-9 at
-/// 2e6, ω = 1, ζ = 1e-6); past this the result could not hold 1e-11.
+/// `f₁ = B₁/ω²`) the exact method accepts. Near resonance (`a → 1`) with light damping a piece's
+/// state is written as the response from rest to the forcing (no particular solution of that
+/// size to cancel, see [`crate::exact::Piece`]), which keeps its digits (7e-15 from a 60-digit
+/// reference at ω = 1, ζ = 1e-6, amplitude 2e6, where the particular solution's form was off
+/// by 5.8e-9); but the crossing search's bounds on the derivatives of `x` grow with the
+/// amplitude, and at 2e8 (ζ = 1e-8) its steps fell below the resolution of the time axis.
+/// Beyond this limit the method refuses, with a reason naming `model.zeta`.
 pub const MAX_HARMONIC_AMPLITUDE: f64 = 1e7;
 
 /// `f₁/√((a − 1)² + c²)`, the harmonic particular solution's amplitude on a piece of stiffness
@@ -102,7 +105,7 @@ impl Method {
                 "model.zeta = {}: a contact piece of stiffness {k} is at or near resonance \
                  (k/omega^2 = {:.6}) with damping too light for the exact method's double-precision \
                  closed form (its harmonic part's amplitude {amp:.3e} exceeds {MAX_HARMONIC_AMPLITUDE:e}, \
-                 so the result could not hold 1e-11); use method = \"dopri5\" or more damping",
+                 past which its crossing search cannot resolve the piece); use method = \"dopri5\" or more damping",
                 params.zeta,
                 k / w2
             ));

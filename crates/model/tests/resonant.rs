@@ -69,12 +69,14 @@ fn dopri5_integrates_the_resonant_gear() {
     let want = &reference()["1e-8"];
     let spec = RunSpec { x0: -9.0, v0: 1.0, transient: 0, record: 3, section_phase: 0.0, escape: 1e6 };
     let mut got = Vec::new();
-    let end = simulate::<2, _>(&model(1e-8), 0, &spec, Integrator::dopri5(1e-12, 1e-12), &mut |s: Sample<2>| {
-        got.push(s.y);
-        ControlFlow::Continue(())
-    });
+    let end =
+        simulate::<2, _>(&model(1e-8), 0, &spec, Integrator::dopri5(1e-12, 1e-12), &mut |s: Sample<2>| {
+            got.push(s.y);
+            ControlFlow::Continue(())
+        });
     assert_eq!(end.status.as_str(), "ok");
-    let err = got.iter().zip(want).map(|(a, b)| (a[0] - b[0]).abs().max((a[1] - b[1]).abs())).fold(0.0, f64::max);
+    let err =
+        got.iter().zip(want).map(|(a, b)| (a[0] - b[0]).abs().max((a[1] - b[1]).abs())).fold(0.0, f64::max);
     eprintln!("dopri5 at 1e-12, zeta 1e-8: strobe error {err:e}");
     assert!(err <= 1e-10, "error {err:e}");
 }
