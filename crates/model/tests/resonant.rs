@@ -80,3 +80,16 @@ fn dopri5_integrates_the_resonant_gear() {
     eprintln!("dopri5 at 1e-12, zeta 1e-8: strobe error {err:e}");
     assert!(err <= 1e-10, "error {err:e}");
 }
+
+/// At ζ = 1e-200 `c²` underflows and the particular solution's amplitude is infinite: refused,
+/// and a run never says `ok` (it did, wrong by 7, when the forcing was dropped there).
+#[test]
+fn an_underflowing_damping_is_refused_not_dropped() {
+    let p = model(1e-200);
+    let why = Method::Exact.supports_model(&p).unwrap_err();
+    assert!(why.starts_with("model.zeta"), "{why}");
+    let spec = RunSpec { x0: -9.0, v0: 1.0, transient: 0, record: 3, section_phase: 0.0, escape: 1e6 };
+    let end =
+        simulate::<2, _>(&p, 0, &spec, Integrator::exact(), &mut |_: Sample<2>| ControlFlow::Continue(()));
+    assert_ne!(end.status.as_str(), "ok");
+}

@@ -93,7 +93,10 @@ impl Shape {
         // Undamped resonance (c = 0, a = 1) has no harmonic particular solution; the model's
         // default damping keeps Δ ≥ c² > 0.
         let (alpha, beta) = if den > 0.0 { (f1 * (a - 1.0) / den, f1 * c / den) } else { (0.0, 0.0) };
-        Shape { kernel: Kernel::new(a, c), f1, alpha, beta, amplitude: alpha.hypot(beta) }
+        // Where Δ underflows (c² below the smallest double at resonance) the forcing has no
+        // particular solution in doubles: an infinite amplitude, which the driver refuses.
+        let amplitude = if den > 0.0 || f1 == 0.0 { alpha.hypot(beta) } else { f64::INFINITY };
+        Shape { kernel: Kernel::new(a, c), f1, alpha, beta, amplitude }
     }
 
     /// The harmonic particular solution's amplitude `√(α² + β²)`.
