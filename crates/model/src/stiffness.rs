@@ -26,12 +26,11 @@ use std::f64::consts::TAU;
 /// The low part of 2π: `TAU + TAU_LO` is 2π to about 32 digits.
 const TAU_LO: f64 = 2.4492935982947064e-16;
 
-/// A switch time independent of the frame: `((j·P − 2π·m) + phase + eps) + extra` in frame `m`
+/// A switch time independent of the frame: `((j·P − 2π·m) + φ + eps) + extra` in frame `m`
 /// (summed in that order, as the absolute times always were).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Mark {
     j: i64,
-    phase: f64,
     eps: f64,
     extra: f64,
 }
@@ -42,7 +41,43 @@ impl Mark {
         Mark { extra: self.extra + d, ..self }
     }
 
-    const NEVER: Mark = Mark { j: 0, phase: f64::NEG_INFINITY, eps: 0.0, extra: 0.0 };
+    const NEVER: Mark = Mark { j: 0, eps: f64::NEG_INFINITY, extra: 0.0 };
+}
+
+/// What places a [`Mark`] in a frame: the mesh period, the phase `φ` and the frame.
+#[derive(Debug, Clone, Copy)]
+struct Clock {
+    period: f64,
+    phase: f64,
+    frame: i64,
+}
+
+impl Clock {
+    /// The time of `mark` in the frame.
+    #[inline]
+    fn time(self, mark: Mark) -> f64 {
+        let origin = if self.period == TAU {
+            (mark.j - self.frame) as f64 * TAU
+        } else {
+            // j·P − 2π·m, the products exact (two-product) and 2π to 32 digits, so that the
+            // difference keeps its digits however large the frame.
+            let (j, m) = (mark.j as f64, self.frame as f64);
+            let p = j * self.period;
+            let q = m * TAU;
+            let (pe, qe) = (j.mul_add(self.period, -p), m.mul_add(TAU, -q));
+            (p - q) + (pe - qe - m * TAU_LO)
+        };
+        ((origin + self.phase) + mark.eps) + mark.extra
+    }
+
+    /// `seg`'s times in the frame.
+    #[inline]
+    fn retime(self, seg: &mut Segment) {
+        if seg.start != f64::NEG_INFINITY {
+            seg.start = self.time(seg.from);
+        }
+        seg.end = self.time(seg.to);
+    }
 }
 
 /// A piece of constant stiffness on `[start, end)`, in the times of its stream's frame.
@@ -199,46 +234,32 @@ impl StiffnessStream {
         self.cycles
     }
 
+    /// The clock that places marks in the stream's frame.
+    #[inline]
+    fn clock(&self) -> Clock {
+        Clock { period: self.p.period, phase: self.p.phase, frame: self.frame }
+    }
+
     /// The time of `mark` in the stream's frame.
     #[inline]
     fn time(&self, mark: Mark) -> f64 {
-        let origin = if self.p.period == TAU {
-            (mark.j - self.frame) as f64 * TAU
-        } else {
-            // j·P − 2π·m, the products exact (two-product) and 2π to 32 digits, so that the
-            // difference keeps its digits however large the frame.
-            let (j, m) = (mark.j as f64, self.frame as f64);
-            let p = j * self.p.period;
-            let q = m * TAU;
-            let (pe, qe) = (j.mul_add(self.p.period, -p), m.mul_add(TAU, -q));
-            (p - q) + (pe - qe - m * TAU_LO)
-        };
-        ((origin + mark.phase) + mark.eps) + mark.extra
+        self.clock().time(mark)
     }
 
     /// Moves the stream's frame `periods` forcing periods on: its times, and those of `piece`
     /// (a piece it handed out), are then counted from `2π·(frame + periods)`.
     pub fn rebase(&mut self, periods: u64, piece: &mut Segment) {
         self.frame += periods as i64;
-        let retime = |s: &Self, seg: &mut Segment| {
-            if seg.start != f64::NEG_INFINITY {
-                seg.start = s.time(seg.from);
-            }
-            seg.end = s.time(seg.to);
-        };
-        retime(self, piece);
-        self.current.start = self.time(self.current.mark);
-        self.next.start = self.time(self.next.mark);
-        let mut pending = self.pending;
-        for seg in pending.iter_mut().flatten() {
-            retime(self, seg);
+        let clock = self.clock();
+        clock.retime(piece);
+        self.current.start = clock.time(self.current.mark);
+        self.next.start = clock.time(self.next.mark);
+        for seg in self.pending.iter_mut().flatten() {
+            clock.retime(seg);
         }
-        self.pending = pending;
-        let mut peeked = self.peeked;
-        if let Some(seg) = peeked.as_mut() {
-            retime(self, seg);
+        if let Some(seg) = self.peeked.as_mut() {
+            clock.retime(seg);
         }
-        self.peeked = peeked;
     }
 
     fn tooth(&self, j: i64) -> usize {
@@ -258,7 +279,7 @@ impl StiffnessStream {
             NoiseMode::Cycle => normal(&mut self.amplitude),
             NoiseMode::Tooth => self.tooth_xi[tooth],
         };
-        let nominal_mark = Mark { j, phase: self.p.phase, eps, extra: 0.0 };
+        let nominal_mark = Mark { j, eps, extra: 0.0 };
         let nominal = self.time(nominal_mark);
         // Overlapping noisy windows: a cycle starts no earlier than the previous high phase ends.
         let (start, mark) = match prev {

@@ -237,8 +237,10 @@ pub fn simulate<const N: usize, O: TrajectoryObserver<N>>(
 struct Landing<const N: usize, H> {
     gear: Gear<N>,
     spec: RunSpec,
-    /// The forcing period the clock is in.
+    /// The forcing period the clock is in, and its start and end as observers see them.
     frame: u64,
+    origin: f64,
+    next_origin: f64,
     /// The start, and the end `(frame, phase)` of the run.
     start: (u64, f64),
     finish: (u64, f64),
@@ -264,6 +266,8 @@ impl<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>> Landi
             gear,
             spec: spec.clone(),
             frame: start.0,
+            origin: start.0 as f64 * TAU,
+            next_origin: (start.0 + 1) as f64 * TAU,
             start,
             finish,
             offset,
@@ -295,7 +299,14 @@ impl<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>> Landi
     /// The unwrapped time `2π·frame + t`; the end of a period shows as the next one's start.
     #[inline]
     fn shown(&self, t: f64) -> f64 {
-        if t == TAU { (self.frame + 1) as f64 * TAU } else { self.frame as f64 * TAU + t }
+        if t == TAU { self.next_origin } else { self.origin + t }
+    }
+
+    /// Puts the clock in forcing period `frame`.
+    fn move_frame(&mut self, frame: u64) {
+        self.frame = frame;
+        self.origin = frame as f64 * TAU;
+        self.next_origin = (frame + 1) as f64 * TAU;
     }
 
     /// Integrates from the start to the end (or until an observer or the hook stops it).
@@ -345,10 +356,9 @@ impl<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>> Syste
             // next run's, as before the clock wrapped).
             self.done = true;
             if wrap {
-                self.frame += 1;
-                let flow = self.strobe(0.0, y);
-                self.frame -= 1;
-                let _ = flow;
+                self.move_frame(self.frame + 1);
+                let _ = self.strobe(0.0, y);
+                self.move_frame(self.frame - 1);
             } else {
                 let _ = self.strobe(t, y);
             }
@@ -359,7 +369,7 @@ impl<const N: usize, H: FnMut(u64, f64, &mut [f64; N]) -> ControlFlow<()>> Syste
             self.next_switch = self.gear.next_time_event(t).unwrap_or(f64::INFINITY);
         }
         if wrap {
-            self.frame += 1;
+            self.move_frame(self.frame + 1);
             self.gear.next_frame();
             self.wrapped = true;
             self.next_switch = self.gear.next_time_event(0.0).unwrap_or(f64::INFINITY);
