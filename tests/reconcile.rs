@@ -7,7 +7,7 @@
 mod run_support;
 use arrow_array::{Array, Float64Array, StringArray, UInt32Array};
 use gearbif_store::{
-    BranchRow, BranchRows, ContinuationResults, OrbitColumns, ParquetSink, SpecialPointRows,
+    BranchRow, BranchRows, ContinuationResults, OrbitColumns, ParquetSink, SpecialPoint, SpecialPointRows,
 };
 use run_support::*;
 use std::path::{Path, PathBuf};
@@ -30,6 +30,8 @@ struct Row {
     from_period: Option<u32>,
     to_period: Option<u32>,
     other_value: Option<f64>,
+    reason: Option<String>,
+    unresolved_between: Option<u32>,
 }
 
 fn rows(path: &Path) -> Vec<Row> {
@@ -49,6 +51,12 @@ fn rows(path: &Path) -> Vec<Row> {
             (f("from_value"), f("to_value"), f("special_point_value"), f("distance"));
         let (branch, sampled, seen) = (u("branch_id"), u("sampled"), u("seen"));
         let (from_period, to_period, other_value) = (u("from_period"), u("to_period"), f("other_value"));
+        // Absent from a table written before they existed.
+        let reason =
+            b.column_by_name("reason").and_then(|c| c.as_any().downcast_ref::<StringArray>().cloned());
+        let unresolved_between = b
+            .column_by_name("unresolved_between")
+            .and_then(|c| c.as_any().downcast_ref::<UInt32Array>().cloned());
         let of = |a: &Float64Array, i: usize| a.is_valid(i).then(|| a.value(i));
         let ou = |a: &UInt32Array, i: usize| a.is_valid(i).then(|| a.value(i));
         let os = |a: &StringArray, i: usize| a.is_valid(i).then(|| a.value(i).to_string());
@@ -69,6 +77,8 @@ fn rows(path: &Path) -> Vec<Row> {
                 from_period: ou(&from_period, i),
                 to_period: ou(&to_period, i),
                 other_value: of(&other_value, i),
+                reason: reason.as_ref().and_then(|a| os(a, i)),
+                unresolved_between: unresolved_between.as_ref().and_then(|a| ou(a, i)),
             });
         }
     }
@@ -98,6 +108,16 @@ type Branches = Vec<Vec<(f64, Vec<f64>, Vec<f64>, bool)>>;
 /// A copy of the continuation in `from` whose branches are `edit`ed from its own (and whose
 /// special points are kept, or dropped).
 fn edited_copy(from: &Path, to: &Path, keep_special: bool, edit: impl Fn(&ContinuationResults) -> Branches) {
+    edited_special(from, to, |c| if keep_special { c.special.clone() } else { Vec::new() }, edit);
+}
+
+/// [`edited_copy`] with the special points `special` gives.
+fn edited_special(
+    from: &Path,
+    to: &Path,
+    special: impl Fn(&ContinuationResults) -> Vec<SpecialPoint>,
+    edit: impl Fn(&ContinuationResults) -> Branches,
+) {
     std::fs::create_dir_all(to).unwrap();
     std::fs::copy(from.join("manifest.json"), to.join("manifest.json")).unwrap();
     let c = ContinuationResults::open(from).unwrap();
@@ -128,9 +148,9 @@ fn edited_copy(from: &Path, to: &Path, keep_special: bool, edit: impl Fn(&Contin
         }
     }
     write(&to.join("branches.parquet"), table.take_batch());
-    let mut special = SpecialPointRows::new(&c.parameter);
-    if keep_special {
-        for s in &c.special {
+    let mut table = SpecialPointRows::new(&c.parameter);
+    {
+        for s in &special(&c) {
             let orbit = OrbitColumns {
                 branch_id: s.branch_id,
                 point: s.point,
@@ -140,10 +160,10 @@ fn edited_copy(from: &Path, to: &Path, keep_special: bool, edit: impl Fn(&Contin
                 v: &s.v,
                 multipliers: [(0.5, 0.0), (0.5, 0.0)],
             };
-            special.push(&orbit, &s.kind, "");
+            table.push(&orbit, &s.kind, "");
         }
     }
-    write(&to.join("special_points.parquet"), special.take_batch());
+    write(&to.join("special_points.parquet"), table.take_batch());
 }
 
 #[test]
@@ -298,9 +318,14 @@ fn a_cell_boundary_is_explained_by_a_curve_through_it_and_by_none_far_from_it() 
 
 /// The up and down sweeps of tests/jobs/reconcile-omega.toml (jobs/omega-up-down.toml around
 /// ω = 0.975) part at 0.975 alone: the up sweep on a period-3 orbit, the down one on a
-/// period-18 orbit. Both ends of that interval lie within a step of the period-3 orbit's folds
-/// (0.971251746 and 0.977573301), which the continuation locates; with its special points
-/// removed, the same ends are unexplained (both sides periodic: no crisis to blame).
+/// period-18 orbit; below the interval both are on the period-3 orbit, above it on a chaotic
+/// attractor. At the upper end the up sweep's period-3 orbit ends at its fold 0.977573301,
+/// inside the step, which the continuation locates. At the lower end the down sweep leaves the
+/// period-18 orbit, which the continuation (of period 3) does not hold: the period-3 orbit's
+/// other fold 0.971251746 lies inside that step but is no point of the orbit that ends, and the
+/// row is `unexplained`, its reason naming it. With the special points removed, the lower ends
+/// are unexplained and the upper ones, where the down sweep comes off the chaotic attractor,
+/// `likely-boundary-crisis`.
 #[test]
 fn the_hysteresis_ends_of_an_up_down_sweep_are_the_folds_of_the_orbit_that_ends() {
     let dir = scratch("reconcile-omega");
@@ -313,20 +338,30 @@ fn the_hysteresis_ends_of_an_up_down_sweep_are_the_folds_of_the_orbit_that_ends(
     assert_eq!(ends.len(), 4, "two starts, two ends each: {ends:?}\n{err}");
     let folds = ContinuationResults::open(&cont).unwrap().special;
     for e in &ends {
-        assert_eq!(e.explained_by, "fold", "{e:?}");
         assert_eq!((e.from_label.as_deref(), e.to_label.as_deref()), (Some("periodic"), Some("periodic")));
-        let at = e.special_point_value.unwrap();
-        assert!(folds.iter().any(|f| f.kind == "fold" && f.period == 3 && f.parameter == at), "{e:?}");
-        // Within the step: between the two sweep values (the fold is 0.0042 inside the step
-        // at the lower end, 0.0026 at the upper).
+        assert_eq!((e.from_period, e.to_period), (Some(3), Some(18)), "{e:?}");
         let (lo, hi) = (e.from_value.min(e.to_value), e.from_value.max(e.to_value));
-        assert!((hi - lo - 1.0 / 120.0).abs() < 1e-12 && lo < at && at < hi, "{e:?}");
-        assert_eq!(e.distance, Some(0.0));
+        assert!((hi - lo - 1.0 / 120.0).abs() < 1e-12, "{e:?}");
         // The one-point interval's ends straddle 0.975.
         let which = if e.event == "hysteresis-lower" { hi } else { lo };
         assert!((which - 0.975).abs() < 1e-12, "{e:?}");
+        if e.event == "hysteresis-upper" {
+            assert_eq!(e.explained_by, "fold", "{e:?}");
+            let at = e.special_point_value.unwrap();
+            assert!(folds.iter().any(|f| f.kind == "fold" && f.period == 3 && f.parameter == at), "{e:?}");
+            // Inside the step (0.0026 from its lower value).
+            assert!(lo < at && at < hi && (at - 0.977573301).abs() < 1e-8, "{e:?}");
+            assert_eq!(e.distance, Some(0.0));
+        } else {
+            assert_eq!((e.explained_by.as_str(), e.special_point_value), ("unexplained", None), "{e:?}");
+            let why = e.reason.as_deref().unwrap_or("");
+            assert!(
+                why.contains("period 18 → period 3") && why.contains("fold of period 3 at 0.97125"),
+                "{e:?}"
+            );
+        }
     }
-    assert!(err.contains("hysteresis-lower model.omega") && err.contains("fold at 0.971251746"), "{err}");
+    assert!(err.contains("hysteresis-upper model.omega") && err.contains("fold at 0.977573301"), "{err}");
 
     let bare = dir.join("bare");
     edited_copy(&cont, &bare, false, |c| {
@@ -336,10 +371,13 @@ fn the_hysteresis_ends_of_an_up_down_sweep_are_the_folds_of_the_orbit_that_ends(
     let r = rows(&sweep.join("reconcile.parquet"));
     let ends: Vec<&Row> = r.iter().filter(|r| r.event.starts_with("hysteresis")).collect();
     assert_eq!(ends.len(), 4);
-    assert!(
-        ends.iter().all(|e| e.explained_by == "unexplained" && e.special_point_value.is_none()),
-        "{ends:?}"
-    );
+    for e in &ends {
+        // Above the interval the down sweep comes off a chaotic attractor: with no point to
+        // explain the upper end, that chaos ending is the likely cause; the lower end has none.
+        let expected = if e.event == "hysteresis-upper" { "likely-boundary-crisis" } else { "unexplained" };
+        assert_eq!((e.explained_by.as_str(), e.special_point_value), (expected, None), "{e:?}");
+        assert!(e.reason.as_deref().is_some_and(|w| w.contains("no special point lies between")), "{e:?}");
+    }
     // The period-3 orbit's stable stretch through 0.975 is the up sweep's attractor.
     assert!(r.iter().any(|r| r.event == "branch-stretch" && r.explained_by == "seen"), "{r:?}");
     let _ = std::fs::remove_dir_all(&dir);
@@ -640,5 +678,188 @@ fn the_brute_force_atlas_period_boundaries_lie_on_the_continued_doubling_curve()
     }
     eprintln!("{checked} boundaries checked, {crossed} crossings of the curve with period 2 beside it");
     assert!(checked >= 3 && crossed >= 3, "{checked} boundaries, {crossed} crossings");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every row that names a special point, a curve's crossing or an attractor's grazing has it
+/// between the two sampled values the event was seen between: nothing outside them explains.
+fn assert_explained_inside(rows: &[Row], what: &str) -> usize {
+    let mut n = 0;
+    for r in rows.iter().filter(|r| r.event != "branch-stretch") {
+        let (lo, hi) = (r.from_value.min(r.to_value), r.from_value.max(r.to_value));
+        match r.special_point_value {
+            Some(at) => {
+                n += 1;
+                assert!(lo <= at && at <= hi, "{what}: explained from outside its step: {r:?}");
+                assert_eq!(r.distance, Some(0.0), "{what}: {r:?}");
+            }
+            None => assert!(
+                ["unexplained", "likely-boundary-crisis"].contains(&r.explained_by.as_str()),
+                "{what}: explained with no point: {r:?}"
+            ),
+        }
+        if r.unresolved_between.is_some_and(|n| n > 0) {
+            assert!(r.reason.as_deref().is_some_and(|w| w.contains("unresolved")), "{what}: {r:?}");
+        }
+        if r.explained_by == "unexplained" || r.explained_by == "likely-boundary-crisis" {
+            assert!(r.reason.as_deref().is_some_and(|w| !w.is_empty()), "{what}: no reason: {r:?}");
+        }
+    }
+    n
+}
+
+/// A shipped job's text with `from` replaced by `to` (which must be there: the test follows
+/// the shipped job).
+fn shipped(name: &str, edits: &[(&str, &str)]) -> String {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("jobs").join(name);
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "{}: no `{from}`", path.display());
+        text = text.replace(from, to);
+    }
+    text
+}
+
+/// Runs `sweep` and the continuations `conts` (job texts) in `dir`, reconciles them and returns
+/// the rows.
+fn reconciled(dir: &Path, sweep: &str, conts: &[&str]) -> Vec<Row> {
+    let sj = dir.join("sweep.toml");
+    std::fs::write(&sj, sweep).unwrap();
+    let so = dir.join("sweep");
+    ok(&gearbif(&["run", s(&sj), "--out", s(&so), "--quiet", "--no-plots"]));
+    let mut args = vec!["reconcile".to_string(), s(&so).to_string()];
+    for (i, c) in conts.iter().enumerate() {
+        let (cj, co) = (dir.join(format!("cont{i}.toml")), dir.join(format!("cont{i}")));
+        std::fs::write(&cj, c).unwrap();
+        ok(&gearbif(&["continue", s(&cj), "--out", s(&co), "--quiet", "--no-plots"]));
+        args.push(s(&co).to_string());
+    }
+    args.push("--quiet".into());
+    ok(&gearbif(&args.iter().map(String::as_str).collect::<Vec<_>>()));
+    rows(&so.join("reconcile.parquet"))
+}
+
+/// The property over the shipped up/down sweeps reconciled against their continuation jobs
+/// (docs/atlas.md), over reduced ranges with the shipped steps, starts and settings: ω over
+/// [0.8667, 1.0083] (the resonance's period-1 → 4 cascade, the chaotic → period-6 change, the
+/// period-3 orbit's coexistence at 0.975), B1 over [1.5, 2.3] (the period-1 orbit's doubling,
+/// the period-2 orbit's cascade).
+#[test]
+fn every_explained_row_of_the_shipped_up_down_sweeps_lies_between_its_two_values() {
+    let dir = scratch("reconcile-shipped-omega");
+    let sweep = shipped(
+        "omega-up-down.toml",
+        &[("linspace = [0.5, 3.0, 301]", "linspace = [0.8666666666666667, 1.0083333333333333, 18]")],
+    );
+    let p3 = shipped("continue-period3-omega-low.toml", &[("range = [0.5, 3.0]", "range = [0.85, 1.05]")]);
+    let p1 = shipped("continue-period1-omega-low.toml", &[("range = [0.5, 3.0]", "range = [0.85, 3.0]")]);
+    let r = reconciled(&dir, &sweep, &[&p3, &p1]);
+    let n = assert_explained_inside(&r, "omega-up-down");
+    eprintln!("omega-up-down, reduced: {} rows, {n} explained by a point", r.len());
+    assert!(n >= 4, "{r:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+
+    let dir = scratch("reconcile-shipped-b1");
+    let sweep = shipped("b1-up-down.toml", &[("linspace = [0.5, 6.0, 221]", "linspace = [1.5, 2.3, 33]")]);
+    let p1 = shipped("continue-period1-b1.toml", &[("range = [0.5, 6.0]", "range = [0.5, 2.4]")]);
+    let p2 = shipped("continue-period2-b1.toml", &[("range = [0.5, 6.0]", "range = [1.4, 2.4]")]);
+    let r = reconciled(&dir, &sweep, &[&p1, &p2]);
+    let n = assert_explained_inside(&r, "b1-up-down");
+    eprintln!("b1-up-down, reduced: {} rows, {n} explained by a point", r.len());
+    assert!(n >= 2, "{r:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The reduced ω sweep of [`the_hysteresis_ends_of_an_up_down_sweep_are_the_folds_of_the_orbit_that_ends`]
+/// with its causes known by construction: inside each end's step a fold of the orbit that ends
+/// there (the period-3 orbit's own at the upper end, one of the period-18 orbit planted in the
+/// middle of the lower step), and just outside each step a doubling of the same orbit (a
+/// quarter step beyond its outer value). The folds explain the ends; with them removed no end is
+/// explained (the upper ones are `likely-boundary-crisis`: the down sweep comes off a chaotic
+/// attractor there), the reason naming the doubling outside, which explains no row whose step
+/// it lies outside.
+#[test]
+fn a_point_inside_the_step_explains_and_one_just_outside_never_does() {
+    let dir = scratch("reconcile-outside");
+    let (sweep, cont) = (dir.join("sweep"), dir.join("cont"));
+    ok(&gearbif(&["run", &job("reconcile-omega.toml"), "--out", s(&sweep), "--quiet", "--no-plots"]));
+    ok(&gearbif(&["continue", &job("reconcile-omega-p3.toml"), "--out", s(&cont), "--quiet", "--no-plots"]));
+    let h = 1.0 / 120.0;
+    let (low, high) = ((0.975 - h, 0.975), (0.975, 0.975 + h));
+    let fold3 = ContinuationResults::open(&cont)
+        .unwrap()
+        .special
+        .into_iter()
+        .find(|s| s.kind == "fold" && s.period == 3 && high.0 < s.parameter && s.parameter < high.1)
+        .expect("the period-3 orbit's fold inside the upper step");
+    let planted = |kind: &str, period: u32, at: f64| SpecialPoint {
+        kind: kind.into(),
+        parameter: at,
+        period,
+        x: fold3.x.iter().copied().cycle().take(period as usize).collect(),
+        v: fold3.v.iter().copied().cycle().take(period as usize).collect(),
+        ..fold3.clone()
+    };
+    let inside = [planted("fold", 18, (low.0 + low.1) / 2.0), fold3.clone()];
+    let outside =
+        [planted("period-doubling", 18, low.0 - h / 4.0), planted("period-doubling", 3, high.1 + h / 4.0)];
+    let branches = |c: &ContinuationResults| -> Branches {
+        vec![c.branches.iter().map(|b| (b.parameter, b.x.clone(), b.v.clone(), b.stable)).collect()]
+    };
+    let both = dir.join("both");
+    edited_special(&cont, &both, |_| inside.iter().chain(&outside).cloned().collect(), branches);
+    ok(&gearbif(&["reconcile", s(&sweep), s(&both), "--quiet"]));
+    let r = rows(&sweep.join("reconcile.parquet"));
+    assert_explained_inside(&r, "folds and doublings");
+    let ends: Vec<&Row> = r.iter().filter(|r| r.event.starts_with("hysteresis")).collect();
+    assert_eq!(ends.len(), 4, "{ends:?}");
+    for e in &ends {
+        let fold = if e.event == "hysteresis-lower" { &inside[0] } else { &inside[1] };
+        assert_eq!((e.explained_by.as_str(), e.special_point_value), ("fold", Some(fold.parameter)), "{e:?}");
+    }
+
+    let only_outside = dir.join("outside");
+    edited_special(&cont, &only_outside, |_| outside.to_vec(), branches);
+    ok(&gearbif(&["reconcile", s(&sweep), s(&only_outside), "--quiet"]));
+    let r = rows(&sweep.join("reconcile.parquet"));
+    assert_explained_inside(&r, "doublings outside");
+    let ends: Vec<&Row> = r.iter().filter(|r| r.event.starts_with("hysteresis")).collect();
+    assert_eq!(ends.len(), 4, "{ends:?}");
+    for e in ends {
+        let expected = if e.event == "hysteresis-upper" { "likely-boundary-crisis" } else { "unexplained" };
+        assert_eq!((e.explained_by.as_str(), e.special_point_value), (expected, None), "{e:?}");
+        let why = e.reason.as_deref().unwrap_or("");
+        assert!(why.contains("no special point lies between") && why.contains("period-doubling"), "{e:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A continuation at another strobe section, or of a gear that differs in one model key, is
+/// refused (exit 2) with the key named, and nothing is written.
+#[test]
+fn a_continuation_at_another_section_phase_or_model_key_is_refused() {
+    let dir = scratch("reconcile-phase");
+    let (sweep, cont) = sweep_and_continuation(&dir, LINEAR_SWEEP, LINEAR_CONTINUATION);
+    ok(&gearbif(&["reconcile", s(&sweep), s(&cont), "--quiet"]));
+    std::fs::remove_file(sweep.join("reconcile.parquet")).unwrap();
+    let refused = |text: String, name: &str, says: &str| {
+        let (j, o) = (dir.join(format!("{name}.toml")), dir.join(name));
+        std::fs::write(&j, text).unwrap();
+        ok(&gearbif(&["continue", s(&j), "--out", s(&o), "--quiet", "--no-plots"]));
+        let out = gearbif(&["reconcile", s(&sweep), s(&o)]);
+        assert_eq!(out.status.code(), Some(2), "{name}: {}", stderr(&out));
+        assert!(stderr(&out).contains(says), "{name}: {}", stderr(&out));
+        assert!(!sweep.join("reconcile.parquet").exists(), "{name}: nothing written when refused");
+    };
+    refused(
+        format!("{LINEAR_CONTINUATION}[run]\nsection_phase = 0.5\n"),
+        "phase",
+        "run.section_phase: 0.5 vs 0",
+    );
+    refused(
+        LINEAR_CONTINUATION.replace("omega = 1.2", "omega = 1.2\nzeta = 0.07"),
+        "zeta",
+        "model.zeta: 0.07 vs 0.08",
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -2,21 +2,25 @@
 //! (`curves.parquet`) over the same two parameters.
 //!
 //! A cell is a sweep point; its regime, period and label are those most of its resolved tasks
-//! have (a tie goes to the first in sorted order). Between two cells that neighbour along one
-//! axis, a different regime is a `cell-regime-change`, else a different period a
-//! `cell-period-change`. Distances are measured in cells: each parameter divided by the sweep's
-//! step there (the step of the change along its axis, the smaller neighbouring step along the
-//! other). The curve nearest to the midpoint of the two cells (its polyline, point to segment)
-//! explains the boundary if it is within [`MAX_CELLS`], a curve of the event's preferred kind
-//! before the others ([`crate::explain`]'s lists).
+//! have (a tie goes to the first in sorted order); a cell with no resolved task is passed over,
+//! and its neighbours along the axis meet across it (`unresolved_between` counts such cells).
+//! Between two neighbouring cells a different regime is a `cell-regime-change`, else a
+//! different period a `cell-period-change`. A curve explains the boundary only where its
+//! polyline crosses the segment between the two cells' points and its kind and period fit the
+//! two cells ([`crate::explain::fit`], either side ending): the best fit, then the crossing
+//! nearest the middle. Two chaotic cells of different regimes are explained by the attractor's
+//! own `x_min` crossing the edge between them (`attractor-grazing`, the mean over the cell's
+//! tasks of its label and regime).
 
 use crate::continuation::{Continuation, relative};
-use crate::explain::{self, Accepts};
+use crate::explain::{self, Ending};
 use crate::sweep::{Sweep, Task};
 use gearbif_store::{CurvePoint, Curves, EventSide, ReconcileRow};
 use std::collections::BTreeMap;
 
-/// How far a curve may pass from the midpoint of two cells, in cells, to explain their boundary.
+/// How far a curve could pass from the midpoint of two cells, in cells, to explain their
+/// boundary, before a curve had to cross between them. Nothing reads it now.
+#[deprecated(note = "a curve explains a boundary only where it crosses between the two cells")]
 pub const MAX_CELLS: f64 = 1.0;
 
 /// The most frequent of `items` (the first in sorted order on a tie).
@@ -35,38 +39,46 @@ struct Cell {
     regime: Option<String>,
     period: Option<u32>,
     label: Option<String>,
+    /// How many of its tasks resolved.
+    resolved: usize,
+    /// The mean `x_min` of its resolved tasks of its label and regime.
+    x_min: Option<f64>,
 }
 
 fn cell(tasks: &[&Task]) -> Cell {
     let ok: Vec<&&Task> = tasks.iter().filter(|t| t.resolved()).collect();
+    let regime = majority(ok.iter().filter_map(|t| t.regime.clone()));
+    let label = majority(ok.iter().map(|t| t.label.clone()));
+    let x: Vec<f64> = ok
+        .iter()
+        .filter(|t| Some(&t.label) == label.as_ref() && t.regime == regime)
+        .filter_map(|t| t.x_min)
+        .collect();
     Cell {
-        regime: majority(ok.iter().filter_map(|t| t.regime.clone())),
-        label: majority(ok.iter().map(|t| t.label.clone())),
+        regime,
+        label,
         period: majority(ok.iter().map(|t| t.period)).flatten(),
+        resolved: ok.len(),
+        x_min: (!x.is_empty()).then(|| x.iter().sum::<f64>() / x.len() as f64),
     }
 }
 
-/// The distance from `p` to the segment `a`–`b`.
-fn to_segment(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
-    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 { (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    (p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy)
-}
-
-/// The step around index `k` of `values`: the smaller of its neighbouring steps.
-fn local_step(values: &[f64], k: usize) -> f64 {
-    let before = k.checked_sub(1).map(|j| values[k] - values[j]);
-    let after = values.get(k + 1).map(|v| v - values[k]);
-    match (before, after) {
-        (Some(a), Some(b)) => a.min(b),
-        (Some(a), None) | (None, Some(a)) => a,
-        (None, None) => 1.0,
+/// Where segment `p`–`q` meets segment `a`–`b`: the fraction along `p`–`q`, touching included.
+fn crossing(p: (f64, f64), q: (f64, f64), a: (f64, f64), b: (f64, f64)) -> Option<f64> {
+    let cross = |u: (f64, f64), v: (f64, f64)| u.0 * v.1 - u.1 * v.0;
+    let (r, s) = ((q.0 - p.0, q.1 - p.1), (b.0 - a.0, b.1 - a.1));
+    let d = cross(r, s);
+    let ap = (a.0 - p.0, a.1 - p.1);
+    if d == 0.0 {
+        // Parallel: a curve lying along the segment crosses nothing between the two cells.
+        return None;
     }
+    let (t, u) = (cross(ap, s) / d, cross(ap, r) / d);
+    ((0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u)).then_some(t)
 }
 
-/// A curve's kind and its points in the plane of the sweep's two axes.
-type Polyline = (String, Vec<(f64, f64)>);
+/// A curve's kind and its points (with the orbit's period) in the plane of the sweep's two axes.
+type Polyline = (String, Vec<((f64, f64), u32)>);
 
 /// A continuation with curves over two axes of the sweep: the axes' indices, in the curves'
 /// column order.
@@ -116,86 +128,124 @@ pub fn boundaries(sweep: &Sweep, conts: &[&Continuation], rel_axes: &[String]) -
             (a, b) if (a, b) == (ib, ia) => true,
             _ => continue,
         };
-        for CurvePoint { curve_id, kind, values: v, .. } in &curves.points {
+        for CurvePoint { curve_id, kind, values: v, period, .. } in &curves.points {
             let point = if swap { (v[1], v[0]) } else { (v[0], v[1]) };
-            polylines.entry((c, *curve_id)).or_insert_with(|| (kind.clone(), Vec::new())).1.push(point);
+            polylines
+                .entry((c, *curve_id))
+                .or_insert_with(|| (kind.clone(), Vec::new()))
+                .1
+                .push((point, *period));
         }
     }
+    let eta = sweep.model.get("eta").and_then(|v| v.as_f64());
     let mut rows = Vec::new();
-    for (&(a, b), here) in &cells {
+    for (&(a, b), here) in cells.iter().filter(|(_, c)| c.resolved > 0) {
         for along_a in [true, false] {
-            let next = if along_a { (a + 1, b) } else { (a, b + 1) };
-            let Some(there) = cells.get(&next) else { continue };
-            let (event, accepts): (&str, Accepts) = if here.regime.is_some() && here.regime != there.regime {
-                ("cell-regime-change", explain::REGIME)
+            // The next cell along the axis with a resolved task, and the cells passed over.
+            let mut skipped = 0;
+            let mut k = 1;
+            let (next, there) = loop {
+                let next = if along_a { (a + k, b) } else { (a, b + k) };
+                match cells.get(&next) {
+                    Some(c) if c.resolved > 0 => break (Some(next), c),
+                    Some(_) => {
+                        skipped += 1;
+                        k += 1;
+                    }
+                    None => break (None, here),
+                }
+            };
+            let Some(next) = next else { continue };
+            let event = if here.regime.is_some() && there.regime.is_some() && here.regime != there.regime {
+                "cell-regime-change"
             } else if here.period.is_some() && there.period.is_some() && here.period != there.period {
-                let (p, q) = (here.period.unwrap_or(0), there.period.unwrap_or(0));
-                (
-                    "cell-period-change",
-                    if p == 2 * q || q == 2 * p { explain::DOUBLING } else { explain::JUMP },
-                )
+                "cell-period-change"
             } else {
                 continue;
             };
-            let (ha, hb) = if along_a {
-                (values[ia][a + 1] - values[ia][a], local_step(&values[ib], b))
-            } else {
-                (local_step(&values[ia], a), values[ib][b + 1] - values[ib][b])
-            };
-            let mid = if along_a {
-                ((values[ia][a] + values[ia][a + 1]) / 2.0, values[ib][b])
-            } else {
-                (values[ia][a], (values[ib][b] + values[ib][b + 1]) / 2.0)
-            };
-            let scaled = |p: (f64, f64)| (p.0 / ha, p.1 / hb);
-            let best = polylines
-                .iter()
-                .filter_map(|(&id, (kind, pts))| {
-                    let rank = accepts.iter().position(|k| k == kind)?;
-                    let m = scaled(mid);
-                    let d = match pts.len() {
-                        0 => return None,
-                        1 => to_segment(m, scaled(pts[0]), scaled(pts[0])),
-                        _ => pts
-                            .windows(2)
-                            .map(|w| to_segment(m, scaled(w[0]), scaled(w[1])))
-                            .fold(f64::INFINITY, f64::min),
-                    };
-                    (d <= MAX_CELLS).then_some((rank, d, id, kind))
-                })
-                .min_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)));
-            let (change, other) = if along_a { (ia, ib) } else { (ib, ia) };
+            let p = (values[ia][a], values[ib][b]);
+            let q = (values[ia][next.0], values[ib][next.1]);
             let side = |c: &Cell| EventSide {
                 attractor_id: None,
                 label: c.label.clone(),
                 period: c.period,
                 regime: c.regime.clone(),
             };
-            let (from_value, to_value) =
-                if along_a { (values[ia][a], values[ia][a + 1]) } else { (values[ib][b], values[ib][b + 1]) };
+            let (from, to) = (side(here), side(there));
+            // Every curve of a kind and period that fits, where it crosses p–q.
+            let best = polylines
+                .iter()
+                .flat_map(|(&id, (kind, pts))| {
+                    let (from, to) = (&from, &to);
+                    pts.windows(2).filter_map(move |w| {
+                        let rank = explain::fit_event(kind, w[0].1, from, to, Ending::Either)?;
+                        let t = crossing(p, q, w[0].0, w[1].0)?;
+                        Some((rank, (t - 0.5).abs(), t, id, kind))
+                    })
+                })
+                .min_by(|x, y| x.0.cmp(&y.0).then(x.1.total_cmp(&y.1)));
+            let (change, other) = if along_a { (ia, ib) } else { (ib, ia) };
+            let (from_value, to_value) = if along_a { (p.0, q.0) } else { (p.1, q.1) };
             let mut row = ReconcileRow {
                 event: event.into(),
                 parameter: sweep.axes[change].clone(),
                 from_value,
                 to_value,
                 other_parameter: Some(sweep.axes[other].clone()),
-                other_value: Some(if along_a { values[ib][b] } else { values[ia][a] }),
-                from: side(here),
-                to: side(there),
+                other_value: Some(if along_a { p.1 } else { p.0 }),
+                from,
+                to,
+                unresolved_between: Some(skipped),
                 ..Default::default()
             };
-            match best {
-                Some((_, d, id, kind)) => {
+            let chaotic = |c: &Cell| c.label.as_deref() == Some("chaotic");
+            let grazing = match (&here.regime, &there.regime, eta, here.x_min, there.x_min) {
+                (Some(r1), Some(r2), Some(eta), Some(x1), Some(x2)) if chaotic(here) && chaotic(there) => {
+                    explain::edge(r1, r2, eta)
+                        .and_then(|e| explain::attractor_grazing(from_value, x1, to_value, x2, e))
+                }
+                _ => None,
+            };
+            match (best, grazing) {
+                (Some((_, _, t, id, kind)), _) => {
                     row.explained_by = kind.clone();
-                    row.distance = Some(d);
+                    row.distance = Some(0.0);
+                    row.special_point_value = Some(from_value + t * (to_value - from_value));
                     row.curve_id = Some(id.1);
                     row.continuation = Some(fitting[id.0].0.name.clone());
                 }
-                None if [here, there].iter().any(|c| c.label.as_deref() == Some("chaotic")) => {
-                    row.explained_by = "likely-boundary-crisis".into()
+                (None, Some(at)) => {
+                    row.explained_by = "attractor-grazing".into();
+                    row.distance = Some(0.0);
+                    row.special_point_value = Some(at);
                 }
-                None => row.explained_by = "unexplained".into(),
+                (None, None) => {
+                    let crossing_any: Vec<String> = polylines
+                        .iter()
+                        .filter(|(_, (_, pts))| {
+                            pts.windows(2).any(|w| crossing(p, q, w[0].0, w[1].0).is_some())
+                        })
+                        .map(|(id, (kind, pts))| format!("{kind} curve {} of period {}", id.1, pts[0].1))
+                        .collect();
+                    let what = format!("{} ↔ {}", explain::describe(&row.from), explain::describe(&row.to));
+                    let needs = explain::wanted(&row.from, &row.to);
+                    row.reason = Some(if crossing_any.is_empty() {
+                        format!("{what}: no curve passes between the two cells; it needs {needs}")
+                    } else {
+                        format!(
+                            "{what}: only {} pass between the two cells, and it needs {needs}",
+                            crossing_any.join(", ")
+                        )
+                    });
+                    row.explained_by = if chaotic(here) || chaotic(there) {
+                        "likely-boundary-crisis"
+                    } else {
+                        "unexplained"
+                    }
+                    .into();
+                }
             }
+            row.reason = crate::events::join(row.reason.take(), crate::events::unresolved_note(&row));
             rows.push(row);
         }
     }
@@ -207,12 +257,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn distances_to_a_segment_and_majorities() {
-        assert_eq!(to_segment((0.0, 1.0), (-1.0, 0.0), (1.0, 0.0)), 1.0);
-        assert_eq!(to_segment((3.0, 4.0), (0.0, 0.0), (0.0, 0.0)), 5.0);
-        assert!((to_segment((2.0, 1.0), (-1.0, 0.0), (1.0, 0.0)) - 2f64.sqrt()).abs() < 1e-15);
+    fn crossings_of_two_segments() {
+        assert_eq!(crossing((0.0, 0.0), (1.0, 0.0), (0.25, -1.0), (0.25, 1.0)), Some(0.25));
+        assert_eq!(crossing((0.0, 0.0), (1.0, 0.0), (1.5, -1.0), (1.5, 1.0)), None, "beyond the far cell");
+        assert_eq!(crossing((0.0, 0.0), (1.0, 0.0), (0.5, 0.1), (0.5, 1.0)), None, "stops short of it");
+        assert_eq!(crossing((0.0, 0.0), (1.0, 0.0), (0.0, 0.0), (1.0, 0.0)), None, "along it");
+    }
+
+    #[test]
+    fn majorities() {
         assert_eq!(majority(["b", "a", "b", "a"].into_iter()), Some("a"), "a tie goes to the first");
         assert_eq!(majority(["b", "a", "b"].into_iter()), Some("b"));
-        assert_eq!(local_step(&[0.0, 1.0, 1.5], 1), 0.5);
     }
 }

@@ -15,6 +15,8 @@ pub struct Continuation {
     pub results: ContinuationResults,
     /// The manifest's normalised `[model]` (the gear at the start).
     pub model: Value,
+    /// The manifest's normalised `[run]` (its `section_phase`).
+    pub run: Value,
 }
 
 impl Continuation {
@@ -38,7 +40,12 @@ impl Continuation {
             return Err(ReconcileError::Input(format!("{shown}: the continuation is not finished")));
         }
         let results = ContinuationResults::open(dir)?;
-        Ok(Continuation { name: shown.to_string(), results, model: manifest["job"]["model"].clone() })
+        Ok(Continuation {
+            name: shown.to_string(),
+            results,
+            model: manifest["job"]["model"].clone(),
+            run: manifest["job"]["run"].clone(),
+        })
     }
 }
 

@@ -5,13 +5,18 @@
 //! - each end of each hysteresis interval along a continued parameter, and each change of
 //!   regime, period, label or attractor between neighbouring points of a chain (or of one
 //!   start's line of independent points), with the located special point that explains it, or
-//!   `likely-boundary-crisis` (a chaotic side ends with no special point near), or
-//!   `unexplained` ([`explain`], [`events`]);
+//!   `likely-boundary-crisis` (a chaotic side ends with no special point between), or
+//!   `unexplained`, with the reason ([`explain`], [`events`]): only a point between the two
+//!   sampled values, of a kind and period that fit the two sides, explains;
 //! - each stable stretch of each continued branch with the sweep attractor that lies on it:
 //!   `seen`, `not-seen` or `not-sampled` ([`stretches`]);
 //! - on a two-axis sweep, with a continuation's curves over both axes (`curves.parquet`), each
-//!   boundary of regime or period between neighbouring cells with the nearest curve of the
-//!   right kind, within one cell ([`cells`]).
+//!   boundary of regime or period between neighbouring cells with a curve of the right kind
+//!   and period crossing between the two cells ([`cells`]).
+//!
+//! Sweep and continuations must be of one gear (every `[model]` key outside the swept and
+//! continued parameters) and one section (`run.section_phase`); otherwise nothing is written
+//! and the error names the key.
 //!
 //! Both kinds of directory are read through their tables ([`sweep::Sweep`],
 //! [`gearbif_store::ContinuationResults`]), never through the crates that wrote them. The rules
@@ -123,6 +128,17 @@ pub fn reconcile(sweep_dir: &Path, continuation_dirs: &[PathBuf]) -> Result<Repo
                 "{} and {sweep_shown} are not of the same gear outside the swept and continued parameters (the continuation's value vs the sweep's): {}",
                 cont.name,
                 diff.join("; ")
+            )));
+        }
+        // The strobe section: at another phase the same orbit has other strobe points, and no
+        // stretch would be seen.
+        let phase =
+            |run: &serde_json::Value| run.get("section_phase").and_then(|v| v.as_f64()).unwrap_or(0.0);
+        let (cp, sp) = (phase(&cont.run), phase(&sweep.run));
+        if cp != sp {
+            return Err(ReconcileError::Input(format!(
+                "{} and {sweep_shown} are not of the same section (the continuation's value vs the sweep's): run.section_phase: {cp} vs {sp}",
+                cont.name
             )));
         }
         if let Some(axis) = axis {

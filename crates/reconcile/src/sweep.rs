@@ -26,6 +26,10 @@ pub struct Task {
     pub direction: Option<String>,
     pub chain: Option<u64>,
     pub step: Option<u32>,
+    /// The smallest and largest `x` the response meter measured over the labelled stretch (over
+    /// the continuous trajectory, not the strobe points: `regime` is read off `x_min`).
+    pub x_min: Option<f64>,
+    pub x_max: Option<f64>,
 }
 
 impl Task {
@@ -80,6 +84,8 @@ pub struct Sweep {
     pub follow: Option<String>,
     /// The manifest's normalised `[model]`.
     pub model: Value,
+    /// The manifest's normalised `[run]` (its `section_phase` places the strobe points).
+    pub run: Value,
     pub tasks: Vec<Task>,
     pub hysteresis: Vec<Interval>,
     pub attractors: Vec<AttractorAt>,
@@ -172,6 +178,7 @@ impl Sweep {
             axes,
             follow,
             model: job["model"].clone(),
+            run: job["run"].clone(),
             tasks,
             hysteresis,
             attractors,
@@ -201,6 +208,8 @@ fn read_tasks(path: &Path, axes: &[String]) -> Result<Vec<Task>, ReconcileError>
         let (period, attractor) = (opt::<UInt32Array>(&b, "period"), opt::<UInt32Array>(&b, "attractor_id"));
         let (regime, direction) = (opt::<StringArray>(&b, "regime"), opt::<StringArray>(&b, "direction"));
         let (chain, step) = (opt::<UInt64Array>(&b, "chain"), opt::<UInt32Array>(&b, "step"));
+        let (x_min, x_max) = (opt::<Float64Array>(&b, "x_min"), opt::<Float64Array>(&b, "x_max"));
+        let f64_at = |a: Option<&Float64Array>, i: usize| a.filter(|a| a.is_valid(i)).map(|a| a.value(i));
         for i in 0..b.num_rows() {
             out.push(Task {
                 id: id.value(i),
@@ -216,6 +225,8 @@ fn read_tasks(path: &Path, axes: &[String]) -> Result<Vec<Task>, ReconcileError>
                 direction: str_at(direction, i),
                 chain: chain.filter(|a| a.is_valid(i)).map(|a| a.value(i)),
                 step: u32_at(step, i),
+                x_min: f64_at(x_min, i),
+                x_max: f64_at(x_max, i),
             });
         }
     }

@@ -53,6 +53,12 @@ pub struct ReconcileRow {
     /// A stretch: the sweep values inside it, and those where its orbit was found.
     pub sampled: Option<u32>,
     pub seen: Option<u32>,
+    /// Why an event is `unexplained` (or only `likely-boundary-crisis`), and what else the
+    /// reader should know of it (an unresolved task between its two values).
+    pub reason: Option<String>,
+    /// The unresolved tasks (or cells) of the line between the event's two values: the event is
+    /// somewhere between them, not nearer either.
+    pub unresolved_between: Option<u32>,
 }
 
 /// Column buffers of `reconcile.parquet`.
@@ -65,7 +71,7 @@ pub struct ReconcileRows {
 }
 
 /// The columns by type, in the order of the schema's groups.
-const STRINGS: [(&str, bool); 10] = [
+const STRINGS: [(&str, bool); 11] = [
     ("event", false),
     ("parameter", false),
     ("other_parameter", true),
@@ -76,10 +82,11 @@ const STRINGS: [(&str, bool); 10] = [
     ("to_regime", true),
     ("explained_by", false),
     ("continuation", true),
+    ("reason", true),
 ];
 const FLOATS: [&str; 7] =
     ["from_value", "to_value", "other_value", "x0", "v0", "special_point_value", "distance"];
-const INTS: [&str; 10] = [
+const INTS: [&str; 11] = [
     "realization",
     "from_attractor",
     "to_attractor",
@@ -90,6 +97,7 @@ const INTS: [&str; 10] = [
     "curve_id",
     "sampled",
     "seen",
+    "unresolved_between",
 ];
 
 impl Default for ReconcileRows {
@@ -108,10 +116,10 @@ const FLOAT_COLS: usize = FLOATS.len();
 
 impl ReconcileRows {
     /// `event`, `parameter`, `other_parameter`, `direction`, `from_label`, `to_label`,
-    /// `from_regime`, `to_regime`, `explained_by`, `continuation` (strings); `from_value`,
+    /// `from_regime`, `to_regime`, `explained_by`, `continuation`, `reason` (strings); `from_value`,
     /// `to_value`, `other_value`, `x0`, `v0`, `special_point_value`, `distance` (f64);
     /// `realization`, `from_attractor`, `to_attractor`, `from_period`, `to_period`,
-    /// `branch_id`, `special_point`, `curve_id`, `sampled`, `seen` (u32).
+    /// `branch_id`, `special_point`, `curve_id`, `sampled`, `seen`, `unresolved_between` (u32).
     pub fn schema() -> SchemaRef {
         let mut fields: Vec<Field> =
             STRINGS.iter().map(|&(n, null)| Field::new(n, DataType::Utf8, null)).collect();
@@ -132,6 +140,7 @@ impl ReconcileRows {
             r.to.regime.as_deref(),
             Some(&r.explained_by),
             r.continuation.as_deref(),
+            r.reason.as_deref(),
         ];
         for (b, s) in self.strings.iter_mut().zip(strings) {
             b.append_option(s);
@@ -159,6 +168,7 @@ impl ReconcileRows {
             r.curve_id,
             r.sampled,
             r.seen,
+            r.unresolved_between,
         ];
         for (b, i) in self.ints.iter_mut().zip(ints) {
             b.append_option(i);
