@@ -427,6 +427,14 @@ fn columns_with(img: &Image, rgb: [u8; 3]) -> std::collections::BTreeSet<u32> {
     (0..img.pixels.len()).filter(|&i| img.pixels[i] == rgb).map(|i| i as u32 % img.width).collect()
 }
 
+/// Pixels of [`BRANCH`]'s purple, or it blended with the background (a one-pixel line is drawn
+/// anti-aliased), by column: red and blue well above green, which no other colour of the
+/// figures (the sweep's blue and orange, the grey grid) has.
+fn columns_with_branch(img: &Image) -> std::collections::BTreeSet<u32> {
+    let purple = |p: [u8; 3]| p[0] as i32 > p[1] as i32 + 40 && p[2] as i32 > p[1] as i32 + 40;
+    (0..img.pixels.len()).filter(|&i| purple(img.pixels[i])).map(|i| i as u32 % img.width).collect()
+}
+
 #[test]
 fn over_draws_a_continuations_branches_on_the_sweeps_figures_in_its_parameter() {
     let dir = scratch("plot-over");
@@ -438,7 +446,7 @@ fn over_draws_a_continuations_branches_on_the_sweeps_figures_in_its_parameter() 
     ok(&gearbif(&["continue", s(&cj), "--out", s(&cont), "--quiet", "--no-plots"]));
     for fig in ["bifurcation", "response"] {
         let img = read_png(&sweep.join(format!("figures/{fig}.png")));
-        assert!(columns_with(&img, BRANCH).is_empty(), "{fig}: the branch colour is drawn without --over");
+        assert!(columns_with_branch(&img).is_empty(), "{fig}: the branch colour is drawn without --over");
     }
     ok(&gearbif(&["plot", s(&sweep), "--over", s(&cont), "--quiet"]));
     for fig in ["bifurcation", "response"] {
@@ -448,8 +456,9 @@ fn over_draws_a_continuations_branches_on_the_sweeps_figures_in_its_parameter() 
         // colour is in a third of the figure's columns at least, a line across the panel, not
         // a legend swatch (whose few columns are in the legend strip).
         let img = read_png(&path);
-        let cols = columns_with(&img, BRANCH);
+        let cols = columns_with_branch(&img);
         assert!(cols.len() > 640 / 3, "{fig}: the branch colour in {} columns", cols.len());
+        assert!(!columns_with(&img, BRANCH).is_empty(), "{fig}: the legend's swatch, in the exact colour");
     }
 
     // Refused: a continuation in another parameter, a sweep's directory as the continuation,

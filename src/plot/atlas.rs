@@ -22,6 +22,9 @@ use plotters::prelude::*;
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
+/// Width of the table of codimension-two points beside the map, in pixels.
+const TABLE_WIDTH: u32 = 330;
+
 /// What a cell is coloured by: a category (with its legend rank) or a number.
 #[derive(Debug, Clone, PartialEq)]
 pub(super) enum CellValue {
@@ -298,8 +301,24 @@ pub fn atlas(run: &RunData, path: &Path) -> anyhow::Result<()> {
         if per == 1 { "" } else { "s" }
     );
     let (xr, yr) = (xe[0]..xe[xe.len() - 1], ye[0]..ye[ye.len() - 1]);
+    let points = overlay::numbered(run, &axes[xa].path, &xr, &yr);
+    // The codimension-two points' table beside the map: a strip of its own on a wide figure,
+    // else a group of the legend's (a narrow map would be hidden by the strip).
+    let strip = !points.is_empty() && plot.width >= 2 * TABLE_WIDTH + 400;
+    let (x_name, y_name) = (symbol(&axes[xa].path), symbol(&axes[ya].path));
+    if !points.is_empty() && !strip {
+        legend.push(overlay::table_group(&points, &x_name, &y_name));
+    }
     figure(run, path, &title, |area| {
         let plots = with_legend(area, &legend)?;
+        let plots = if !strip {
+            plots
+        } else {
+            let (w, _) = plots.dim_in_pixel();
+            let (map, table) = plots.split_horizontally(w - TABLE_WIDTH.min(w / 3));
+            overlay::draw_table(&table, &points, &x_name, &y_name)?;
+            map
+        };
         let caption = format!("{} × {} sweep points", xv.len(), yv.len());
         let mut chart = chart(
             &plots,
@@ -335,7 +354,7 @@ pub fn atlas(run: &RunData, path: &Path) -> anyhow::Result<()> {
                 cells.iter().filter(|(_, c)| c.mixed).map(|&(xy, _)| Circle::new(xy, 2, BLACK.filled())),
             )
             .map_err(de)?;
-        overlay::draw_on_atlas(&mut chart, run, &axes[xa].path)?;
+        overlay::draw_on_atlas(&mut chart, run, &axes[xa].path, &points)?;
         Ok(())
     })
 }

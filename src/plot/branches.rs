@@ -107,16 +107,48 @@ pub(super) fn draw_special<DB: DrawingBackend>(
     >,
     pts: &[(f64, f64, &str)],
 ) -> anyhow::Result<()> {
+    draw_special_sized(chart, pts, 5, true)
+}
+
+/// [`draw_special`] with markers of half-size `r` pixels, filled or (over a sweep's points,
+/// which must stay visible) outlined.
+pub(super) fn draw_special_sized<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    pts: &[(f64, f64, &str)],
+    r: i32,
+    filled: bool,
+) -> anyhow::Result<()> {
     let of = |kind: &'static str| pts.iter().filter(move |p| p.2 == kind).map(|&(l, x, _)| (l, x));
-    let colour = |kind| marker(kind).1;
-    chart.draw_series(of("fold").map(|c| TriangleMarker::new(c, 7, colour("fold").filled()))).map_err(de)?;
+    let style = |kind| {
+        let c = marker(kind).1;
+        if filled { c.filled() } else { c.stroke_width(1) }
+    };
+    if filled {
+        chart.draw_series(of("fold").map(|c| TriangleMarker::new(c, r + 2, style("fold")))).map_err(de)?;
+    } else {
+        // A triangle's outline (plotters' marker is always filled).
+        let (t, b) = (-(r + 2), r + 1);
+        let outline = vec![(0, t), (r + 2, b), (-(r + 2), b), (0, t)];
+        chart
+            .draw_series(
+                of("fold").map(|c| EmptyElement::at(c) + PathElement::new(outline.clone(), style("fold"))),
+            )
+            .map_err(de)?;
+    }
     chart
-        .draw_series(of("period-doubling").map(|c| {
-            EmptyElement::at(c) + Rectangle::new([(-5, -5), (5, 5)], colour("period-doubling").filled())
-        }))
+        .draw_series(
+            of("period-doubling")
+                .map(|c| EmptyElement::at(c) + Rectangle::new([(-r, -r), (r, r)], style("period-doubling"))),
+        )
         .map_err(de)?;
-    chart.draw_series(of("grazing").map(|c| Circle::new(c, 5, colour("grazing").filled()))).map_err(de)?;
-    chart.draw_series(of("end").map(|c| Cross::new(c, 6, colour("end").stroke_width(2)))).map_err(de)?;
+    chart.draw_series(of("grazing").map(|c| Circle::new(c, r, style("grazing")))).map_err(de)?;
+    chart
+        .draw_series(of("end").map(|c| Cross::new(c, r + 1, marker("end").1.stroke_width(2))))
+        .map_err(de)?;
     Ok(())
 }
 
@@ -130,8 +162,21 @@ pub(super) fn draw_lines<DB: DrawingBackend>(
     lines: &Lines,
     colour: impl Fn(u32) -> RGBColor,
 ) -> anyhow::Result<()> {
+    draw_lines_styled(chart, lines, |b| colour(b).stroke_width(2))
+}
+
+/// [`draw_lines`] in the style `style(branch)` gives (thin and translucent over a sweep).
+pub(super) fn draw_lines_styled<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    lines: &Lines,
+    style: impl Fn(u32) -> ShapeStyle,
+) -> anyhow::Result<()> {
     for (stable, branch, pts) in lines {
-        let style = colour(*branch).stroke_width(2);
+        let style = style(*branch);
         if *stable {
             chart.draw_series(LineSeries::new(pts.iter().copied(), style)).map_err(de)?;
         } else {

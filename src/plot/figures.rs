@@ -38,6 +38,7 @@ pub fn bifurcation(run: &RunData, path: &Path) -> anyhow::Result<()> {
     let mut xval = vec![f64::NAN; n as usize];
     let mut captions = vec![String::new(); chosen.len()];
     let mut panel_values = vec![Vec::new(); chosen.len()];
+    let mut panel_start = vec![None; chosen.len()];
     let mut wanted = 0u64;
     for id in 0..n {
         let t = run.tasks.task(id);
@@ -62,6 +63,7 @@ pub fn bifurcation(run: &RunData, path: &Path) -> anyhow::Result<()> {
                 }
                 captions[s] = parts.join(", ");
                 panel_values[s] = values.clone();
+                panel_start[s] = per_initial.then_some((t.x0, t.v0));
             }
         }
     }
@@ -127,12 +129,13 @@ pub fn bifurcation(run: &RunData, path: &Path) -> anyhow::Result<()> {
     figure(run, path, &title, |area| {
         let plots = with_legend(area, &legend)?;
         let areas = panels(&plots, chosen.len());
-        for (((a, caption), s), values) in areas.iter().zip(&captions).zip(series).zip(&panel_values) {
+        let panels = captions.iter().zip(series).zip(&panel_values).zip(&panel_start);
+        for (a, (((caption, s), values), &start)) in areas.iter().zip(panels) {
             let coloured: Vec<(RGBColor, Vec<(f64, f64)>)> =
                 s.into_iter().enumerate().map(|(i, pts)| (kinds[i].0, pts)).collect();
             let (xr, yr) = (padded(xlo, xhi, 0.03), padded(ylo, yhi, 0.05));
             scatter_over(a, caption, xr, yr, (&sym, "x"), &coloured, |c| {
-                overlay::draw_on_line(c, run, values, ax, overlay::Show::Strobe)
+                overlay::draw_on_line(c, run, values, ax, overlay::Show::Strobe, start)
             })?;
         }
         Ok(())

@@ -14,6 +14,7 @@ mod curve_panels;
 pub mod curves;
 mod data;
 mod figures;
+mod labels;
 mod overlay;
 mod response;
 mod spectra;

@@ -103,7 +103,7 @@ pub fn response(run: &RunData, path: &Path) -> anyhow::Result<()> {
                     .map_err(de)?;
             }
             if axes.len() == 1 {
-                overlay::draw_on_line(&mut chart, run, &first, ax, overlay::Show::Extremes)?;
+                overlay::draw_on_line(&mut chart, run, &first, ax, overlay::Show::Extremes, None)?;
             }
             if ms.is_empty() {
                 no_points(a)?;

@@ -130,7 +130,8 @@ fn regimes_differ(a: &EventSide, b: &EventSide) -> bool {
 ///   or doubling of it (a jump to another orbit of the period).
 /// - A period doubling or halving (`q = 2^k p` or `p = 2^k q`): a doubling of an orbit of the
 ///   cascade between them (the one at the smaller period first, for a halving the one the
-///   ending orbit was born at), before a fold of the ending orbit.
+///   ending orbit was born at), before a fold of the ending orbit, and, where the regime changes
+///   too, a grazing of either orbit last.
 /// - A periodic side that ends, otherwise: a fold of its orbit, then a doubling of it (which
 ///   ends its stable stretch), then, where the regime changes too, a grazing of it.
 /// - A side that ends and is not periodic (chaotic, quasiperiodic) for a periodic one: a fold of
@@ -155,6 +156,9 @@ pub fn fit(kind: &str, period: u32, ends: &EventSide, begins: &EventSide) -> Opt
                 "period-doubling" if period == first => Some(0),
                 "period-doubling" if cascade => Some(1),
                 "fold" if period == p => Some(2),
+                // The regime part of a change that is also a doubling (a grazing of either
+                // orbit between them).
+                "grazing" if graze && (period == p || period == q) => Some(3),
                 _ => None,
             }
         }
@@ -397,6 +401,10 @@ mod tests {
         assert_eq!(fit("period-doubling", 4, &p(1), &p(4)), None);
         // 4 → 2 (a halving): the doubling of the period-2 orbit.
         assert_eq!(fit("period-doubling", 2, &p(4), &p(2)), Some(0));
+        // 1 → 2 across an edge as well: the doubling first, a grazing of either orbit after.
+        let no_impact = |q: u32| side("periodic", Some(q), "no-impact");
+        assert_eq!(fit("grazing", 1, &no_impact(1), &p(2)), Some(3));
+        assert_eq!(fit("grazing", 1, &p(1), &p(2)), None, "no regime change: no grazing");
         // The same orbit across an edge: its grazing.
         let other = side("periodic", Some(1), "no-impact");
         assert_eq!(fit("grazing", 1, &p(1), &other), Some(0));
