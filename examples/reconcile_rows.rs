@@ -1,6 +1,7 @@
 //! Counts what a `reconcile.parquet` says, by event: how many rows, how many a special point
 //! (or curve, or attractor grazing) explains, how many of those name a point outside the two
-//! sampled values the event lies between, and how many are `likely-boundary-crisis` or
+//! sampled values the event lies between (a curve of an older table, which gives no crossing,
+//! is not counted as outside), and how many are `likely-boundary-crisis` or
 //! `unexplained`; with `--rows`, every event row. Reads the columns by name, so a table written
 //! before the `reason` column existed is read too (docs/atlas.md, "Reconcile").
 //!
@@ -55,15 +56,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             c.rows += 1;
             let (lo, hi) = (from.value(i).min(to.value(i)), from.value(i).max(to.value(i)));
             let point = get_f(&at, i);
-            match (point, by.value(i)) {
-                (Some(p), _) => {
+            match by.value(i) {
+                "likely-boundary-crisis" => c.crisis += 1,
+                "unexplained" => c.unexplained += 1,
+                // A point, a curve (an older table gives no crossing for it), an attractor's
+                // grazing.
+                _ => {
                     c.by_point += 1;
-                    if !(lo <= p && p <= hi) {
+                    if point.is_some_and(|p| !(lo <= p && p <= hi)) {
                         c.outside += 1;
                     }
                 }
-                (None, "likely-boundary-crisis") => c.crisis += 1,
-                (None, _) => c.unexplained += 1,
             }
             if show {
                 let side = |l: &Option<StringArray>, p: &Option<UInt32Array>| match (

@@ -126,8 +126,10 @@ fn regimes_differ(a: &EventSide, b: &EventSide) -> bool {
 /// How well a special point (or curve) of `kind` on an orbit of period `period` explains the
 /// sweep leaving side `ends` for side `begins`: `Some(rank)`, lower better, or `None` where it
 /// cannot be the cause.
-/// - The same period on both sides and another regime: a grazing of that orbit, before a fold
-///   or doubling of it (a jump to another orbit of the period).
+/// - The same period on both sides: on one attractor (the same `attractor_id`, or unknown) and
+///   in another regime, a grazing of that orbit, before a fold or doubling of it; on two
+///   attractors the sweep tells apart (a jump to another orbit of the period), a fold of it, a
+///   doubling, then a grazing where the regime changes.
 /// - A period doubling or halving (`q = 2^k p` or `p = 2^k q`): a doubling of an orbit of the
 ///   cascade between them (the one at the smaller period first, for a halving the one the
 ///   ending orbit was born at), before a fold of the ending orbit, and, where the regime changes
@@ -142,12 +144,19 @@ fn regimes_differ(a: &EventSide, b: &EventSide) -> bool {
 pub fn fit(kind: &str, period: u32, ends: &EventSide, begins: &EventSide) -> Option<u32> {
     let graze = regimes_differ(ends, begins);
     match (periodic(ends), periodic(begins)) {
-        (Some(p), Some(q)) if p == q => match kind {
-            "grazing" if period == p && graze => Some(0),
-            "fold" if period == p => Some(1),
-            "period-doubling" if period == p => Some(2),
-            _ => None,
-        },
+        (Some(p), Some(q)) if p == q => {
+            // Two attractors the sweep tells apart: a jump from one orbit to another, which ends
+            // where the first does; else one orbit across an edge.
+            let other = ends.attractor_id.is_some()
+                && begins.attractor_id.is_some()
+                && ends.attractor_id != begins.attractor_id;
+            match kind {
+                "grazing" if period == p && graze => Some(if other { 2 } else { 0 }),
+                "fold" if period == p => Some(if other { 0 } else { 1 }),
+                "period-doubling" if period == p => Some(if other { 1 } else { 2 }),
+                _ => None,
+            }
+        }
         (Some(p), Some(q)) if doublings(p.min(q), p.max(q)).is_some() => {
             let k = doublings(p.min(q), p.max(q)).unwrap_or(0);
             let cascade = (0..k).any(|j| period == p.min(q) << j);
@@ -409,6 +418,12 @@ mod tests {
         let other = side("periodic", Some(1), "no-impact");
         assert_eq!(fit("grazing", 1, &p(1), &other), Some(0));
         assert_eq!(fit("grazing", 2, &p(1), &other), None);
+        // Two attractors of one period: the first one's fold before any grazing.
+        let (mut a, mut b) = (p(3), side("periodic", Some(3), "double-sided"));
+        (a.attractor_id, b.attractor_id) = (Some(4), Some(7));
+        assert!(fit("fold", 3, &a, &b) < fit("grazing", 3, &a, &b));
+        b.attractor_id = Some(4);
+        assert!(fit("fold", 3, &a, &b) > fit("grazing", 3, &a, &b));
         // A chaotic side ends onto period 6: the period-6 orbit born at a fold.
         let chaos = side("chaotic", None, "double-sided");
         assert_eq!(fit("fold", 6, &chaos, &side("periodic", Some(6), "double-sided")), Some(0));
