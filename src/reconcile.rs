@@ -58,7 +58,7 @@ fn hysteresis_line(r: &ReconcileRow) -> String {
         (Some(at), Some(b)) => {
             format!(" at {at:.9} (branch {b} of {})", r.continuation.as_deref().unwrap_or("?"))
         }
-        _ => String::new(),
+        _ => r.reason.as_deref().map_or(String::new(), |w| format!(" ({w})")),
     };
     format!(
         "{} {} in ({}, {}){start}: up {}, down {}: {}{why}",

@@ -444,7 +444,7 @@ fn the_brute_force_atlas_boundaries_of_impact_lie_on_the_continued_grazing_curve
     assert!(boundaries.len() >= 8, "the grazing line crosses the plane: {boundaries:?}");
     for r in &boundaries {
         assert_eq!(r.explained_by, "grazing", "{r:?}");
-        assert!(r.distance.is_some_and(|d| d <= 1.0), "within one cell: {r:?}");
+        assert_eq!(r.distance, Some(0.0), "crossed between the two cells: {r:?}");
     }
 
     // The curve continued over B1 ∈ [5, 6] only: the boundaries at B1 ≤ 4 have no curve near.
@@ -563,7 +563,7 @@ fn crossings_at(pts: &[(f64, f64)], b1: f64) -> Vec<f64> {
 }
 
 /// Every period 1 ↔ 2 boundary between neighbouring cells of a brute-force atlas whose two
-/// cells are unambiguous lies within one cell of the continued period-doubling curve and is
+/// cells are unambiguous is crossed between them by the continued period-doubling curve and is
 /// explained by it; conversely, wherever the doubling curve passes between two cells along ω
 /// and the cell on its low-ω side (where the period-1 orbit has doubled) is seen at period 2 —
 /// the doubling is supercritical there — the atlas's period changes within one cell.
@@ -636,7 +636,7 @@ fn the_brute_force_atlas_period_boundaries_lie_on_the_continued_doubling_curve()
         }
         checked += 1;
         assert_eq!(r.explained_by, "period-doubling", "{r:?}");
-        assert!(r.distance.is_some_and(|d| d <= 1.0), "within one cell: {r:?}");
+        assert_eq!(r.distance, Some(0.0), "crossed between the two cells: {r:?}");
     }
 
     // 2. Where the curve passes between two cells along ω with period 2 seen on its low side,

@@ -116,7 +116,8 @@ fn periodic(s: &EventSide) -> Option<u32> {
 
 /// `Some(k)` where `hi = lo · 2^k`, `k ≥ 1`.
 fn doublings(lo: u32, hi: u32) -> Option<u32> {
-    (lo > 0 && hi > lo && hi % lo == 0 && (hi / lo).is_power_of_two()).then(|| (hi / lo).trailing_zeros())
+    (lo > 0 && hi > lo && hi.is_multiple_of(lo) && (hi / lo).is_power_of_two())
+        .then(|| (hi / lo).trailing_zeros())
 }
 
 fn regimes_differ(a: &EventSide, b: &EventSide) -> bool {
