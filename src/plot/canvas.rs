@@ -186,7 +186,8 @@ pub(super) fn scatter(
     scatter_over(area, caption, x, y, descs, series, |_| Ok(()))
 }
 
-/// [`scatter`], then `over` drawn on top of the points (a continuation's branches).
+/// [`scatter`] over what `over` draws first (a continuation's branches: the sweep's own points
+/// stay visible where they lie on them).
 pub(super) fn scatter_over(
     area: &Area,
     caption: &str,
@@ -199,6 +200,7 @@ pub(super) fn scatter_over(
     let mut chart = chart(area, caption, x, y, descs.0, descs.1)?;
     let total: usize = series.iter().map(|s| s.1.len()).sum();
     let (xr, yr) = (chart.x_range(), chart.y_range());
+    over(&mut chart)?;
     for (c, pts) in series {
         // A periodic orbit repeats a few points: draw them big enough to see.
         let r = if few_places(pts, &xr, &yr) { 4 } else { radius(total) };
@@ -208,7 +210,6 @@ pub(super) fn scatter_over(
             chart.draw_series(pts.iter().map(|&p| Circle::new(p, r, c.filled()))).map_err(de)?;
         }
     }
-    over(&mut chart)?;
     if total == 0 {
         no_points(area)?;
     }
