@@ -40,6 +40,19 @@ impl Progress for Bar {
     fn advance(&self, tasks: u64) {
         self.0.inc(tasks);
     }
+
+    fn note(&self, line: &str) {
+        self.0.suspend(|| eprintln!("gearbif run: {line}"));
+    }
+}
+
+/// The notes of a merge, on stderr.
+struct MergeNotes;
+
+impl Progress for MergeNotes {
+    fn note(&self, line: &str) {
+        eprintln!("gearbif merge: {line}");
+    }
 }
 
 fn bar(visible: bool) -> ProgressBar {
@@ -135,7 +148,7 @@ pub fn merge(args: &MergeArgs) -> Result<(), Failure> {
         threads: args.threads,
         allow_engine_change: args.allow_engine_change,
     };
-    let summary = gearbif_sweep::merge(&opts).map_err(failure)?;
+    let summary = gearbif_sweep::runner::merge_with(&opts, &MergeNotes).map_err(failure)?;
     if !args.quiet {
         eprintln!("{}", merge_line(&summary));
         for line in basin_lines(&summary.basins) {

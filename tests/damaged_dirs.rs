@@ -186,12 +186,13 @@ fn apply(dir: &Path, other: &Path, file: &Path, d: &Damage) -> Option<()> {
 
 /// Runs `command` on copies of `pair[0]` with one of the files it reads (`read`) damaged at
 /// random, and asserts exit 1 or 2 without a panic; `deletable` says which files a command may
-/// recover from losing.
+/// recover from losing, `redone` which it recomputes however they are damaged (exit 0).
 fn property(
     name: &str,
     pair: &[PathBuf; 2],
     read: impl Fn(&Path) -> bool,
     deletable: impl Fn(&Path) -> bool,
+    redone: impl Fn(&Path) -> bool,
     command: impl Fn(&Path) -> Output,
 ) {
     let f = fixtures();
@@ -210,7 +211,9 @@ fn property(
             let err = stderr(&out);
             prop_assert!(!err.contains("panicked"), "{file:?} {d:?}: {err}");
             let code = out.status.code();
-            if matches!(d, Damage::Delete) && deletable(file) {
+            if redone(file) {
+                prop_assert!(code == Some(0), "{file:?} {d:?}: exit {code:?}, stderr: {err}");
+            } else if matches!(d, Damage::Delete) && deletable(file) {
                 prop_assert!(matches!(code, Some(0..=2)), "{file:?} {d:?}: exit {code:?} {err}");
             } else {
                 prop_assert!(matches!(code, Some(1 | 2)), "{file:?} {d:?}: exit {code:?}, stderr: {err}");
@@ -223,13 +226,20 @@ fn property(
 #[test]
 fn plot_of_a_damaged_run_fails_cleanly() {
     let f = fixtures();
-    property("plot", &f.run, |_| true, |_| false, |dir| gearbif(&["plot", s(dir)]));
+    property("plot", &f.run, |_| true, |_| false, |_| false, |dir| gearbif(&["plot", s(dir)]));
 }
 
 #[test]
 fn merge_of_damaged_shards_fails_cleanly() {
     let f = fixtures();
-    property("merge", &f.sharded, |_| true, |_| false, |dir| gearbif(&["merge", s(dir), "--no-plots"]));
+    property(
+        "merge",
+        &f.sharded,
+        |_| true,
+        |_| false,
+        |_| false,
+        |dir| gearbif(&["merge", s(dir), "--no-plots"]),
+    );
 }
 
 #[test]
@@ -242,11 +252,15 @@ fn resume_of_a_damaged_shard_fails_cleanly_or_recomputes_what_was_lost() {
         let name = p.to_string_lossy();
         name.starts_with("shards") || name.contains("000000.") || name.contains("000002.")
     };
+    // Its own chunks' files, cut short or swapped for another job's, are named and computed
+    // again (issue #32); its manifest is not.
+    let chunk = |p: &Path| own(p) && !p.to_string_lossy().starts_with("shards");
     property(
         "resume",
         &f.sharded,
         own,
         |_| true,
+        chunk,
         |dir| gearbif(&["run", &job, "--out", s(dir), "--shard", "0/2", "--resume", "--quiet"]),
     );
 }

@@ -417,3 +417,72 @@ fn a_chained_tasks_clamps_are_those_of_its_own_span() {
     assert!(counts.iter().sum::<usize>() > 6, "the noise clamps: {counts:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue #32: the mapper keeps the first 4096 strobe points of a transient, and a chain's
+/// handover and its continuity must not depend on that. With a transient of 4200 periods each
+/// task of a noisy chain starts, bit for bit, from the state at `transient + label_periods` of
+/// the task before it, integrated here by hand through the library from that task's own start on
+/// the realization's clock (its seed, `step · (transient + label_periods)` periods in), with the
+/// tangent orthonormalized at every strobe point as the mapper does.
+#[test]
+fn a_chain_hands_over_exactly_after_a_transient_longer_than_the_kept_head() {
+    use gearbif_model::{Integrator, ModelParams, RunSpec, StiffnessParams, simulate_landed_from};
+    use std::ops::ControlFlow;
+    let dir = scratch("follow-long-transient");
+    let (transient, label) = (4200u64, 20u64);
+    let b1 = [3.9, 4.0, 4.1];
+    let text = format!(
+        "name = \"lt\"\nseed = 11\n[model.stiffness]\nsigma_k = 0.05\n[integrator]\nmethod = \"exact\"\n[run]\ntransient = {transient}\nrecord = 4\n[sweep]\n\"model.b1\" = {{ list = [{}, {}, {}] }}\ninitial = {{ list = [[-9.0, 1.0]] }}\nfollow = \"model.b1\"\ndirection = \"up\"\n[analysis]\nlyapunov = true\nlabel_periods = {label}\nwindow = 10\n",
+        b1[0], b1[1], b1[2]
+    );
+    let file = job_file(&dir, "lt", &text);
+    let out = dir.join("out");
+    ok(&gearbif(&["run", s(&file), "--out", s(&out), "--quiet", "--no-plots"]));
+    let tasks = table(&[out.join("tasks.parquet")]);
+    let c = |name: &str| tasks.column(name);
+    let (xs, vs, seed, step) = (c("x_start"), c("v_start"), c("seed"), c("step"));
+    assert_eq!(xs.len(), 3);
+    assert_eq!((xs[0].f64(), vs[0].f64()), (-9.0, 1.0));
+    for k in 1..3 {
+        assert_eq!(step[k].u64(), k as u64);
+        let params = ModelParams {
+            b1: b1[k - 1],
+            stiffness: StiffnessParams { sigma_k: 0.05, ..StiffnessParams::default() },
+            ..ModelParams::default()
+        };
+        let spec = RunSpec {
+            x0: xs[k - 1].f64(),
+            v0: vs[k - 1].f64(),
+            transient,
+            record: label,
+            section_phase: 0.0,
+            escape: 1e6,
+        };
+        let mut handover = None;
+        let offset = (k as u64 - 1) * (transient + label);
+        let end = simulate_landed_from::<6, _>(
+            &params,
+            seed[k].u64(),
+            offset,
+            &spec,
+            Integrator::exact(),
+            |n, _, y| {
+                gearbif_analysis::tangent::orthonormalize(y);
+                if n == transient + label {
+                    handover = Some([y[0], y[1]]);
+                }
+                ControlFlow::Continue(())
+            },
+        );
+        assert_eq!(end.status, gearbif_model::TrajectoryStatus::Ok);
+        let [x, v] = handover.expect("the run reaches its handover");
+        assert_eq!(
+            (xs[k].f64().to_bits(), vs[k].f64().to_bits()),
+            (x.to_bits(), v.to_bits()),
+            "task {k} starts where task {} was after {} periods",
+            k - 1,
+            transient + label
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -177,6 +177,12 @@ fn resuming_with_a_different_job_is_refused() {
     let r = gearbif(&["run", edited.to_str().unwrap(), "--out", out.to_str().unwrap(), "--resume"]);
     assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
     assert!(stderr(&r).contains("fingerprint"), "{}", stderr(&r));
+    // Issue #32: the refusal names the first key that differs, with both values.
+    assert!(
+        stderr(&r).contains("differ first at run.record: 30 in the directory's job, 31 in this one"),
+        "{}",
+        stderr(&r)
+    );
     assert_eq!(tables_bytes(&out), before, "a refused run leaves the directory alone");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -197,5 +203,81 @@ fn a_directory_with_other_files_is_refused() {
         assert!(stderr(&r).contains("not empty"), "{}", stderr(&r));
     }
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Cuts the last byte off `path`.
+fn truncate_by_one_byte(path: &Path) {
+    let bytes = std::fs::read(path).unwrap();
+    std::fs::write(path, &bytes[..bytes.len() - 1]).unwrap();
+}
+
+/// Issue #32: a chunk file cut short made every `--resume` compute all the other chunks and
+/// then fail on it, until it was removed by hand. Now the resume reads the done chunks back
+/// first, names the damaged ones, computes them alone, and ends with the uninterrupted tables.
+#[test]
+fn a_damaged_chunk_is_named_at_resume_and_recomputed_alone() {
+    let dir = scratch("resume-damaged");
+    let out = dir.join("out");
+    let job = job("resume.toml");
+    let killed = run_and_kill(&job, &out, false, || chunk_files(&out).len() >= 5);
+    assert!(killed, "the run finished before it could be killed");
+    let done: Vec<String> = chunk_files(&out).into_iter().filter(|n| n.starts_with("tasks-")).collect();
+    assert!(done.len() >= 5 && done.len() < (TASKS / CHUNK) as usize, "{done:?}");
+    // One chunk's task rows and another's strobe part, each one byte short.
+    let tasks_file = out.join("chunks").join(&done[1]);
+    let strobe_file = out.join("strobe").join(done[3].replace("tasks-", "part-"));
+    truncate_by_one_byte(&tasks_file);
+    truncate_by_one_byte(&strobe_file);
+    let kept: Vec<(std::path::PathBuf, SystemTime)> = [0, 2, 4]
+        .iter()
+        .map(|&i| out.join("strobe").join(done[i].replace("tasks-", "part-")))
+        .map(|p| {
+            let t = std::fs::metadata(&p).unwrap().modified().unwrap();
+            (p, t)
+        })
+        .collect();
+
+    let err = ok(&gearbif(&["run", &job, "--out", out.to_str().unwrap(), "--resume"]));
+    for damaged in [&tasks_file, &strobe_file] {
+        let name = damaged.file_name().unwrap().to_string_lossy();
+        assert!(err.contains(&*name) && err.contains("computing it again"), "names {name}: {err}");
+    }
+    // Exactly the chunks not done, and the two damaged ones, are computed.
+    let skipped = done.len() as u64 - 2;
+    let computed = TASKS - skipped * CHUNK;
+    assert!(
+        err.contains(&format!("computed {computed} tasks"))
+            && err.contains(&format!("{skipped} of 32 chunks already done")),
+        "{err}"
+    );
+    for (p, t) in kept {
+        assert_eq!(std::fs::metadata(&p).unwrap().modified().unwrap(), t, "{} was rewritten", p.display());
+    }
+    assert_same_tables(&reference(&dir), &out);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The same for a shard that was complete: resumed, it recomputes its damaged chunk alone, and
+/// the merge gives the tables of an unsharded run (a single shard owns every chunk, so no kill
+/// is needed to leave chunk files behind).
+#[test]
+fn a_complete_shard_with_a_damaged_chunk_recomputes_it_on_resume() {
+    let dir = scratch("resume-damaged-shard");
+    let out = dir.join("out");
+    let job = job("resume.toml");
+    let o = out.to_str().unwrap();
+    ok(&gearbif(&["run", &job, "--out", o, "--shard", "0/1", "--quiet"]));
+    let tasks_file = out.join("chunks").join("tasks-000005.parquet");
+    truncate_by_one_byte(&tasks_file);
+    // The merge refuses it, naming the file.
+    let refused = gearbif(&["merge", o, "--no-plots"]);
+    assert_ne!(refused.status.code(), Some(0));
+    assert!(stderr(&refused).contains("tasks-000005.parquet"), "{}", stderr(&refused));
+    let err = ok(&gearbif(&["run", &job, "--out", o, "--shard", "0/1", "--resume"]));
+    assert!(err.contains("tasks-000005.parquet") && err.contains("chunk 5 is damaged"), "{err}");
+    assert!(err.contains(&format!("computed {CHUNK} tasks")), "{err}");
+    ok(&gearbif(&["merge", o, "--no-plots", "--quiet"]));
+    assert_same_tables(&reference(&dir), &out);
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -170,3 +170,49 @@ fn tables_have_the_contract_columns_in_task_order() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue #32: `--threads` had no bound; 100,000 on a two-task job started thousands of threads
+/// and held the machine for minutes. More threads than tasks, or than 4 per core, are capped
+/// with a word on stderr (the tables are those of one thread), and 0 is refused; `merge` too.
+#[test]
+fn too_many_threads_are_capped_with_a_word_and_none_is_refused() {
+    use std::time::{Duration, Instant};
+    let dir = scratch("threads-capped");
+    let file = dir.join("two.toml");
+    std::fs::write(
+        &file,
+        "name = \"two\"\n[run]\ntransient = 20\nrecord = 10\nchunk = 1\n[sweep]\ninitial = { list = [[-9.0, 1.0], [-9.0, -1.0]] }\n[analysis]\nlabel_periods = 20\nwindow = 10\n",
+    )
+    .unwrap();
+    let job = file.to_str().unwrap();
+    let (one, many) = (dir.join("one"), dir.join("many"));
+    let started = Instant::now();
+    ok(&gearbif(&["run", job, "--out", s(&one), "--threads", "1", "--quiet", "--no-plots"]));
+    let single = started.elapsed();
+    let started = Instant::now();
+    let err = ok(&gearbif(&["run", job, "--out", s(&many), "--threads", "100000", "--quiet", "--no-plots"]));
+    let capped = started.elapsed();
+    assert!(capped < single + Duration::from_secs(2), "{capped:?} against {single:?} on one thread");
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+    assert!(err.contains("--threads 100000: using 2 (the job has 2 tasks to run)"), "{err}");
+    assert_eq!(tables_bytes(&one), tables_bytes(&many));
+    assert_eq!(manifest(&many)["timings"]["threads"], 2);
+
+    let zero = gearbif(&["run", job, "--out", s(&dir.join("zero")), "--threads", "0"]);
+    assert_eq!(zero.status.code(), Some(2), "{}", stderr(&zero));
+    assert!(stderr(&zero).contains("--threads: must be at least 1"), "{}", stderr(&zero));
+
+    // A merge caps its pool the same way.
+    let sharded = dir.join("sharded");
+    for shard in ["0/2", "1/2"] {
+        ok(&gearbif(&["run", job, "--out", s(&sharded), "--shard", shard, "--threads", "1", "--quiet"]));
+    }
+    let zero = gearbif(&["merge", s(&sharded), "--threads", "0", "--no-plots"]);
+    assert_eq!(zero.status.code(), Some(2), "{}", stderr(&zero));
+    let started = Instant::now();
+    let err = ok(&gearbif(&["merge", s(&sharded), "--threads", "100000", "--quiet", "--no-plots"]));
+    assert!(started.elapsed() < single + Duration::from_secs(2), "merge: {:?}", started.elapsed());
+    assert!(err.contains("gearbif merge: --threads 100000: using 2"), "{err}");
+    assert_eq!(tables_bytes(&one), tables_bytes(&sharded));
+    let _ = std::fs::remove_dir_all(&dir);
+}

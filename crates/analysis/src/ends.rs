@@ -100,15 +100,50 @@ pub fn converges_to(
 /// `d_n ≤ slack·d_0·exp(λ_max·2π·n) + tol`. A run that passed the ghost of a vanished orbit or a
 /// chaotic transient before it settled fails: it lingers far longer than its contraction allows.
 pub fn settled_smoothly(path: &[[f64; 2]], p: usize, lyapunov_max: f64, slack: f64, tol: f64) -> bool {
-    if p == 0 || path.len() < 2 * p || lyapunov_max.is_nan() || lyapunov_max >= 0.0 {
+    settled_smoothly_across(path, 0, &[], p, lyapunov_max, slack, tol)
+}
+
+/// [`settled_smoothly`] for a path kept in two stretches: `head` (strobe points `0..h`, the start
+/// first), then `skipped` points not kept, then `rest` (strobe points `h + skipped ..`, which
+/// hold the orbit, the last `p`). Each point is compared with the orbit point of its own phase
+/// and the bound shrinks over the skipped points too, so the answer is the whole path's on the
+/// points kept (issue #32: a transient longer than the head was read as if it followed on, and
+/// its phases were off by the skip).
+pub fn settled_smoothly_across(
+    head: &[[f64; 2]],
+    skipped: u64,
+    rest: &[[f64; 2]],
+    p: usize,
+    lyapunov_max: f64,
+    slack: f64,
+    tol: f64,
+) -> bool {
+    let n = head.len() + rest.len();
+    // The orbit must lie in one stretch.
+    if p == 0 || n < 2 * p || lyapunov_max.is_nan() || lyapunov_max >= 0.0 || (skipped > 0 && rest.len() < p)
+    {
         return false;
     }
-    let orbit = &path[path.len() - p..];
-    let d = phase_distances(path, orbit);
+    let at = |i: usize| if i < head.len() { head[i] } else { rest[i - head.len()] };
+    let orbit: Vec<[f64; 2]> = (n - p..n).map(at).collect();
+    let last = at(n - 1);
+    let nearest = (0..p).min_by(|&i, &j| distance(last, orbit[i]).total_cmp(&distance(last, orbit[j])));
+    let k = nearest.unwrap_or(0);
+    // The strobe index of the i-th point kept; the last is at orbit[k].
+    let index = |i: usize| if i < head.len() { i as u64 } else { i as u64 + skipped };
+    let end = index(n - 1);
+    let phase_distance =
+        |i: usize| distance(at(i), orbit[(k + p - ((end - index(i)) % p as u64) as usize) % p]);
     let rate = (lyapunov_max * TAU).exp();
-    let mut bound = slack * d[0];
-    d.iter().all(|&x| {
-        let ok = x <= bound + tol;
+    let mut bound = slack * phase_distance(0);
+    (0..n).all(|i| {
+        if i == head.len() && i > 0 {
+            // Shrunk over the skipped points as if they had been compared.
+            for _ in 0..skipped {
+                bound *= rate;
+            }
+        }
+        let ok = phase_distance(i) <= bound + tol;
         bound *= rate;
         ok
     })
@@ -165,5 +200,34 @@ mod tests {
         lingering.extend(approach(60, 1.0, r).into_iter().skip(10));
         assert!(!settled_smoothly(&lingering, 3, lambda, 4.0, 1e-9));
         assert!(!settled_smoothly(&approach(60, 1.0, r), 3, 0.01, 4.0, 1e-9), "it must contract");
+    }
+
+    /// Issue #32: a path kept as a head, a skip and the rest gives the whole path's answer, and
+    /// joining the stretches up (as the mapper did for transients longer than its head) puts
+    /// the rest's points at the wrong phase whenever the skip is not a whole number of periods.
+    #[test]
+    fn a_path_with_a_skip_keeps_its_phases() {
+        let r: f64 = 0.9;
+        let lambda = r.ln() / TAU;
+        let whole = approach(400, 1.0, r);
+        for (h, skipped) in [(50, 99), (50, 100), (61, 250), (30, 2)] {
+            let (head, rest) = (&whole[..h], &whole[h + skipped..]);
+            let want = settled_smoothly(&whole, 3, lambda, 4.0, 1e-9);
+            assert!(want);
+            assert_eq!(
+                settled_smoothly_across(head, skipped as u64, rest, 3, lambda, 4.0, 1e-9),
+                want,
+                "{h} {skipped}"
+            );
+            let joined: Vec<[f64; 2]> = head.iter().chain(rest).copied().collect();
+            assert_eq!(settled_smoothly(&joined, 3, lambda, 4.0, 1e-9), skipped % 3 == 0, "{h} {skipped}");
+        }
+        // A ghost in the head is still seen across a skip.
+        let mut lingering = approach(30, 1.0, 1.0);
+        lingering.extend(approach(400, 1.0, r).into_iter().skip(30));
+        assert!(!settled_smoothly(&lingering, 3, lambda, 4.0, 1e-9));
+        assert!(!settled_smoothly_across(&lingering[..40], 101, &lingering[141..], 3, lambda, 4.0, 1e-9));
+        // Without the orbit in the rest there is nothing to tell by.
+        assert!(!settled_smoothly_across(&whole[..300], 50, &whole[350..352], 3, lambda, 4.0, 1e-9));
     }
 }

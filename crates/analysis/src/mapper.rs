@@ -3,7 +3,7 @@
 //! diagrams and jump statistics are loops over [`map_trajectory`].
 
 use crate::catalogue::{Attractor, EarlyStop, MatchSettings, StopReason};
-use crate::ends::settled_smoothly;
+use crate::ends::settled_smoothly_across;
 use crate::features::Features;
 use crate::label::{Label, Reason, Thresholds, Verdict, classify, exponents};
 use crate::periodic::trailing_repeats;
@@ -109,7 +109,8 @@ pub struct Mapped {
     /// next link of a quasi-static sweep's chain starts.
     pub handover: Option<[f64; 2]>,
     /// For a periodic run with exponents: whether it settled onto its orbit from its start
-    /// without a jump ([`settled_smoothly`]), the continuity a chain's matching relies on.
+    /// without a jump ([`crate::ends::settled_smoothly`]), the continuity a chain's matching
+    /// relies on.
     pub settled_smoothly: Option<bool>,
     /// With [`MapperSettings::mesh_force`]: the mean and largest elastic mesh force over the
     /// labelled periods that ran (`None` for a failed run, or when none ran).
@@ -197,14 +198,15 @@ pub fn map_link(
     }
 }
 
-/// The transient's strobe points kept for [`settled_smoothly`] (the first ones, from the start).
+/// The transient's strobe points kept for [`settled_smoothly_across`] (the first ones, from the
+/// start; the rest of a longer transient is skipped).
 const PATH_CAP: usize = 4096;
 
 /// Periods kept one by one for the response of a periodic run (at most).
 const RESPONSE_KEEP: u64 = 4096;
 
 /// A run settled onto its orbit without a jump when its distances to it stay below this many
-/// times its start's distance, shrunk at its own rate ([`settled_smoothly`]).
+/// times its start's distance, shrunk at its own rate ([`settled_smoothly_across`]).
 const SETTLE_SLACK: f64 = 4.0;
 
 #[allow(clippy::too_many_arguments)]
@@ -361,8 +363,13 @@ fn drive<const N: usize>(
     let mut features =
         Features::new(label, period.map(|p| p as usize), &points, lyapunov, settings.matching.cell);
     if label != Label::Periodic && stopped.is_none() && !params.stiffness.is_noisy() {
-        // The evidence of its end, by which a run that is not periodic may still join an orbit.
-        let keep = if label == Label::Unresolved {
+        // The evidence of its end, by which a run that is not periodic may still join an orbit
+        // (`Catalogue::join_by_end`), and no more than it reads (issue #32: 256 points of every
+        // unresolved run were kept, of which 10 were read): its last `stop_periodic` points for
+        // `ends_on_orbit`, and the long tail `converges_to` reads only for an unresolved run with
+        // a negative exponent.
+        let converging = label == Label::Unresolved && lyapunov.is_some_and(|l| l[0] < 0.0);
+        let keep = if converging {
             (4 * settings.thresholds.max_period).max(64)
         } else {
             settings.matching.stop_periodic as usize
@@ -379,8 +386,18 @@ fn drive<const N: usize>(
     };
     let settled = match (period, lyapunov) {
         (Some(p), Some(l)) if stopped.is_none() => {
-            path.extend_from_slice(&points);
-            Some(settled_smoothly(&path, p as usize, l[0], SETTLE_SLACK, thresholds.period_tol))
+            // The transient's strobe points past the head kept in `path` are skipped, not
+            // joined up: the points keep their phases (issue #32).
+            let skipped = first_label_n.map_or(0, |first| first.saturating_sub(path.len() as u64));
+            Some(settled_smoothly_across(
+                &path,
+                skipped,
+                &points,
+                p as usize,
+                l[0],
+                SETTLE_SLACK,
+                thresholds.period_tol,
+            ))
         }
         _ => None,
     };

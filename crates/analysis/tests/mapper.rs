@@ -215,3 +215,63 @@ fn two_chaotic_runs_from_different_starts_occupy_the_same_cells() {
     let o = gearbif_analysis::features::overlap(&a, &b);
     assert!(o > 0.9, "overlap {o}");
 }
+
+/// Issue #32: the mapper keeps the first 4096 strobe points of a transient for
+/// `settled_smoothly` (the continuity a chain's links rest on), and read a longer transient as
+/// if its labelled periods followed on from them: 104 periods were skipped, so every kept point
+/// was compared with the period-3 orbit's point of the wrong phase, and a run that settles onto
+/// the orbit smoothly was said not to. The answer is now the whole path's, computed here by hand
+/// from every strobe point of the same exact run.
+#[test]
+fn a_transient_longer_than_the_kept_head_settles_as_the_whole_path_does() {
+    use gearbif_analysis::ends::settled_smoothly;
+    use gearbif_model::{Integrator, simulate_landed};
+    use std::ops::ControlFlow;
+    let p = ModelParams::default();
+    let quiet = || Watch { early_stop: None, references: &[] };
+    let s = settings(true, 60);
+    // A start near the period-3 orbit of Fig. 4, found by a first run.
+    let first = map_trajectory(&p, 0, &spec(-9.0, 1.0, 300), Integrator::exact(), &s, quiet(), |_, _, _| {});
+    assert_eq!((first.label, first.period), (Label::Periodic, Some(3)));
+    let q = first.features.orbit[0];
+    let (x0, v0, transient) = (q[0] + 0.05, q[1], 4200);
+    let m = map_trajectory(&p, 0, &spec(x0, v0, transient), Integrator::exact(), &s, quiet(), |_, _, _| {});
+    assert_eq!((m.label, m.period), (Label::Periodic, Some(3)));
+    // Every strobe point of the run from its start, by hand.
+    let mut path = vec![[x0, v0]];
+    let whole = RunSpec { record: 60, ..spec(x0, v0, transient) };
+    simulate_landed::<2, _>(&p, 0, &whole, Integrator::exact(), |_, _, y| {
+        path.push([y[0], y[1]]);
+        ControlFlow::Continue(())
+    });
+    assert_eq!(path.len() as u64, transient + 61);
+    // The mapper's slack (4) and the exact method's period tolerance.
+    let tol = s.thresholds.for_tolerance(1e-12, 1e-12).period_tol;
+    let want = settled_smoothly(&path, 3, m.lyapunov.unwrap()[0], 4.0, tol);
+    assert!(want, "a start 0.05 off the orbit settles smoothly");
+    assert_eq!(m.settled_smoothly, Some(want));
+}
+
+/// Issue #32: the end of a run that is not periodic is kept for `Catalogue::join_by_end`, which
+/// reads its last `stop_periodic` points, and the longer tail only for an unresolved run with a
+/// negative exponent (convergence). An unresolved run without exponents kept 256 points (4 KB in
+/// every chunk, for every such run), of which 10 were read; it keeps those 10 now, its last
+/// labelled points.
+#[test]
+fn a_run_keeps_only_the_end_that_joining_reads() {
+    use gearbif_model::Integrator;
+    let p = ModelParams::default();
+    let quiet = Watch { early_stop: None, references: &[] };
+    let mut recorded = Vec::new();
+    let run = RunSpec { record: 200, ..spec(-9.0, -1.0, 100) };
+    let m = map_trajectory(&p, 0, &run, Integrator::exact(), &settings(false, 200), quiet, |_, _, q| {
+        recorded.push(q)
+    });
+    assert_eq!(m.label, Label::Unresolved, "chaotic, but without exponents");
+    let keep = MatchSettings::default().stop_periodic as usize;
+    assert_eq!(m.features.tail, recorded[recorded.len() - keep..]);
+    // With exponents the same run is chaotic, and keeps as much.
+    let quiet = Watch { early_stop: None, references: &[] };
+    let m = map_trajectory(&p, 0, &run, Integrator::exact(), &settings(true, 200), quiet, |_, _, _| {});
+    assert_eq!((m.label, m.features.tail.len()), (Label::Chaotic, keep));
+}

@@ -284,6 +284,14 @@ impl Job {
         validate_points(&r, &job)?;
         if !chunk_given && let Some(n) = crate::tasks::TaskList::checked_len(&job) {
             job.run.chunk = default_chunk_for(job.run.record, n);
+            // A follow job's chunks hold whole groups (`ChainLayout::chunk_size` rounds down),
+            // so a large one's default is rounded up to whole groups: at most DEFAULT_CHUNKS
+            // chunks still (issue #32: rounded down, 65 to 72).
+            if n > 64 * DEFAULT_CHUNKS
+                && let Some(chains) = crate::chains::ChainLayout::of(&job)
+            {
+                job.run.chunk = job.run.chunk.div_ceil(chains.group_len()) * chains.group_len();
+            }
         }
         check_method(&r, &job)?;
         check_spectra(&r, &job)?;

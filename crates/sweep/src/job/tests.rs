@@ -150,3 +150,37 @@ fn the_waterfall_needs_spectra_and_one_swept_axis() {
     assert!(j.plot.figures.contains(&Figure::Waterfall) && j.plot.figures.contains(&Figure::Indicators));
     assert!(!parse(one).unwrap().plot.figures.contains(&Figure::Waterfall));
 }
+
+/// Issue #32: a follow job's chunks hold whole groups, and rounding the large-job default down
+/// to them gave 65 to 72 chunks; rounded up, every follow job over 64 × DEFAULT_CHUNKS tasks
+/// has at most DEFAULT_CHUNKS, each of whole groups, and the small ones keep their chunks.
+#[test]
+fn a_large_follow_job_has_at_most_the_default_chunks() {
+    let follow = |steps: u64, n: u64, direction: &str| {
+        let text = format!(
+            "name = \"f\"\n[run]\nrecord = 0\n[sweep]\n\"model.omega\" = {{ linspace = [1.0, 2.0, {steps}] }}\ninitial = {{ grid = {{ x0 = [-1.0, 1.0, {n}], v0 = [-1.0, 1.0, {n}] }} }}\nfollow = \"model.omega\"\ndirection = \"{direction}\"\n"
+        );
+        crate::tasks::TaskList::new(&parse(&text).unwrap())
+    };
+    let mut large = 0;
+    for (steps, n, direction) in
+        [(7, 20, "both"), (9, 23, "both"), (13, 19, "up"), (5, 31, "both"), (40, 11, "down")]
+    {
+        let t = follow(steps, n, direction);
+        let group = t.chains().unwrap().group_len();
+        assert_eq!(t.chunk_size() % group, 0, "{steps} × {n}²: whole groups");
+        let chunks = t.chunks();
+        let ranges: Vec<u64> = (0..chunks).flat_map(|c| t.chunk_range(c)).collect();
+        assert_eq!(ranges, (0..t.len()).collect::<Vec<_>>());
+        if t.len() > 64 * DEFAULT_CHUNKS {
+            large += 1;
+            assert!(chunks <= DEFAULT_CHUNKS, "{} tasks in groups of {group}: {chunks} chunks", t.len());
+        }
+    }
+    assert_eq!(large, 5, "every case is a large job");
+    // 5600 tasks in groups of 14: 88 rounded down to 84 gave 67 chunks.
+    let t = follow(7, 20, "both");
+    assert_eq!((t.len(), t.chunk_size(), t.chunks()), (5600, 98, 58));
+    // A small follow job's chunk is the plain default rounded down to whole groups, as before.
+    assert_eq!(follow(7, 3, "both").chunk_size(), 56);
+}

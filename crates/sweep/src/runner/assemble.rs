@@ -119,7 +119,7 @@ fn companion(path: &Path, rows: Option<u64>, job_json: &str) -> Result<(), Sweep
     Ok(())
 }
 
-/// The strobe rows and statuses of `chunks`, each checked by [`open_chunk`]: a shard's counts.
+/// The strobe rows and statuses of `chunks`, each checked by [`read_back`]: a shard's counts.
 pub(super) fn count_chunks(
     layout: &Layout,
     tasks: &TaskList,
@@ -128,28 +128,40 @@ pub(super) fn count_chunks(
 ) -> Result<(u64, StatusCounts), SweepError> {
     let (mut strobe_rows, mut status) = (0, StatusCounts::default());
     for &c in chunks {
-        let path = layout.chunk_tasks(c);
-        let (source, rows) = open_chunk(layout, tasks, c, job_json)?;
-        strobe_rows += rows;
-        for batch in source.batches_of(&["status"], ASSEMBLY_BATCH)? {
-            count_status(&batch?, &path, &mut status)?;
-        }
-        // The features too, which only the merge reads: a shard ends with whole chunks.
-        let features = feature_file(layout, c);
-        let range = tasks.chunk_range(c);
-        let held: Vec<TaskFeatures> = read_chunk_features(layout, c)?;
-        let ids: Vec<u64> = held.iter().map(|t| t.task_id).collect();
-        let wrong = held.iter().find(|t| t.task_id >= tasks.len() || tasks.task(t.task_id).seed != t.seed);
-        if ids != range.clone().collect::<Vec<_>>() || wrong.is_some() {
-            return Err(SweepError::Corrupt(format!(
-                "{}: does not hold the features of chunk {c}'s tasks {}..{}",
-                features.display(),
-                range.start,
-                range.end
-            )));
-        }
+        strobe_rows += read_back(layout, tasks, c, job_json, &mut status)?;
     }
     Ok((strobe_rows, status))
+}
+
+/// Reads chunk `c`'s files back as assembly reads them ([`open_chunk`], its statuses and its
+/// features); adds its statuses to `status` and returns its strobe row count.
+pub(super) fn read_back(
+    layout: &Layout,
+    tasks: &TaskList,
+    c: u64,
+    job_json: &str,
+    status: &mut StatusCounts,
+) -> Result<u64, SweepError> {
+    let path = layout.chunk_tasks(c);
+    let (source, rows) = open_chunk(layout, tasks, c, job_json)?;
+    for batch in source.batches_of(&["status"], ASSEMBLY_BATCH)? {
+        count_status(&batch?, &path, status)?;
+    }
+    // The features too, which only the merge reads: a shard ends with whole chunks.
+    let features = feature_file(layout, c);
+    let range = tasks.chunk_range(c);
+    let held: Vec<TaskFeatures> = read_chunk_features(layout, c)?;
+    let ids: Vec<u64> = held.iter().map(|t| t.task_id).collect();
+    let wrong = held.iter().find(|t| t.task_id >= tasks.len() || tasks.task(t.task_id).seed != t.seed);
+    if ids != range.clone().collect::<Vec<_>>() || wrong.is_some() {
+        return Err(SweepError::Corrupt(format!(
+            "{}: does not hold the features of chunk {c}'s tasks {}..{}",
+            features.display(),
+            range.start,
+            range.end
+        )));
+    }
+    Ok(rows)
 }
 
 /// The file chunk `c`'s features were read from, for messages: its task rows, or the JSON of

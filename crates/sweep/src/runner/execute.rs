@@ -26,23 +26,58 @@ use std::time::{Duration, Instant};
 /// How often, at most, the manifest is rewritten while a run goes on.
 const MANIFEST_INTERVAL: Duration = Duration::from_secs(5);
 
-/// A pool of `threads` workers (every core when `None`) named `gearbif-{role}-i`, and its size.
-pub(crate) fn worker_pool(
-    threads: Option<usize>,
-    role: &str,
-) -> Result<(rayon::ThreadPool, usize), SweepError> {
-    let threads = match threads {
+/// Threads per core a pool is given at most: more only contend for the cores.
+pub const THREADS_PER_CORE: usize = 4;
+
+/// How many workers a pool gets, and the word to say when that is fewer than were asked for.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ThreadCount {
+    pub threads: usize,
+    /// Why `--threads` was capped, as one line for stderr (`None` when it was not).
+    pub note: Option<String>,
+}
+
+/// The workers for `work` tasks: every core when `requested` is `None`, else `requested` capped
+/// at the tasks (a task never runs on two threads) and at [`THREADS_PER_CORE`] per core (more
+/// start thousands of threads that only contend, issue #32: 100,000 asked for on two tasks held a
+/// machine for minutes). 0 is refused.
+pub fn thread_count(requested: Option<usize>, work: u64) -> Result<ThreadCount, SweepError> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let n = match requested {
         Some(0) => return Err(SweepError::Refused("--threads: must be at least 1".into())),
         Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        None => return Ok(ThreadCount { threads: cores, note: None }),
     };
+    let by_work = usize::try_from(work).unwrap_or(usize::MAX).max(1);
+    let by_cores = cores.saturating_mul(THREADS_PER_CORE);
+    let threads = n.min(by_work).min(by_cores);
+    let note = (threads < n).then(|| {
+        let why = if threads == by_work {
+            format!("the job has {work} task{} to run", if work == 1 { "" } else { "s" })
+        } else {
+            format!("{THREADS_PER_CORE} per core on {cores} core{}", if cores == 1 { "" } else { "s" })
+        };
+        format!("--threads {n}: using {threads} ({why}); more would only wait")
+    });
+    Ok(ThreadCount { threads, note })
+}
+
+/// A pool of workers named `gearbif-{role}-i` for `work` tasks ([`thread_count`]), its size and
+/// the word to say if `threads` was capped.
+pub(crate) fn worker_pool(
+    threads: Option<usize>,
+    work: u64,
+    role: &str,
+) -> Result<(rayon::ThreadPool, ThreadCount), SweepError> {
+    let count = thread_count(threads, work)?;
+    let threads = count.threads;
     let role = role.to_string();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .thread_name(move |i| format!("gearbif-{role}-{i}"))
         .build()
         .map_err(|source| SweepError::Threads { threads, source })?;
-    Ok((pool, threads))
+    Ok((pool, count))
 }
 
 /// What the workers share.
@@ -386,5 +421,30 @@ impl Executor<'_> {
             manifest.write(self.manifest_path)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn threads_are_capped_at_the_tasks_and_at_four_per_core_with_a_word() {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        assert!(matches!(thread_count(Some(0), 10), Err(SweepError::Refused(_))));
+        assert_eq!(thread_count(None, 2).unwrap(), ThreadCount { threads: cores, note: None });
+        assert_eq!(thread_count(Some(1), 2).unwrap(), ThreadCount { threads: 1, note: None });
+        assert_eq!(thread_count(Some(2), 2).unwrap().note, None);
+        let t = thread_count(Some(100_000), 2).unwrap();
+        assert_eq!(t.threads, 2.min(THREADS_PER_CORE * cores));
+        assert_eq!(
+            t.note.as_deref(),
+            Some("--threads 100000: using 2 (the job has 2 tasks to run); more would only wait")
+        );
+        let t = thread_count(Some(100_000), 1 << 40).unwrap();
+        assert_eq!(t.threads, THREADS_PER_CORE * cores);
+        assert!(t.note.unwrap().contains("4 per core"));
+        // An empty shard still gets a worker.
+        assert_eq!(thread_count(Some(3), 0).unwrap().threads, 1);
     }
 }

@@ -112,6 +112,11 @@ fn read_shards(layout: &Layout) -> Result<Vec<Found>, SweepError> {
 /// are missing. Done through `complete`, as the end of an unsharded run is. A directory that
 /// is complete already is left as it is.
 pub fn merge(opts: &MergeOptions) -> Result<MergeSummary, SweepError> {
+    merge_with(opts, &super::NoProgress)
+}
+
+/// [`merge`], telling `progress` its notes (a capped `threads`).
+pub fn merge_with(opts: &MergeOptions, progress: &dyn super::Progress) -> Result<MergeSummary, SweepError> {
     let started = Instant::now();
     let layout = Layout::new(&opts.dir);
     let dir = &layout.dir;
@@ -298,7 +303,10 @@ pub fn merge(opts: &MergeOptions) -> Result<MergeSummary, SweepError> {
         }
     }
 
-    let (pool, _) = worker_pool(opts.threads, "merge")?;
+    let (pool, threads) = worker_pool(opts.threads, tasks.len(), "merge")?;
+    if let Some(note) = &threads.note {
+        progress.note(note);
+    }
     let options = job.integrator.integrator();
     let prior = pool.install(|| analysis::prior(&tasks, &options))?;
     let mut manifest = Manifest::new(&job, Path::new(job_file), tasks.chunks());

@@ -21,7 +21,8 @@ pub mod plan;
 mod signals;
 pub mod state;
 
-pub use merge::{MergeOptions, MergeSummary, merge};
+pub use execute::{THREADS_PER_CORE, ThreadCount, thread_count};
+pub use merge::{MergeOptions, MergeSummary, merge, merge_with};
 
 use crate::analysis::{self, Basin};
 use crate::error::SweepError;
@@ -33,8 +34,8 @@ use assemble::{complete, count_chunks};
 use execute::{Executor, Live, Outcome, worker_pool};
 use plan::Plan;
 use state::{
-    ShardStart, check_engine, prepare_dir, prepare_shard_dir, remove_dir_if_present, remove_own_partials,
-    remove_partials, scan_done,
+    ShardStart, check_engine, prepare_dir, prepare_shard_dir, recheck_done, remove_dir_if_present,
+    remove_own_partials, remove_partials, scan_done,
 };
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -69,6 +70,9 @@ pub trait Progress: Sync {
     fn begin(&self, _total: u64, _done: u64) {}
     /// `tasks` more tasks are done.
     fn advance(&self, _tasks: u64) {}
+    /// A word for the user about how the run goes (a capped `--threads`, a damaged chunk
+    /// recomputed), one line.
+    fn note(&self, _line: &str) {}
 }
 
 /// A [`Progress`] that ignores everything.
@@ -111,7 +115,6 @@ pub struct RunSummary {
 /// directory, since no file is written by two of them.
 pub fn run(job: &Job, opts: &RunOptions, progress: &dyn Progress) -> Result<RunSummary, SweepError> {
     let started = Instant::now();
-    let (pool, threads) = worker_pool(opts.threads, "worker")?;
     let tasks = TaskList::new(job);
     let layout = Layout::new(&opts.out);
     let shard = opts.shard;
@@ -119,6 +122,11 @@ pub fn run(job: &Job, opts: &RunOptions, progress: &dyn Progress) -> Result<RunS
     let plan = Plan::new(&tasks, shard);
     let owned = plan.owned();
     let owned_tasks = plan.owned_tasks();
+    let (pool, count) = worker_pool(opts.threads, owned_tasks, "worker")?;
+    if let Some(note) = &count.note {
+        progress.note(note);
+    }
+    let threads = count.threads;
     let manifest_path = shard.map_or_else(|| layout.manifest(), |s| layout.shard_manifest(s));
     let finished = |m: &Manifest| RunSummary {
         out: layout.dir.clone(),
@@ -162,11 +170,12 @@ pub fn run(job: &Job, opts: &RunOptions, progress: &dyn Progress) -> Result<RunS
             }
             // A complete shard whose chunk files are all there has nothing to do; one that
             // lost some (removed by hand) recomputes them below.
+            // A damaged one is recomputed below.
             Some(s) => {
-                let done = scan_done(&layout, tasks.chunks(), Some(s))?;
-                if owned.iter().all(|&c| done[c as usize]) {
-                    // Read back as the merge will read them: a damaged chunk is named now.
-                    count_chunks(&layout, &tasks, owned, &job.to_json())?;
+                let mut done = scan_done(&layout, tasks.chunks(), Some(s))?;
+                if owned.iter().all(|&c| done[c as usize])
+                    && recheck_done(&layout, &tasks, owned, &mut done, &job.to_json(), progress)?.is_empty()
+                {
                     return Ok(finished(m));
                 }
             }
@@ -204,7 +213,9 @@ pub fn run(job: &Job, opts: &RunOptions, progress: &dyn Progress) -> Result<RunS
         // Only its own: the other shards may be writing theirs right now.
         Some(_) => remove_own_partials(&layout, owned, &manifest_path)?,
     }
-    let done = scan_done(&layout, tasks.chunks(), shard)?;
+    let mut done = scan_done(&layout, tasks.chunks(), shard)?;
+    // Read back as assembly (or the merge) will read them: a damaged chunk is named and redone.
+    recheck_done(&layout, &tasks, owned, &mut done, &job.to_json(), progress)?;
     manifest.set_done(&done);
     manifest.write(&manifest_path)?;
 

@@ -8,11 +8,13 @@
 //! shard checks only that the others are of the same job and split, and removes only its own
 //! partial files.
 
-use super::RunOptions;
+use super::assemble::read_back;
+use super::{Progress, RunOptions};
 use crate::error::SweepError;
 use crate::job::Job;
 use crate::layout::{Engine, Layout, Manifest, RunState, chunk_number};
 use crate::shard::Shard;
+use crate::tasks::TaskList;
 use gearbif_rundir::{DirLock, Holds, is_scratch};
 use std::collections::HashSet;
 use std::path::Path;
@@ -41,12 +43,21 @@ pub(super) fn check_engine(layout: &Layout, m: &Manifest, opts: &RunOptions) -> 
     )))
 }
 
-/// The refusal to touch a directory that holds a run of another job.
+/// The refusal to touch a directory that holds a run of another job, naming the first key of
+/// the normalised jobs that differs and both its values.
 fn different_job(dir: &Path, theirs: &Manifest, job: &Job, opts: &RunOptions) -> SweepError {
     let their_name = theirs.job.get("name").and_then(|n| n.as_str()).unwrap_or("?");
     let what = if opts.resume { "cannot resume" } else { "refusing to write" };
+    let ours: serde_json::Value = serde_json::from_str(&job.to_json()).expect("a job's JSON reads back");
+    let differs = match first_difference(&theirs.job, &ours, "") {
+        Some((path, a, b)) => {
+            format!("the normalised jobs differ first at {path}: {a} in the directory's job, {b} in this one")
+        }
+        // Equal jobs under different fingerprints: an older build's normalisation.
+        None => "the normalised jobs are equal, but their fingerprints differ (an older build's?)".into(),
+    };
     SweepError::Refused(format!(
-        "{what}: {} holds a run of a different job ('{their_name}' from {}, fingerprint {}), not of {} ('{}', fingerprint {}); the normalised jobs differ. Choose another --out, or remove the directory to start over",
+        "{what}: {} holds a run of a different job ('{their_name}' from {}, fingerprint {}), not of {} ('{}', fingerprint {}); {differs}. Choose another --out, or remove the directory to start over",
         dir.display(),
         theirs.job_file,
         theirs.fingerprint,
@@ -54,6 +65,51 @@ fn different_job(dir: &Path, theirs: &Manifest, job: &Job, opts: &RunOptions) ->
         job.name,
         job.fingerprint(),
     ))
+}
+
+/// The first place (a dotted path, `[i]` for an array's items) where `a` and `b` differ, with
+/// both values as JSON (`absent` for a missing key), in `a`'s key order, then `b`'s own keys.
+fn first_difference(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    path: &str,
+) -> Option<(String, String, String)> {
+    use serde_json::Value;
+    let show = |v: Option<&Value>| match v {
+        None => "absent".to_string(),
+        Some(v) => {
+            let s = v.to_string();
+            if s.chars().count() > 80 { format!("{}…", s.chars().take(80).collect::<String>()) } else { s }
+        }
+    };
+    let here = |a: Option<&Value>, b: Option<&Value>| Some((path.to_string(), show(a), show(b)));
+    let join = |key: &str| if path.is_empty() { key.to_string() } else { format!("{path}.{key}") };
+    match (a, b) {
+        (Value::Object(x), Value::Object(y)) => {
+            for (k, va) in x {
+                match y.get(k) {
+                    Some(vb) => {
+                        if let Some(d) = first_difference(va, vb, &join(k)) {
+                            return Some(d);
+                        }
+                    }
+                    None => return Some((join(k), show(Some(va)), show(None))),
+                }
+            }
+            y.iter().find(|(k, _)| !x.contains_key(*k)).map(|(k, vb)| (join(k), show(None), show(Some(vb))))
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            for (i, (va, vb)) in x.iter().zip(y).enumerate() {
+                if let Some(d) = first_difference(va, vb, &format!("{path}[{i}]")) {
+                    return Some(d);
+                }
+            }
+            let items = |n: usize| format!("{n} item{}", if n == 1 { "" } else { "s" });
+            (x.len() != y.len()).then(|| (path.to_string(), items(x.len()), items(y.len())))
+        }
+        _ if a == b => None,
+        _ => here(Some(a), Some(b)),
+    }
 }
 
 /// Checks what `out` holds, locks it, and returns the lock and its manifest, if any. A missing
@@ -310,4 +366,101 @@ pub(super) fn scan_done(layout: &Layout, chunks: u64, shard: Option<Shard>) -> R
         }
     }
     Ok(done)
+}
+
+/// Whether `e` says that a chunk's files are damaged (cut short, of another job, missing a
+/// companion, undecodable), as opposed to a failure to read them at all (permissions, say).
+fn is_damage(e: &SweepError) -> bool {
+    let gone = |e: &std::io::Error| e.kind() == std::io::ErrorKind::NotFound;
+    match e {
+        SweepError::Corrupt(_) => true,
+        SweepError::Store(gearbif_store::StoreError::Parquet { .. }) => true,
+        SweepError::Store(gearbif_store::StoreError::Io { source, .. }) => gone(source),
+        SweepError::Io { source, .. } => gone(source),
+        _ => false,
+    }
+}
+
+/// Reads back each chunk of `owned` that `done` marks done, as assembly will; a damaged one is
+/// named in a note to `progress`, its files are removed and it is marked to do again, so that a
+/// resume recomputes it alone instead of recomputing the rest and then failing on it (issue #32).
+/// Returns the chunks found damaged.
+pub(super) fn recheck_done(
+    layout: &Layout,
+    tasks: &TaskList,
+    owned: &[u64],
+    done: &mut [bool],
+    job_json: &str,
+    progress: &dyn Progress,
+) -> Result<Vec<u64>, SweepError> {
+    let mut damaged = Vec::new();
+    for &c in owned {
+        if !done[c as usize] {
+            continue;
+        }
+        let mut status = crate::layout::StatusCounts::default();
+        let Err(e) = read_back(layout, tasks, c, job_json, &mut status) else { continue };
+        if !is_damage(&e) {
+            return Err(e);
+        }
+        progress.note(&format!("chunk {c} is damaged ({e}); computing it again"));
+        remove_chunk(layout, c)?;
+        done[c as usize] = false;
+        damaged.push(c);
+    }
+    Ok(damaged)
+}
+
+/// Removes chunk `c`'s files, its task rows (which mark it done) first.
+fn remove_chunk(layout: &Layout, c: u64) -> Result<(), SweepError> {
+    for p in [
+        layout.chunk_tasks(c),
+        layout.strobe_part(c),
+        layout.chunk_features_json(c),
+        layout.chunk_windows(c),
+        layout.chunk_spectra(c),
+    ] {
+        match std::fs::remove_file(&p) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(SweepError::io(&p)(e)),
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::first_difference;
+    use serde_json::json;
+
+    fn diff(a: serde_json::Value, b: serde_json::Value) -> Option<(String, String, String)> {
+        first_difference(&a, &b, "")
+    }
+
+    #[test]
+    fn the_first_difference_is_named_by_its_dotted_path_with_both_values() {
+        let a = json!({"name": "a", "run": {"transient": 500, "record": 30}, "sweep": {"axes": [{"path": "model.omega", "n": 3}]}});
+        assert_eq!(diff(a.clone(), a.clone()), None);
+        let mut b = a.clone();
+        b["run"]["record"] = json!(31);
+        assert_eq!(diff(a.clone(), b), Some(("run.record".into(), "30".into(), "31".into())));
+        let mut b = a.clone();
+        b["sweep"]["axes"][0]["path"] = json!("model.zeta");
+        assert_eq!(
+            diff(a.clone(), b),
+            Some(("sweep.axes[0].path".into(), "\"model.omega\"".into(), "\"model.zeta\"".into()))
+        );
+        let mut b = a.clone();
+        b["sweep"]["axes"].as_array_mut().unwrap().push(json!({"path": "model.zeta"}));
+        assert_eq!(diff(a.clone(), b), Some(("sweep.axes".into(), "1 item".into(), "2 items".into())));
+        let mut b = a.clone();
+        b["run"]["chunk"] = json!(8);
+        assert_eq!(diff(a.clone(), b.clone()), Some(("run.chunk".into(), "absent".into(), "8".into())));
+        assert_eq!(diff(b, a.clone()), Some(("run.chunk".into(), "8".into(), "absent".into())));
+        // A long value is cut.
+        let mut b = a.clone();
+        b["name"] = json!("x".repeat(200));
+        let (_, _, long) = diff(a, b).unwrap();
+        assert!(long.chars().count() <= 81 && long.ends_with('…'), "{long}");
+    }
 }
