@@ -79,7 +79,8 @@ pub struct RunArgs {
     /// The output directory [default: results/<job name>/].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Worker threads [default: every core].
+    /// Worker threads [default: every core]; more than the tasks or 4 per core are capped, with
+    /// a word on stderr.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
     /// Run only shard I of N (0 ≤ I < N): the chunks c with c mod N = I, into DIR beside the
@@ -106,7 +107,8 @@ pub struct MergeArgs {
     /// The output directory the shards ran into (`gearbif run JOB.toml --shard I/N --out DIR`).
     #[arg(value_name = "DIR")]
     pub dir: PathBuf,
-    /// Worker threads [default: every core].
+    /// Worker threads [default: every core]; more than the tasks or 4 per core are capped, with
+    /// a word on stderr.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
     /// Merge shards computed by different builds of gearbif (or by another build than this
