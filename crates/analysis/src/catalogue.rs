@@ -11,12 +11,19 @@
 //! Only resolved trajectories (periodic, chaotic, quasiperiodic) found or match attractors. An
 //! unresolved one never joins by its cells (a transient visiting a chaotic set's cells is no
 //! evidence of being on it, issue #19): it joins an orbit only by the evidence of its own end
-//! ([`crate::ends`], [`Catalogue::join_by_end`]).
+//! ([`crate::ends`], [`Catalogue::join_by_end`]). Non-periodic attractors of one point that the
+//! overlap test split (short records fill few of their cells) are joined afterwards by
+//! [`crate::matching::merge_within_points`], before ids are handed out.
+//!
+//! Early stopping ([`EarlyStop`]) watches the catalogued *orbits* only: a run in a chaotic
+//! set's cells may still settle on an orbit before its labelled periods end (issue #32), so
+//! nothing short of those periods tells a full run's label there.
 
 use crate::ends::{Convergence, converges_to, ends_on_orbit};
-use crate::features::{Features, cell_of, overlap, same_orbit};
+use crate::features::{Features, overlap, same_orbit};
 use crate::label::Label;
 use crate::periodic::distance;
+use crate::response::Response;
 use serde::{Deserialize, Serialize};
 
 /// How attractors are matched and when a trajectory is certain of one.
@@ -30,11 +37,10 @@ pub struct MatchSettings {
     /// The side of the occupancy cells.
     pub cell: f64,
     /// Early stop: this many consecutive strobe points on a catalogued orbit, each within
-    /// `stop_tol` of the orbit point that follows the last.
+    /// `stop_tol` of the orbit point that follows the last (and the run's own points repeat, see
+    /// [`crate::mapper`]).
     pub stop_periodic: u32,
     pub stop_tol: f64,
-    /// Early stop: this many consecutive strobe points in the cells of a catalogued attractor.
-    pub stop_chaotic: u32,
     /// When a run that is not periodic converges onto a catalogued orbit.
     pub convergence: Convergence,
 }
@@ -47,7 +53,6 @@ impl Default for MatchSettings {
             cell: crate::features::DEFAULT_CELL,
             stop_periodic: 10,
             stop_tol: 1e-3,
-            stop_chaotic: 60,
             convergence: Convergence::default(),
         }
     }
@@ -172,11 +177,6 @@ impl Catalogue {
         Some(id)
     }
 
-    /// Counts one more member of attractor `id` (a trajectory stopped early on it).
-    pub fn add_member(&mut self, id: u32) {
-        self.attractors[id as usize].members += 1;
-    }
-
     /// The orbit among `orbits` (periodic features of trajectories at `point`) that the end of a
     /// trajectory which is not periodic shows it on, and how ([`Joined`]): the one it ended on
     /// (its last `stop_periodic` points within `stop_tol`, the early-stopping evidence), else,
@@ -225,30 +225,31 @@ impl Joined {
     }
 }
 
-/// Why a trajectory stopped before its end.
+/// Why a trajectory stopped before its end, as the `stop_reason` column spells it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StopReason {
-    /// It stayed on a catalogued periodic orbit for `stop_periodic` periods.
+    /// It stayed on a catalogued periodic orbit for `stop_periodic` periods, and its own points
+    /// repeat as the labeller asks.
     OnOrbit,
-    /// It stayed in a catalogued attractor's cells for `stop_chaotic` periods.
-    InCells,
 }
 
 impl StopReason {
     pub fn as_str(self) -> &'static str {
         match self {
             StopReason::OnOrbit => "on-orbit",
-            StopReason::InCells => "in-cells",
         }
     }
 }
 
-/// Watches a trajectory's strobe points and says when it is certain to be on a catalogued
-/// attractor of its sweep point.
+/// Watches a trajectory's strobe points and says when it sits on a catalogued orbit of its
+/// sweep point. Non-periodic attractors are not watched (see the module docs).
 pub struct EarlyStop<'a> {
     settings: &'a MatchSettings,
     candidates: Vec<(&'a Attractor, Streak)>,
+    /// Per attractor id of the catalogue: the response measured over whole orbits of the run
+    /// that found it, which a run stopped on it reports (SPEC §10).
+    responses: &'a [Option<Response>],
 }
 
 #[derive(Clone, Copy, Default)]
@@ -259,10 +260,25 @@ struct Streak {
 }
 
 impl<'a> EarlyStop<'a> {
-    /// Watches for the attractors of `point` in `catalogue` (unresolved ones excluded).
+    /// Watches for the orbits of `point` in `catalogue`.
     pub fn new(catalogue: &'a Catalogue, point: u64) -> Self {
-        let candidates = catalogue.of_point(point).map(|a| (a, Streak::default())).collect();
-        EarlyStop { settings: &catalogue.settings, candidates }
+        Self::with_responses(catalogue, point, &[])
+    }
+
+    /// Like [`EarlyStop::new`], with the whole-orbit response of each attractor of the catalogue
+    /// (by id), which a run that stops on it reports.
+    pub fn with_responses(catalogue: &'a Catalogue, point: u64, responses: &'a [Option<Response>]) -> Self {
+        let candidates = catalogue
+            .of_point(point)
+            .filter(|a| a.label == Label::Periodic && !a.orbit.is_empty())
+            .map(|a| (a, Streak::default()))
+            .collect();
+        EarlyStop { settings: &catalogue.settings, candidates, responses }
+    }
+
+    /// The whole-orbit response of the watched attractor `id`, if known.
+    pub fn response(&self, id: u32) -> Option<Response> {
+        self.responses.get(id as usize).copied().flatten()
     }
 
     /// The watched attractor with this id.
@@ -275,36 +291,25 @@ impl<'a> EarlyStop<'a> {
         self.candidates.is_empty()
     }
 
-    /// The next strobe point. Returns the attractor and the reason while the trajectory is
-    /// certain of it (the streak holds), `None` while it is not: a streak that breaks takes the
-    /// certainty back. Every candidate sees every point.
+    /// The next strobe point. Returns the orbit and the reason while the trajectory follows it
+    /// (the streak holds), `None` while it does not: a streak that breaks takes it back. Every
+    /// candidate sees every point.
     pub fn push(&mut self, p: [f64; 2]) -> Option<(u32, StopReason)> {
         let s = self.settings;
         let mut certain = None;
         for (a, streak) in &mut self.candidates {
-            if a.label == Label::Periodic {
-                let n = a.orbit.len();
-                let expected = (streak.phase + 1) % n;
-                if streak.count > 0 && distance(p, a.orbit[expected]) < s.stop_tol {
-                    streak.phase = expected;
-                    streak.count += 1;
-                } else if let Some(j) = (0..n).find(|&j| distance(p, a.orbit[j]) < s.stop_tol) {
-                    *streak = Streak { phase: j, count: 1 };
-                } else {
-                    streak.count = 0;
-                }
-                if streak.count >= s.stop_periodic {
-                    certain = certain.or(Some((a.id, StopReason::OnOrbit)));
-                }
+            let n = a.orbit.len();
+            let expected = (streak.phase + 1) % n;
+            if streak.count > 0 && distance(p, a.orbit[expected]) < s.stop_tol {
+                streak.phase = expected;
+                streak.count += 1;
+            } else if let Some(j) = (0..n).find(|&j| distance(p, a.orbit[j]) < s.stop_tol) {
+                *streak = Streak { phase: j, count: 1 };
             } else {
-                if a.cells.binary_search(&cell_of(p, s.cell)).is_ok() {
-                    streak.count += 1;
-                } else {
-                    streak.count = 0;
-                }
-                if streak.count >= s.stop_chaotic {
-                    certain = certain.or(Some((a.id, StopReason::InCells)));
-                }
+                streak.count = 0;
+            }
+            if streak.count >= s.stop_periodic {
+                certain = certain.or(Some((a.id, StopReason::OnOrbit)));
             }
         }
         certain

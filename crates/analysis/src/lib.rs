@@ -61,7 +61,7 @@ pub use ends::Convergence;
 pub use features::Features;
 pub use label::{Label, Reason, Thresholds, Verdict, classify, exponents, label, lyapunov_stderr};
 pub use mapper::{Clock, Mapped, MapperSettings, Watch, map_link, map_trajectory, map_trajectory_from};
-pub use matching::{Matching, match_along_axes, set_distance};
+pub use matching::{Matching, match_along_axes, merge_within_points, set_distance};
 pub use periodic::{Orbit, detect_period, detect_revolution_period, refine_orbit};
 pub use response::{Response, ResponseMeter, ResponseWatch};
 pub use windows::{JumpStats, Window, WindowKind, WindowMatch, jump_stats, label_window};

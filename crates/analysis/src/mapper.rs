@@ -5,7 +5,7 @@
 use crate::catalogue::{Attractor, EarlyStop, MatchSettings, StopReason};
 use crate::ends::settled_smoothly;
 use crate::features::Features;
-use crate::label::{Label, Reason, Thresholds, Verdict, classify, exponents};
+use crate::label::{Label, Reason, Thresholds, classify, exponents};
 use crate::periodic::trailing_repeats;
 use crate::response::{Response, ResponseWatch};
 use crate::signals::{MeshForceMeter, SignalError, SignalRecorder, Signals, SpectrumSettings};
@@ -85,12 +85,13 @@ pub struct Mapped {
     pub period: Option<u32>,
     /// Why the label is `unresolved`: a failed trajectory's status, or the labeller's reason.
     pub reason: Option<Reason>,
-    /// `[λ_max, λ_min]` per unit τ over the labelled periods (not for early-stopped runs).
+    /// `[λ_max, λ_min]` per unit τ over the labelled periods (not for early-stopped runs: their
+    /// labelled periods were cut short).
     pub lyapunov: Option<[f64; 2]>,
     pub features: Features,
     /// The strobe index of `features.orbit[0]` (periodic).
     pub orbit_n0: Option<u64>,
-    /// The catalogued attractor the run stopped on, and why.
+    /// The catalogued orbit the run stopped on, and why.
     pub stopped: Option<(u32, StopReason)>,
     /// Periods integrated in all.
     pub periods: u64,
@@ -99,8 +100,9 @@ pub struct Mapped {
     /// How often amplitude noise was clamped at zero.
     pub clamped: u64,
     /// The response features: a periodic run's over the whole orbits of its settled end (`None`
-    /// when not one orbit settled), any other's over the labelled periods that ran; `None` if
-    /// no time was measured.
+    /// when not one orbit settled), or for a run stopped on a catalogued orbit the orbit's (as
+    /// the run that found it measured it); any other's over the labelled periods that ran; `None`
+    /// if no time was measured.
     pub response: Option<Response>,
     /// The state `(x, v)` where the run ended, at `τ = end_tau`.
     pub end_state: [f64; 2],
@@ -129,9 +131,12 @@ pub struct Watch<'a> {
 
 /// Maps one trajectory. `on_record(n, τ, [x, v])` receives the `spec.record` strobe points after
 /// the transient; the labeller sees `settings.label_periods` of them, whatever `record` is. With
-/// early stopping the run ends once its attractor is certain, but never before the recorded
-/// points are all written: certainty is looked for only after the transient, and it must still
-/// hold when the run may stop (a streak that breaks meanwhile takes it back).
+/// early stopping the run ends once its label is certain, but never before the recorded points
+/// are all written: it must be on a catalogued orbit (a streak of `stop_periodic` points, looked
+/// for only after the transient, which must still hold when the run may stop), and the labeller
+/// must already call its own labelled points so far periodic with that orbit's period, so that
+/// its label, period and orbit are those the full run would give (issue #32). It is labelled
+/// by that verdict, and reports the orbit's whole-orbit response.
 ///
 /// A trajectory that fails (escapes, chatters, underflows) is `unresolved` with its status as
 /// the reason, and has no exponents and no features: it joins no attractor.
@@ -226,6 +231,8 @@ fn drive<const N: usize>(
     // neither to wait for, a run may stop at once.
     let stop_from = (if spec.record == 0 { 0 } else { last_record }).max(clock.handover.unwrap_or(0));
     let last_label = transient + settings.label_periods;
+    // A stop at the run's last strobe point would save nothing: the run ends there anyway.
+    let last = transient + full.record;
     // The exact method is accurate to round-off: its thresholds are those of the tightest
     // Dormand–Prince tolerance the thresholds know.
     let (rtol, atol) = match opts.method {
@@ -242,11 +249,7 @@ fn drive<const N: usize>(
     let mut first_label_n = None;
     let mut stopped = None;
     let mut periods = 0;
-    let stop_keep = if watch.early_stop.is_some() {
-        settings.matching.stop_periodic.max(settings.matching.stop_chaotic) as u64
-    } else {
-        0
-    };
+    let stop_keep = if watch.early_stop.is_some() { settings.matching.stop_periodic as u64 } else { 0 };
     let keep = stop_keep.max(settings.label_periods.min(RESPONSE_KEEP)) as usize;
     let response = settings.response.then(|| {
         RefCell::new(ResponseWatch::new(
@@ -316,8 +319,15 @@ fn drive<const N: usize>(
             {
                 certain = es.push(p);
             }
+            let on = |(id, _): (u32, StopReason)| {
+                let period = watch.early_stop.as_ref().and_then(|es| es.attractor(id)).and_then(|a| a.period);
+                let logs = (N == 6).then_some(&logs[..]);
+                period
+                    .is_some_and(|p| repeats_as_labelled(&points, logs, p as usize, &thresholds, revolution))
+            };
             if n >= stop_from
-                && let Some(hit) = certain
+                && n < last
+                && let Some(hit) = certain.filter(|&h| on(h))
             {
                 stopped = Some(hit);
                 ControlFlow::Break(())
@@ -329,32 +339,26 @@ fn drive<const N: usize>(
     );
     let response = response.map(RefCell::into_inner);
     let mesh_force = force.and_then(|f| f.finish());
-    let stop_tail = match stopped {
-        Some((_, StopReason::OnOrbit)) => settings.matching.stop_periodic as usize,
-        _ => settings.matching.stop_chaotic as usize,
-    };
+    let stop_tail = settings.matching.stop_periodic as usize;
     if let Some(reason) = failure(end.status) {
         return failed(&end, reason, periods, response.and_then(|r| r.finish(stop_tail)), handover);
     }
 
     let logs_opt = (N == 6 && !logs.is_empty()).then_some(&logs[..]);
-    let (verdict, lyapunov) = match stopped {
-        Some((id, _)) => {
-            let a = watch.early_stop.as_ref().and_then(|es| es.attractor(id));
-            let verdict = Verdict {
-                label: a.map_or(Label::Unresolved, |a| a.label),
-                period: a.and_then(|a| a.period).map(|p| p as usize),
-                reason: None,
-            };
-            (verdict, None)
-        }
-        None => (classify(&points, logs_opt, &thresholds, revolution), logs_opt.and_then(exponents)),
-    };
+    // The job's own rule labels every run, a stopped one too: its labelled points so far gave
+    // the stop's verdict (periodic, the orbit's period).
+    let verdict = classify(&points, logs_opt, &thresholds, revolution);
+    let lyapunov = if stopped.is_some() { None } else { logs_opt.and_then(exponents) };
     let (label, period) = (verdict.label, verdict.period.map(|p| p as u32));
     let signals = recorder.map(|r| r.and_then(|r| r.finish(period)));
     // A periodic run is measured over the whole orbits of its settled end (issue #19: an
-    // early-stopped one over 10 periods cut its orbit); any other over its labelled periods.
+    // early-stopped one over 10 periods cut its orbit); one stopped on a catalogued orbit
+    // reports the orbit's, measured over the whole orbits of the full run that found it (its
+    // own few settled orbits may still lie 1e-5 off a weakly contracting orbit, issue #32); any
+    // other over its labelled periods.
+    let orbit_response = stopped.and_then(|(id, _)| watch.early_stop.as_ref().and_then(|es| es.response(id)));
     let response = response.and_then(|r| match period {
+        Some(_) if orbit_response.is_some() => orbit_response,
         Some(p) => r.last(orbit_window(&points, p as usize, thresholds.period_tol, r.kept())),
         None => r.finish(stop_tail),
     });
@@ -370,7 +374,7 @@ fn drive<const N: usize>(
         features.tail = points[points.len().saturating_sub(keep)..].to_vec();
     }
     let orbit_n0 = match (period, first_label_n) {
-        (Some(p), Some(first)) if !features.orbit.is_empty() && stopped.is_none() => {
+        (Some(p), Some(first)) if !features.orbit.is_empty() => {
             let tail = &points[points.len() - p as usize..];
             let k = tail.iter().position(|q| *q == features.orbit[0]).unwrap_or(0);
             Some(first + (points.len() - p as usize + k) as u64)
@@ -425,6 +429,23 @@ fn drive<const N: usize>(
         settled_smoothly: settled,
         mesh_force,
         signals,
+    }
+}
+
+/// Whether the labeller already calls `points` (a run's labelled points so far, with their
+/// stretching rates when known) periodic with period `p`: the evidence an early stop needs
+/// besides the catalogued orbit. The trailing repeats are checked first, as they are cheap and
+/// every route to a period needs at least `2p` of them.
+fn repeats_as_labelled(
+    points: &[[f64; 2]],
+    logs: Option<&[[f64; 2]]>,
+    p: usize,
+    thresholds: &Thresholds,
+    revolution: Option<usize>,
+) -> bool {
+    trailing_repeats(points, p, thresholds.period_tol) >= 2 * p && {
+        let v = classify(points, logs, thresholds, revolution);
+        v.label == Label::Periodic && v.period == Some(p)
     }
 }
 

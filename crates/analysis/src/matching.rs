@@ -19,6 +19,11 @@
 //!
 //! Matched ids are numbered by the catalogue order of their first attractor, so they depend on
 //! the catalogue alone (and it on task order), never on threads or shards.
+//!
+//! Before any of this, [`merge_within_points`] makes one catalogue entry of the non-periodic
+//! attractors of one point that lie within a cell of each other: the overlap test that groups
+//! runs into attractors splits one chaotic attractor when a short record fills few of its cells
+//! (issue #32: 40 labelled points of a ~100-cell set).
 
 use crate::catalogue::{Attractor, Catalogue};
 use crate::features::cell_centre;
@@ -86,11 +91,15 @@ impl<'a> Buckets<'a> {
     }
 }
 
-/// The directed robust distance from `a` to `b`, if below `cap`.
-fn directed(a: &[[f64; 2]], b: &Buckets<'_>, cap: f64) -> Option<f64> {
+/// The share of a set's cells that must lie within a cell of the other set's for two
+/// non-periodic attractors of one point to be one ([`merge_within_points`]): the median, as the
+/// windows' `share = 0.5` of points in an attractor's cells or their neighbours.
+pub const MERGE_QUANTILE: f64 = 0.5;
+
+/// The directed robust distance from `a` to `b` at `quantile`, if below `cap`.
+fn directed(a: &[[f64; 2]], b: &Buckets<'_>, cap: f64, quantile: f64) -> Option<f64> {
     let mut d: Vec<f64> = Vec::with_capacity(a.len());
-    let allowed =
-        if a.len() < 10 { 0 } else { a.len() - (HAUSDORFF_QUANTILE * a.len() as f64).ceil() as usize };
+    let allowed = if a.len() < 10 { 0 } else { a.len() - (quantile * a.len() as f64).ceil() as usize };
     let mut misses = 0;
     for p in a {
         match b.nearest(p) {
@@ -114,10 +123,84 @@ fn directed(a: &[[f64; 2]], b: &Buckets<'_>, cap: f64) -> Option<f64> {
 
 /// The robust Hausdorff distance between two sets (see the module docs), if below `cap`.
 pub fn set_distance(a: &[[f64; 2]], b: &[[f64; 2]], cap: f64) -> Option<f64> {
+    set_distance_at(a, b, cap, HAUSDORFF_QUANTILE)
+}
+
+/// [`set_distance`] with each directed distance taken at `quantile` of the nearest-point
+/// distances (the maximum for sets of fewer than ten points).
+pub fn set_distance_at(a: &[[f64; 2]], b: &[[f64; 2]], cap: f64, quantile: f64) -> Option<f64> {
     let (ba, bb) = (Buckets::new(a, cap), Buckets::new(b, cap));
-    let ab = directed(a, &bb, cap)?;
-    let ba = directed(b, &ba, cap)?;
+    let ab = directed(a, &bb, cap, quantile)?;
+    let ba = directed(b, &ba, cap, quantile)?;
     Some(ab.max(ba))
+}
+
+/// Non-periodic attractors of one sweep point and of one label (the job's own, not references,
+/// whose ids the windows already hold), whose cell sets are at most one cell apart in the robust
+/// Hausdorff distance at the median ([`set_distance_at`] of their cells' centres at
+/// [`MERGE_QUANTILE`]; a neighbouring cell's centre is one cell away) are one attractor: two
+/// short samples of one chaotic set fill its cells in different places, but most of each lies
+/// next to the other's, where another attractor of the point lies cells away. Each group becomes its first
+/// attractor (in catalogue order), with the union of the cells and the sum of the members; the
+/// others are removed and the catalogue renumbered. Returns, for each old index, the new one.
+///
+/// Groups are closed under the relation (a chain of near sets is one), and attractors are
+/// compared as the catalogue holds them, after every run was assigned, so the result depends on
+/// the catalogue alone.
+pub fn merge_within_points(catalogue: &mut Catalogue) -> Vec<u32> {
+    let all = &catalogue.attractors;
+    let cell = catalogue.settings.cell;
+    // A neighbouring cell's centre is `cell` away; the next ring's is `2 cell`.
+    let cap = 1.5 * cell;
+    let mut root: Vec<usize> = (0..all.len()).collect();
+    fn find(root: &mut [usize], mut i: usize) -> usize {
+        while root[i] != i {
+            root[i] = root[root[i]];
+            i = root[i];
+        }
+        i
+    }
+    let mergeable =
+        |a: &Attractor| !a.reference && a.label != crate::label::Label::Periodic && a.orbit.is_empty();
+    let supports: Vec<Option<Vec<[f64; 2]>>> =
+        all.iter().map(|a| mergeable(a).then(|| support(a, cell))).collect();
+    let mut by_point: HashMap<u64, Vec<usize>> = HashMap::new();
+    for (i, a) in all.iter().enumerate().filter(|(_, a)| mergeable(a)) {
+        by_point.entry(a.point).or_default().push(i);
+    }
+    let mut groups: Vec<&Vec<usize>> = by_point.values().filter(|v| v.len() > 1).collect();
+    groups.sort_unstable();
+    for group in groups {
+        for (k, &i) in group.iter().enumerate() {
+            for &j in &group[k + 1..] {
+                let (Some(a), Some(b)) = (&supports[i], &supports[j]) else { continue };
+                if all[i].label == all[j].label && set_distance_at(a, b, cap, MERGE_QUANTILE).is_some() {
+                    let (ri, rj) = (find(&mut root, i), find(&mut root, j));
+                    root[ri.max(rj)] = ri.min(rj);
+                }
+            }
+        }
+    }
+    let roots: Vec<usize> = (0..all.len()).map(|i| find(&mut root, i)).collect();
+    let mut new_index = vec![0u32; all.len()];
+    let mut kept: Vec<Attractor> = Vec::with_capacity(all.len());
+    for (i, a) in catalogue.attractors.drain(..).enumerate() {
+        let r = roots[i];
+        if r == i {
+            new_index[i] = kept.len() as u32;
+            kept.push(Attractor { id: kept.len() as u32, ..a });
+        } else {
+            // Its root comes first in catalogue order, so it is kept already.
+            new_index[i] = new_index[r];
+            let into = &mut kept[new_index[r] as usize];
+            into.members += a.members;
+            into.cells.extend_from_slice(&a.cells);
+            into.cells.sort_unstable();
+            into.cells.dedup();
+        }
+    }
+    catalogue.attractors = kept;
+    new_index
 }
 
 /// Union–find over catalogue attractors whose components remember their sweep points.
@@ -267,6 +350,32 @@ mod tests {
     use crate::catalogue::{MatchSettings, Origin};
     use crate::features::Features;
     use crate::label::Label;
+
+    /// Issue #32: two short samples of one chaotic set, whose cells overlap by less than half,
+    /// are one attractor after the merge, and a set three cells away stays apart; orbits and
+    /// other points are left alone.
+    #[test]
+    fn samples_of_one_chaotic_set_are_merged_and_a_set_apart_is_not() {
+        let mut c = Catalogue::new(MatchSettings::default());
+        let cell = c.settings.cell;
+        // A band of 40 cells along x; the two samples take alternate cells of it.
+        let band = |offset: usize| -> Vec<[f64; 2]> {
+            (0..20).map(|i| [((2 * i + offset) as f64 + 0.5) * cell, 0.5 * cell]).collect()
+        };
+        let chaotic = |pts: &[[f64; 2]]| Features::new(Label::Chaotic, None, pts, Some([0.05, -0.2]), cell);
+        c.assign(0, &orbit(&[[-5.0, 0.0]]), Origin::default());
+        assert_eq!(c.assign(0, &chaotic(&band(0)), Origin::default()), Some(1));
+        assert_eq!(c.assign(0, &chaotic(&band(1)), Origin::default()), Some(2), "no overlap at all");
+        let far: Vec<[f64; 2]> = band(0).iter().map(|p| [p[0], p[1] + 3.0 * cell]).collect();
+        assert_eq!(c.assign(0, &chaotic(&far), Origin::default()), Some(3));
+        assert_eq!(c.assign(1, &chaotic(&band(1)), Origin::default()), Some(4), "another point");
+        let map = merge_within_points(&mut c);
+        assert_eq!(map, [0, 1, 1, 2, 3]);
+        assert_eq!(c.attractors.len(), 4);
+        assert_eq!((c.attractors[1].members, c.attractors[1].cells.len()), (2, 40));
+        assert!(c.attractors.iter().enumerate().all(|(i, a)| a.id == i as u32));
+        assert_eq!(c.attractors[2].cells.len(), 20, "the set three cells away keeps its own");
+    }
 
     fn orbit(points: &[[f64; 2]]) -> Features {
         Features::new(Label::Periodic, Some(points.len()), points, None, 0.25)

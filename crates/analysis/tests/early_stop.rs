@@ -1,6 +1,7 @@
 //! Issue #14, defect 6: early stopping waits for the transient's end, and its certainty is
 //! re-checked while the run goes on (for its recorded points), so an early-stopped label agrees
-//! with the full run's even after a long chaotic transient.
+//! with the full run's even after a long chaotic transient. Issue #32: the pilots' chaotic
+//! saddle is never stopped on, and a stopped run's label is its own labeller's.
 //!
 //! At ω = 1.56 the ideal gear's chaotic attractor has just been destroyed (it exists at 1.52):
 //! from `[−9, −1]` the trajectory wanders over its remains, a chaotic saddle, for some 330
@@ -51,12 +52,13 @@ fn an_early_stopped_label_agrees_with_the_full_run_after_a_long_chaotic_transien
     assert_eq!((fast.label, fast.period), orbit);
     assert!(fast.periods < 400 + 300, "it did stop early: {} periods", fast.periods);
 
-    // A short transient and record > 0: the streak in the saddle's cells right after the
-    // transient is taken back when the run settles before its 400 recorded points are written,
-    // and the label is the settled orbit's, as the full run with the long transient found it.
-    // (A full run from this short transient labels its first 300 periods `unresolved`: they
-    // hold the wandering and the settling.)
+    // A short transient and record > 0: the run may not stop before its 400 recorded points are
+    // written, which is its end, so it does not stop, and it is labelled by its own labelled
+    // periods, as the full run is: they hold the wandering and the settling, so neither is
+    // `periodic` (issue #32; before, the stopped run borrowed the orbit's label).
+    let full = map(50, 400, 300, None);
     let fast = map(50, 400, 300, Some(&catalogue));
-    assert_eq!(fast.stopped, Some((0, StopReason::OnOrbit)));
-    assert_eq!((fast.label, fast.period), orbit);
+    assert_eq!(fast.stopped, None);
+    assert_eq!((fast.label, fast.period, fast.reason), (full.label, full.period, full.reason));
+    assert_ne!(full.label, Label::Periodic);
 }

@@ -81,7 +81,6 @@ fn a_basin_grid_shows_both_attractors_with_and_without_early_stopping() {
         .collect();
     let mut full_ids = Vec::new();
     let mut fast_ids = Vec::new();
-    let (mut full_periods, mut fast_periods) = (0, 0);
     for &(x0, v0) in &grid {
         // Without early stopping: label from the whole record (with exponents: a run that is
         // not periodic is chaotic only by its exponent, never by its cells), then look the
@@ -95,30 +94,32 @@ fn a_basin_grid_shows_both_attractors_with_and_without_early_stopping() {
             Watch { early_stop: None, references: &[] },
             |_, _, _| {},
         );
-        full_periods += m.periods;
         full_ids.push(pilot.find(0, &m.features));
-        // With early stopping against the catalogue.
+        // With early stopping against the catalogue, the same settings: it is labelled by its
+        // own labeller, so its features are looked up the same way.
         let es = EarlyStop::new(&pilot, 0);
         let f = map_trajectory(
             &p,
             0,
             &spec(x0, v0, 300),
             Options::default(),
-            &settings(false, 300),
+            &settings(true, 300),
             Watch { early_stop: Some(es), references: &[] },
             |_, _, _| {},
         );
-        fast_periods += f.periods;
-        fast_ids.push(f.stopped.map(|s| s.0).or_else(|| pilot.find(0, &f.features)));
+        fast_ids.push(pilot.find(0, &f.features));
+        assert_eq!((f.label, f.period, f.reason), (m.label, m.period, m.reason), "({x0}, {v0})");
+        // What early stopping saves is labelled periods of the runs on an orbit, never the
+        // transient; a chaotic run takes its whole labelled window, as the full run does.
+        if m.label == Label::Periodic {
+            assert!(f.stopped.is_some() && f.periods < 300 + 100, "({x0}, {v0}): {} periods", f.periods);
+            assert!(f.periods > 300, "the transient runs in full");
+        } else {
+            assert_eq!((f.stopped, f.periods), (None, m.periods), "({x0}, {v0})");
+        }
     }
     assert!(full_ids.contains(&Some(0)) && full_ids.contains(&Some(1)), "both basins: {full_ids:?}");
     assert_eq!(full_ids, fast_ids, "early stopping finds the same attractor for every cell");
-    // The decision waits for the transient's end: what early stopping saves is labelled periods.
-    let transients = 300 * grid.len() as u64;
-    assert!(
-        (fast_periods - transients) * 3 < full_periods - transients,
-        "early stopping integrated {fast_periods} periods vs {full_periods}"
-    );
 }
 
 #[test]

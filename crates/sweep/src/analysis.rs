@@ -11,7 +11,7 @@ use crate::tasks::{Task, TaskList};
 use gearbif_analysis::features::same_orbit;
 use gearbif_analysis::{
     Attractor, Catalogue, Clock, EarlyStop, Features, Joined, Label, Mapped, MapperSettings, MatchSettings,
-    Matching, Origin, Thresholds, Watch, map_link, map_trajectory, match_along_axes, refine_orbit,
+    Matching, Origin, Response, Thresholds, Watch, map_link, map_trajectory, match_along_axes, refine_orbit,
 };
 use gearbif_model::{FaultParams, Integrator, ModelParams, RunSpec};
 use rayon::prelude::*;
@@ -70,12 +70,19 @@ fn reference_initials() -> Vec<[f64; 2]> {
 /// What is known before the tasks run.
 #[derive(Debug, Clone)]
 pub struct Prior {
-    /// Reference attractors, then the pilot's attractors; the job's own follow at assembly.
+    /// Reference attractors; the job's own follow at assembly.
     pub catalogue: Catalogue,
     /// Per sweep point: the reference attractors its windows are labelled against.
     pub references: Vec<Vec<u32>>,
     /// Per sweep point: whether its tasks stop early.
     pub early_stop: Vec<bool>,
+    /// The pilots' attractors, which early-stopped runs watch for. They are not the job's: the
+    /// job's catalogue is built from its tasks alone, so its ids, basins and the orbits a run
+    /// may join by its end are those of the same job without early stopping (issue #32).
+    pub pilots: Catalogue,
+    /// Per pilot attractor (by id): the response of the pilot that found it, over the whole
+    /// orbits of its settled end, which a run stopped on the orbit reports.
+    pub pilot_responses: Vec<Option<Response>>,
 }
 
 fn spec_for(job: &Job, x0: f64, v0: f64) -> RunSpec {
@@ -98,13 +105,16 @@ pub fn prior(tasks: &TaskList, opts: &Integrator) -> Result<Prior, SweepError> {
     let job = tasks.job();
     let settings = mapper_settings(job);
     // The prior's runs are not tasks: only their labels and features are kept, so no spectra
-    // and no response features.
+    // and no response features, except the pilots' orbits' responses.
     let full = MapperSettings { lyapunov: true, spectra: None, response: false, ..settings.clone() };
+    let pilot_settings = MapperSettings { response: settings.response, ..full.clone() };
     let points = tasks.points();
     let models: Vec<ModelParams> = (0..points)
         .map(|p| tasks.model(p).map_err(|e| SweepError::Refused(format!("sweep point {p}: {e}"))))
         .collect::<Result<_, _>>()?;
     let mut catalogue = Catalogue::new(settings.matching.clone());
+    let mut pilot_catalogue = Catalogue::new(settings.matching.clone());
+    let mut pilot_responses = Vec::new();
     let mut references = vec![Vec::new(); points as usize];
     let mut early_stop = vec![false; points as usize];
 
@@ -142,12 +152,13 @@ pub fn prior(tasks: &TaskList, opts: &Integrator) -> Result<Prior, SweepError> {
         }
     }
 
-    // Pilot catalogues for early stopping, on the sweep points without noise. A follow job's
-    // tasks run to their handover state, which is their end: nothing to stop early for.
+    // Pilot catalogues for early stopping, on the sweep points without noise and without
+    // windows (a stopped run has none). A follow job's tasks run to their handover state, which
+    // is their end: nothing to stop early for.
     if job.analysis.early_stop && job.sweep.follow.is_none() {
         let initial = tasks.initial_count();
         for p in 0..points {
-            if models[p as usize].stiffness.is_noisy() {
+            if models[p as usize].stiffness.is_noisy() || !references[p as usize].is_empty() {
                 continue;
             }
             early_stop[p as usize] = true;
@@ -161,7 +172,7 @@ pub fn prior(tasks: &TaskList, opts: &Integrator) -> Result<Prior, SweepError> {
                         t.seed,
                         &spec_for(job, t.x0, t.v0),
                         opts,
-                        &full,
+                        &pilot_settings,
                         quiet(),
                         |_, _, _| {},
                     )
@@ -169,7 +180,11 @@ pub fn prior(tasks: &TaskList, opts: &Integrator) -> Result<Prior, SweepError> {
                 .collect();
             for (t, m) in pilots.iter().zip(&mapped) {
                 if m.status == gearbif_model::TrajectoryStatus::Ok {
-                    catalogue.assign(p, &m.features, Origin { seed: t.seed, n0: m.orbit_n0 });
+                    let founded = pilot_catalogue.attractors.len();
+                    let id = pilot_catalogue.assign(p, &m.features, Origin { seed: t.seed, n0: m.orbit_n0 });
+                    if id == Some(founded as u32) {
+                        pilot_responses.push(m.response.filter(|_| m.label == Label::Periodic));
+                    }
                 }
             }
         }
@@ -177,7 +192,7 @@ pub fn prior(tasks: &TaskList, opts: &Integrator) -> Result<Prior, SweepError> {
     for a in &mut catalogue.attractors {
         a.members = 0;
     }
-    Ok(Prior { catalogue, references, early_stop })
+    Ok(Prior { catalogue, references, early_stop, pilots: pilot_catalogue, pilot_responses })
 }
 
 impl Prior {
@@ -210,8 +225,9 @@ impl Prior {
         let p = task.point as usize;
         let refs: Vec<&Attractor> =
             self.references[p].iter().map(|&id| &self.catalogue.attractors[id as usize]).collect();
-        let early_stop =
-            self.early_stop[p].then(|| EarlyStop::new(&self.catalogue, task.point)).filter(|e| !e.is_empty());
+        let early_stop = self.early_stop[p]
+            .then(|| EarlyStop::with_responses(&self.pilots, task.point, &self.pilot_responses))
+            .filter(|e| !e.is_empty());
         map_link(
             model,
             task.seed,
@@ -231,7 +247,7 @@ pub struct TaskFeatures {
     pub task_id: u64,
     pub point: u64,
     pub seed: u64,
-    /// The pilot attractor the run stopped on.
+    /// The pilot attractor the run stopped on (its features are its own all the same).
     pub stopped: Option<u32>,
     pub orbit_n0: Option<u64>,
     pub features: Features,
@@ -256,8 +272,9 @@ pub struct Assigned {
 }
 
 /// The periodic orbits of each sweep point that the end of a run which is not periodic may show
-/// it on: the prior's, and those the job's periodic runs found, each once (the first, in task
-/// order), with where each was found for its refinement.
+/// it on: those the job's periodic runs found (stopped early or not), each once (the first, in
+/// task order), with where each was found for its refinement. The pilots' are not among them:
+/// a run joins an orbit on the evidence the same job without early stopping has.
 #[derive(Debug, Clone, Default)]
 pub struct PointOrbits {
     by_point: HashMap<u64, (Vec<Features>, Vec<Origin>)>,
@@ -265,27 +282,14 @@ pub struct PointOrbits {
 }
 
 impl PointOrbits {
-    /// The prior's periodic attractors (its pilots'; references are the ideal gear's, not the
-    /// job's).
-    pub fn new(prior: &Catalogue) -> Self {
-        let mut o = PointOrbits { by_point: HashMap::new(), orbit_tol: prior.settings.orbit_tol };
-        for a in prior.attractors.iter().filter(|a| !a.reference && a.label == Label::Periodic) {
-            let f = Features {
-                label: Label::Periodic,
-                period: a.period,
-                orbit: a.orbit.clone(),
-                cells: Vec::new(),
-                lyapunov: None,
-                tail: Vec::new(),
-            };
-            o.insert(a.point, f, a.origin);
-        }
-        o
+    /// None yet, with the catalogue's orbit tolerance.
+    pub fn new(catalogue: &Catalogue) -> Self {
+        PointOrbits { by_point: HashMap::new(), orbit_tol: catalogue.settings.orbit_tol }
     }
 
     /// Adds a periodic task's orbit (in task order).
     pub fn add(&mut self, t: &TaskFeatures) {
-        if t.features.label == Label::Periodic && t.stopped.is_none() && !t.features.orbit.is_empty() {
+        if t.features.label == Label::Periodic && !t.features.orbit.is_empty() {
             let origin = Origin { seed: t.seed, n0: t.orbit_n0 };
             self.insert(t.point, t.features.clone(), origin);
         }
@@ -306,9 +310,9 @@ impl PointOrbits {
 }
 
 /// Adds a task to the catalogue, in task order. Features read back from a chunk file are
-/// checked against the task list: the task's seed and sweep point, and the attractor a run stopped on,
-/// which must be one of the prior's at that point. The error says what is wrong; the caller
-/// names the file.
+/// checked against the task list: the task's seed and sweep point, and the orbit a run stopped
+/// on, which must be one of the `pilots`' at that point. The error says what is wrong; the caller
+/// names the file. A stopped run is assigned by its own features like any other.
 ///
 /// A resolved run founds or matches an attractor. A run that is not periodic but whose end lies
 /// on (or converges onto) one of its point's `orbits` joins that orbit
@@ -316,6 +320,7 @@ impl PointOrbits {
 /// not stays unresolved, in no attractor (issue #19: it never joins by its cells or founds one).
 pub fn assign(
     catalogue: &mut Catalogue,
+    pilots: &Catalogue,
     tasks: &TaskList,
     t: &TaskFeatures,
     orbits: &PointOrbits,
@@ -338,16 +343,16 @@ pub fn assign(
         ));
     }
     if let Some(id) = t.stopped {
-        let known = catalogue.attractors.get(id as usize).is_some_and(|a| a.point == point && !a.reference);
+        let known = pilots
+            .attractors
+            .get(id as usize)
+            .is_some_and(|a| a.point == point && a.label == Label::Periodic && a.period == t.features.period);
         if !known {
             return Err(format!(
                 "task {} stopped on attractor {id}, which the prior does not hold at its sweep point",
                 t.task_id
             ));
         }
-        catalogue.add_member(id);
-        let a = &catalogue.attractors[id as usize];
-        return Ok(Assigned { attractor_id: Some(id), label: a.label, period: a.period, joined: None });
     }
     let (candidates, origins) = orbits.at(point);
     if let Some((k, how)) = catalogue.join_by_end(&t.features, candidates) {
@@ -363,6 +368,16 @@ pub fn assign(
     let origin = Origin { seed: t.seed, n0: t.orbit_n0 };
     let id = catalogue.assign(point, &t.features, origin);
     Ok(Assigned { attractor_id: id, label: t.features.label, period: t.features.period, joined: None })
+}
+
+/// Makes one catalogue entry of the non-periodic attractors of one point that lie within a cell
+/// of each other ([`gearbif_analysis::merge_within_points`]), and moves the tasks' `assigned`
+/// ids along: after every task is assigned, before refinement, links and matching.
+pub fn merge_within_points(catalogue: &mut Catalogue, assigned: &mut [Assigned]) {
+    let moved = gearbif_analysis::merge_within_points(catalogue);
+    for a in assigned {
+        a.attractor_id = a.attractor_id.map(|i| moved[i as usize]);
+    }
 }
 
 /// The chain links the matching takes before distances: for each task of a follow job that
@@ -624,10 +639,11 @@ mod tests {
         }
         all.sort_by_key(|t| t.task_id);
         let mut catalogue = Catalogue::new(MatchSettings::default());
+        let pilots = Catalogue::new(MatchSettings::default());
         let mut orbits = PointOrbits::new(&catalogue);
         all.iter().for_each(|t| orbits.add(t));
         let assigned: Vec<Assigned> =
-            all.iter().map(|t| assign(&mut catalogue, &tasks, t, &orbits).unwrap()).collect();
+            all.iter().map(|t| assign(&mut catalogue, &pilots, &tasks, t, &orbits).unwrap()).collect();
         assert_eq!(catalogue.attractors.len(), 10, "two orbits per point, nothing founded by the clouds");
         let m = match_catalogue(&catalogue, &tasks, &[]);
         let id_of = |k: usize| -> Vec<Option<u32>> {

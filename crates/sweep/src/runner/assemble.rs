@@ -47,7 +47,7 @@ pub(super) fn complete(
     manifest: &mut Manifest,
     timings: impl FnOnce() -> Timings,
 ) -> Result<Assembled, SweepError> {
-    let assembled = assemble(layout, tasks, job_json, prior.catalogue.clone())?;
+    let assembled = assemble(layout, tasks, job_json, prior.catalogue.clone(), &prior.pilots)?;
     manifest.state = RunState::Complete;
     manifest.counts.tasks = tasks.len();
     manifest.counts.strobe_rows = Some(assembled.strobe_rows);
@@ -183,6 +183,7 @@ fn assemble(
     tasks: &TaskList,
     job_json: &str,
     mut catalogue: Catalogue,
+    pilots: &Catalogue,
 ) -> Result<Assembled, SweepError> {
     let job = tasks.job();
     let axis_names = job.axis_names();
@@ -210,7 +211,7 @@ fn assemble(
                     f.task_id
                 )));
             }
-            let a = analysis::assign(&mut catalogue, tasks, f, &orbits)
+            let a = analysis::assign(&mut catalogue, pilots, tasks, f, &orbits)
                 .map_err(|e| SweepError::Corrupt(format!("{}: {e}", path.display())))?;
             assigned.push(a);
             settled.push(f.settled_smoothly);
@@ -225,6 +226,8 @@ fn assemble(
             tasks.len()
         )));
     }
+    // One attractor of a point, one catalogue entry, before any id is written (issue #32).
+    analysis::merge_within_points(&mut catalogue, &mut assigned);
     analysis::refine(&mut catalogue, tasks);
     // Every attractor id written from here on is the matched one.
     let links = analysis::chain_links(tasks, &assigned, &settled);

@@ -22,35 +22,28 @@ const FEATURE_BATCH: usize = 1 << 16;
 /// `rows` (a chunk's task rows) with the columns of `features` (the same tasks, in the same
 /// order) appended: what `chunks/tasks-NNNNNN.parquet` holds.
 ///
-/// A task that stopped early on a pilot attractor joins that attractor by its id alone
-/// ([`crate::analysis::assign`]), and founds no orbit of its point ([`crate::analysis::PointOrbits`]):
-/// its orbit, cells and tail are not kept. In a basin map that is most tasks, and the cells of a
-/// chaotic run are most of the bytes.
+/// A task that stopped early on a pilot's orbit keeps its own orbit like any periodic run: it is
+/// assigned by it ([`crate::analysis::assign`]) and may be the first to find it
+/// ([`crate::analysis::PointOrbits`]). It has no cells and no tail.
 pub(super) fn with_features(rows: &RecordBatch, features: &[TaskFeatures]) -> RecordBatch {
     let mut columns = FeatureRows::default();
     for t in features {
         let f = &t.features;
-        let stopped = t.stopped.is_some();
         columns.push(&FeatureRow {
             point: t.point,
             stopped: t.stopped,
             orbit_n0: t.orbit_n0,
             label: f.label.as_str(),
             period: f.period,
-            orbit: unless(stopped, &f.orbit),
-            cells: unless(stopped, &f.cells),
+            orbit: &f.orbit,
+            cells: &f.cells,
             lyapunov: f.lyapunov,
-            tail: unless(stopped, &f.tail),
+            tail: &f.tail,
             settled_smoothly: t.settled_smoothly,
             windowed: t.windowed,
         });
     }
     columns.append_to(rows).expect("one feature row per task row")
-}
-
-/// `v`, or nothing if `drop`.
-fn unless<T>(drop: bool, v: &[T]) -> &[T] {
-    if drop { &[] } else { v }
 }
 
 fn label_of(s: &str) -> Option<Label> {
@@ -124,15 +117,15 @@ mod tests {
             point: id % 3,
             seed: 1000 + id,
             stopped,
-            orbit_n0: stopped.is_none().then_some(40 + id),
+            orbit_n0: Some(40 + id),
             features,
             settled_smoothly: (id == 1).then_some(false),
             windowed: id == 2,
         }
     }
 
-    /// What the catalogue reads back is what the run wrote, bit for bit, except the shape of
-    /// a run that stopped on a pilot attractor, which it never reads; a directory of an older
+    /// What the catalogue reads back is what the run wrote, bit for bit, a run stopped on a
+    /// pilot's orbit included (its own orbit is what it is assigned by); a directory of an older
     /// build is read from its JSON.
     #[test]
     fn features_come_back_from_the_chunk_file_and_from_an_older_builds_json() {
@@ -155,7 +148,7 @@ mod tests {
         let written = vec![
             task(0, None, periodic.clone()),
             task(1, None, chaotic.clone()),
-            task(2, Some(4), chaotic.clone()),
+            task(2, Some(4), periodic.clone()),
         ];
         let dir = tempfile::tempdir().unwrap();
         let layout = Layout::new(dir.path());
@@ -169,11 +162,7 @@ mod tests {
         sink.finish().unwrap();
 
         let read = read_chunk_features(&layout, 5).unwrap();
-        assert_eq!(read[..2], written[..2]);
-        let mut stopped = written[2].clone();
-        stopped.features.cells.clear();
-        stopped.features.tail.clear();
-        assert_eq!(read[2], stopped);
+        assert_eq!(read, written);
 
         // An older build's chunk: task rows without the features, and the features in JSON.
         let mut sink = ParquetSink::create(&layout.chunk_tasks(6), rows.schema(), &[]).unwrap();
