@@ -64,31 +64,30 @@ fn a_basin_grid_shows_both_attractors_identically_on_one_and_two_threads() {
         "run prints the basins: {summary}"
     );
 
-    // Early stopping ends runs early, with a reason, and gives the labels of a full run.
+    // Early stopping ends the runs on the orbit early, with a reason, and gives the labels of a
+    // full run; the chaotic ones run their whole labelled window (issue #32).
     let stopped = labels_and_ids(&one);
-    assert!(stopped.iter().filter(|r| r.2.is_some()).count() >= 15, "most cells stop early: {stopped:?}");
     let no_stop = dir.join("no-stop.toml");
     std::fs::write(
         &no_stop,
-        std::fs::read_to_string(&job)
-            .unwrap()
-            .replace("early_stop = true", "early_stop = false")
-            .replace("lyapunov = false", "lyapunov = true"),
+        std::fs::read_to_string(&job).unwrap().replace("early_stop = true", "early_stop = false"),
     )
     .unwrap();
     ok(&gearbif(&["run", no_stop.to_str().unwrap(), "--out", full.to_str().unwrap(), "--quiet"]));
     let full_labels: Vec<String> = labels_and_ids(&full).into_iter().map(|r| r.0).collect();
     let stopped_labels: Vec<String> = stopped.iter().map(|r| r.0.clone()).collect();
-    // The full run labels every cell from its own exponents; early stopping from its catalogue match.
+    // Both label every cell by its own labelled periods, a stopped run by those it ran.
     assert_eq!(stopped_labels, full_labels);
-    let periods = |d: &std::path::Path| -> u64 {
-        table(&[d.join("tasks.parquet")]).column("periods").iter().map(Cell::u64).sum()
+    let periods = |d: &std::path::Path| -> Vec<u64> {
+        table(&[d.join("tasks.parquet")]).column("periods").iter().map(Cell::u64).collect()
     };
-    assert!(
-        periods(&one) * 2 < periods(&full),
-        "early stopping integrates less: {} vs {}",
-        periods(&one),
-        periods(&full)
-    );
+    let (fast, slow) = (periods(&one), periods(&full));
+    for (i, r) in stopped.iter().enumerate() {
+        match r.0.as_str() {
+            "periodic" => assert!(r.2.is_some() && fast[i] < slow[i], "cell {i} stops early: {r:?}"),
+            _ => assert_eq!((&r.2, fast[i]), (&None, slow[i]), "cell {i} runs in full: {r:?}"),
+        }
+    }
+    assert!(stopped.iter().filter(|r| r.2.is_some()).count() >= 5, "cells on the orbit: {stopped:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }

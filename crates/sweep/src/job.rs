@@ -183,6 +183,15 @@ impl AnalysisSection {
     }
 }
 
+/// The fewest labelled periods of a job with exponents (`lyapunov = true`, the only way a run
+/// is found chaotic or quasiperiodic): a non-periodic attractor is known by the cells its points
+/// occupy, and two runs on one chaotic set are one attractor when half the cells of each lie
+/// next to the other's (`gearbif_analysis::merge_within_points`). With 30 labelled points of
+/// the ideal gear's ~100-cell chaotic set that still fails for one pair of runs of a follow job
+/// over B1 ∈ [4, 5] (a hysteresis row of the attractor against itself); with 40 it holds
+/// (`tests/run_early_stop.rs`).
+pub const MIN_CELL_PERIODS: u64 = 40;
+
 /// The default `[analysis] match_distance`.
 pub const DEFAULT_MATCH_DISTANCE: f64 = 1.0;
 
@@ -252,6 +261,15 @@ impl Job {
         let a = &raw.analysis;
         if a.label_periods == 0 {
             return Err(r.error(&["analysis", "label_periods"], "must be at least 1"));
+        }
+        if a.lyapunov && a.label_periods < MIN_CELL_PERIODS {
+            return Err(r.error(
+                &["analysis", "label_periods"],
+                format!(
+                    "{} labelled periods are too few for the cells of a non-periodic run: with lyapunov = true, at least {MIN_CELL_PERIODS} (fewer fill too few of a chaotic set's cells for two runs on it to be found one attractor)",
+                    a.label_periods
+                ),
+            ));
         }
         if a.window == 0 || a.window > a.label_periods {
             return Err(r.error(
