@@ -267,22 +267,306 @@ fn the_linear_gears_doubling_curve_is_the_hill_equations_vertical_line() {
 }
 
 /// Where the period-1 orbit's doubling curve meets its drive-flank grazing, the orbit just
-/// touches `x = 0` from the contact side: it is the linear gear's orbit, so its monodromy matrix
-/// is the closed-form product of the two stiffness phases' exponentials, and the
-/// `period-doubling-grazing` points lie on the edges of the Hill equation's instability tongue.
+/// touches `x = 0` from the contact side: it is the linear gear's orbit, so the
+/// `period-doubling-grazing` points are the edges of the Hill equation's instability tongue
+/// (ω from the closed-form monodromy) at the B1 where the linear orbit's minimum touches the
+/// edge (by an independent RK4 integration). Each is found once, to 1e-8 in ω and 1e-7 in B1:
+/// located on the side where the orbit does not cross the edge (from the crossing side the
+/// left one was 4.2e-7 off in ω and 1.7e-6 in B1).
 #[test]
 fn the_doubling_grazing_points_are_on_the_linear_tongue() {
     let text = period1(0.01, 0.05).replace("range = [3.5, 4.5]", "range = [2.0, 4.5]");
     let (_, k) = curves_of(&text);
-    let pdg: Vec<_> = k.codim2.iter().filter(|p| p.kind == Codim2Kind::PeriodDoublingGrazing).collect();
-    assert!(!pdg.is_empty(), "{:?}", k.codim2.iter().map(|p| p.kind).collect::<Vec<_>>());
     let edges = [linear_doubling(1.7, 1.78), linear_doubling(1.78, 1.86)];
-    for p in pdg {
-        let omega = p.point.u[2];
-        let off = edges.iter().map(|e| (e - omega).abs()).fold(f64::INFINITY, f64::min);
-        assert!(off <= 1e-6, "a doubling-grazing at ω = {omega}, {off:e} from the tongue's edges {edges:?}");
-        assert!(p.point.survey.margins[0].abs() <= 1e-10 && p.point.distance_to(-1.0) <= 1e-8);
+    let pdg: Vec<_> = k.codim2.iter().filter(|p| p.kind == Codim2Kind::PeriodDoublingGrazing).collect();
+    for omega in edges {
+        let b1 = LinearOrbit::new(omega).grazing_b1();
+        let near: Vec<_> = pdg
+            .iter()
+            .filter(|p| (p.point.u[2] - omega).abs() < 1e-5 && (p.point.u[3] - b1).abs() < 1e-5)
+            .collect();
+        assert_eq!(
+            near.len(),
+            1,
+            "doubling-grazing rows near ({omega}, {b1}): {:?}",
+            pdg.iter().map(|p| p.point.u).collect::<Vec<_>>()
+        );
+        let q = &near[0].point;
+        assert!(
+            (q.u[2] - omega).abs() <= 1e-8 && (q.u[3] - b1).abs() <= 1e-7,
+            "{:?} against ({omega}, {b1})",
+            q.u
+        );
+        assert!(q.survey.margins[0].abs() <= 1e-10 && q.distance_to(-1.0) <= 1e-8);
     }
-    // The doubling curve itself ends there, and the two finds are one point.
+    // The right one is where the doubling curve passes the grazing curve: one row, both curves.
     assert!(k.codim2.iter().any(|p| p.kind == Codim2Kind::PeriodDoublingGrazing && p.curves.len() == 2));
+}
+
+/// The linear gear's orbit by fixed-step RK4 (an integration independent of the engine's two
+/// methods): `x'' + (2ζ/ω) x' + k(τ) x / ω² = (B0 + B1 cos τ) / ω²` with `k = k_max` on
+/// `[0, 0.6·2π)` and `k_min` on the rest, the steps landing on the switch. The orbit is
+/// `x = x_0 + B1·x_1` (`x_0` the response to `B0`, `x_1` to `cos τ`), each periodic part from
+/// its monodromy matrix and its response from rest.
+struct LinearOrbit {
+    omega: f64,
+    /// The periodic initial states of `x_0` and `x_1`.
+    y0: [[f64; 2]; 2],
+}
+
+const RK_STEPS: usize = 20_000;
+
+impl LinearOrbit {
+    fn rhs(omega: f64, k: f64, t: f64, y: [f64; 2], force: [f64; 2]) -> [f64; 2] {
+        let zeta = 0.08;
+        let f = force[0] + force[1] * t.cos();
+        [y[1], (f - 2.0 * zeta * omega * y[1] - k * y[0]) / (omega * omega)]
+    }
+
+    /// One RK4 step of `h` from `(t, y)` inside one stiffness phase, the one its middle is in
+    /// (the stiffness at a step's end is its phase's, not the next one's).
+    fn rk4(omega: f64, t: f64, y: [f64; 2], h: f64, force: [f64; 2]) -> [f64; 2] {
+        let k = if (t + 0.5 * h).rem_euclid(TAU) < 0.6 * TAU { 1.0 } else { 0.5 };
+        let f = |t: f64, y: [f64; 2]| Self::rhs(omega, k, t, y, force);
+        let add = |y: [f64; 2], k: [f64; 2], c: f64| [y[0] + c * k[0], y[1] + c * k[1]];
+        let k1 = f(t, y);
+        let k2 = f(t + h / 2.0, add(y, k1, h / 2.0));
+        let k3 = f(t + h / 2.0, add(y, k2, h / 2.0));
+        let k4 = f(t + h, add(y, k3, h));
+        [
+            y[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+            y[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+        ]
+    }
+
+    /// The states at the grid times `0, h, …` over one period (both phases split evenly).
+    fn grid() -> Vec<f64> {
+        let n_hi = (RK_STEPS as f64 * 0.6) as usize;
+        let n_lo = RK_STEPS - n_hi;
+        let mut t: Vec<f64> = (0..n_hi).map(|i| 0.6 * TAU * i as f64 / n_hi as f64).collect();
+        t.extend((0..=n_lo).map(|i| 0.6 * TAU + 0.4 * TAU * i as f64 / n_lo as f64));
+        t
+    }
+
+    fn path(omega: f64, y: [f64; 2], force: [f64; 2]) -> Vec<[f64; 2]> {
+        let g = Self::grid();
+        let mut out = vec![y];
+        for w in g.windows(2) {
+            let last = *out.last().unwrap();
+            out.push(Self::rk4(omega, w[0], last, w[1] - w[0], force));
+        }
+        out
+    }
+
+    fn new(omega: f64) -> Self {
+        let zero = [0.0, 0.0];
+        let c0 = Self::path(omega, [1.0, 0.0], zero).pop().unwrap();
+        let c1 = Self::path(omega, [0.0, 1.0], zero).pop().unwrap();
+        let m = [[c0[0], c1[0]], [c0[1], c1[1]]];
+        let y0 = [[1.0, 0.0], [0.0, 1.0]].map(|force| {
+            let p = Self::path(omega, zero, force).pop().unwrap();
+            // (I − M) y = p
+            let a = [[1.0 - m[0][0], -m[0][1]], [-m[1][0], 1.0 - m[1][1]]];
+            let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+            [(p[0] * a[1][1] - a[0][1] * p[1]) / det, (a[0][0] * p[1] - a[1][0] * p[0]) / det]
+        });
+        LinearOrbit { omega, y0 }
+    }
+
+    /// The `B1` at which the orbit's minimum of `x` touches `x = 0` (at `B0 = 1`): the least
+    /// of `−x_0/x_1` where `x_1 < 0`, from the grid and then by golden section on single RK4
+    /// steps from the grid point before.
+    fn grazing_b1(&self) -> f64 {
+        let g = Self::grid();
+        let p0 = Self::path(self.omega, self.y0[0], [1.0, 0.0]);
+        let p1 = Self::path(self.omega, self.y0[1], [0.0, 1.0]);
+        let ratio = |i: usize, tau: f64| {
+            let (a, b) = if tau == g[i] {
+                (p0[i], p1[i])
+            } else {
+                (
+                    Self::rk4(self.omega, g[i], p0[i], tau - g[i], [1.0, 0.0]),
+                    Self::rk4(self.omega, g[i], p1[i], tau - g[i], [0.0, 1.0]),
+                )
+            };
+            if b[0] < 0.0 { -a[0] / b[0] } else { f64::INFINITY }
+        };
+        let i = (0..g.len() - 1).min_by(|&a, &b| ratio(a, g[a]).total_cmp(&ratio(b, g[b]))).unwrap();
+        // The minimum lies within a grid step either side of node i: golden section on
+        // [g[i-1], g[i+1]], each value from the node before it.
+        let at = |tau: f64| {
+            let j = if tau >= g[i] { i } else { i - 1 };
+            ratio(j, tau)
+        };
+        let (mut a, mut b) = (g[i - 1], g[i + 1]);
+        let r = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..80 {
+            let (c, d) = (b - r * (b - a), a + r * (b - a));
+            if at(c) < at(d) { b = d } else { a = c }
+        }
+        at(0.5 * (a + b))
+    }
+}
+
+/// The ideal gear's period-1 orbit near its doubling (ω ∈ [1.8, 1.9] at B1 = 4), and its
+/// doubling curve over B1 ∈ [1, 4.5].
+const HILL_LINE: &str = r#"
+name = "hill-line"
+[model]
+omega = 1.85
+[continuation]
+parameter = "model.omega"
+range = [1.8, 1.9]
+start = { x0 = 1.0, v0 = 0.0 }
+switch = false
+[continuation.curves]
+parameter = "model.b1"
+range = [1.0, 4.5]
+kinds = ["period-doubling"]
+"#;
+
+/// Below the doubling–grazing corner the period-1 orbit stays in contact, so the doubling curve
+/// goes on past the corner as the linear orbit's doubling: the Hill equation's vertical line
+/// ω = 1.8262688115, down to the range's low bound, one curve with the corner inside it.
+#[test]
+fn the_period1_doubling_curve_goes_on_past_the_corner_as_the_hill_line() {
+    let (_, k) = curves_of(HILL_LINE);
+    let hill = linear_doubling(1.78, 1.86);
+    assert!((hill - 1.8262688115).abs() < 1e-10, "the Hill equation's doubling at {hill}");
+    assert_eq!(k.curves.len(), 1, "{:?}", k.curves.iter().map(|c| c.condition).collect::<Vec<_>>());
+    let curve = &k.curves[0];
+    let b1 = |p: &gearbif_continuation::curves::CurvePoint| p.u[3];
+    let lowest = curve.points.iter().map(b1).fold(f64::INFINITY, f64::min);
+    assert!(lowest <= 1.0 + 1e-12, "the doubling curve stops at B1 = {lowest}; ends {:?}", curve.ends);
+    // The line at B1 = 1 and 2, each corrected on the curve's system from the segment that
+    // brackets it.
+    for level in [1.0, 2.0] {
+        let w = curve
+            .points
+            .windows(2)
+            .find(|w| (b1(&w[0]) - level) * (b1(&w[1]) - level) <= 0.0)
+            .unwrap_or_else(|| panic!("no segment at B1 = {level}"));
+        let f = if b1(&w[1]) == b1(&w[0]) { 0.0 } else { (level - b1(&w[0])) / (b1(&w[1]) - b1(&w[0])) };
+        let guess: [f64; 4] = std::array::from_fn(|i| w[0].u[i] + f * (w[1].u[i] - w[0].u[i]));
+        let q = k.plane.pinned(curve.condition, curve.period, guess, 3, level, w[0].tangent).unwrap();
+        assert!((q.u[2] - hill).abs() <= 1e-9, "ω = {} at B1 = {level}, the Hill line at {hill}", q.u[2]);
+        assert!(q.survey.x_min > 0.0, "the teeth separate at B1 = {level}");
+    }
+    // Every point below the corner is on the line.
+    let corner = LinearOrbit::new(hill).grazing_b1();
+    for p in curve.points.iter().filter(|p| b1(p) < corner - 1e-3) {
+        assert!((p.u[2] - hill).abs() <= 1e-8, "ω = {} at B1 = {}", p.u[2], b1(p));
+    }
+    // The corner is one point inside the curve.
+    let pdg: Vec<_> = k.codim2.iter().filter(|p| p.kind == Codim2Kind::PeriodDoublingGrazing).collect();
+    assert_eq!(pdg.len(), 1, "{pdg:?}");
+    let at = pdg[0].at;
+    assert!(
+        at > 0 && at < curve.points.len() - 1,
+        "the corner is the curve's point {at} of {}",
+        curve.points.len()
+    );
+    assert!(
+        (pdg[0].point.u[2] - hill).abs() <= 1e-8 && (pdg[0].point.u[3] - corner).abs() <= 1e-7,
+        "{:?} against ({hill}, {corner})",
+        pdg[0].point.u
+    );
+}
+
+/// The conditions of an independent codimension-two solve.
+#[derive(Debug, Clone, Copy)]
+enum Test {
+    /// `det(M − I) = 0`.
+    Fold,
+    /// `det(M + I) = 0`.
+    Flip,
+    /// The extremum nearest edge `e` on it, from the side where the orbit does not cross.
+    Margin(usize),
+}
+
+/// A 4×4 linear solve by Gaussian elimination with partial pivoting.
+fn solve4(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> [f64; 4] {
+    for c in 0..4 {
+        let p = (c..4).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs())).unwrap();
+        a.swap(c, p);
+        b.swap(c, p);
+        for r in c + 1..4 {
+            let f = a[r][c] / a[c][c];
+            for k in c..4 {
+                a[r][k] -= f * a[c][k];
+            }
+            b[r] -= f * b[c];
+        }
+    }
+    let mut x = [0.0; 4];
+    for r in (0..4).rev() {
+        let s: f64 = (r + 1..4).map(|k| a[r][k] * x[k]).sum();
+        x[r] = (b[r] - s) / a[r][r];
+    }
+    x
+}
+
+/// A codimension-two point solved for independently of the curves: Newton's iteration on the
+/// fixed point of the `p`-fold strobe map and two conditions, every map by Dormand–Prince at
+/// `rtol = atol = 1e-12` (the curves use the exact method), every derivative a one-sided
+/// difference on the side where the orbit does not cross the edge (the smooth side; on the
+/// other the multipliers carry the square root of the depth), each Newton step that would take
+/// the orbit across halved back.
+fn independent(
+    plane: &gearbif_continuation::curves::Plane,
+    p: usize,
+    conds: [Test; 2],
+    guess: [f64; 4],
+) -> [f64; 4] {
+    let mut plane = plane.clone();
+    plane.problem.integrator = gearbif_model::Integrator::dopri5(1e-12, 1e-12);
+    let eval = |u: [f64; 4]| -> ([f64; 4], bool) {
+        let prob = plane.at(u[3]);
+        let (fy, m) = prob.map([u[0], u[1]], u[2], p).unwrap();
+        let sv = prob.survey([u[0], u[1]], u[2], p).unwrap();
+        let (tr, det) = (m[0][0] + m[1][1], m[0][0] * m[1][1] - m[0][1] * m[1][0]);
+        let value = |c: Test| match c {
+            Test::Fold => 1.0 - tr + det,
+            Test::Flip => 1.0 + tr + det,
+            Test::Margin(e) => sv.margins[e] - 1e-12,
+        };
+        let smooth = conds.iter().all(|c| match c {
+            Test::Margin(e) => sv.margins[*e] > 0.0,
+            _ => true,
+        });
+        ([fy[0] - u[0], fy[1] - u[1], value(conds[0]), value(conds[1])], smooth)
+    };
+    let mut u = guess;
+    for _ in 0..30 {
+        let (r, _) = eval(u);
+        let mut j = [[0.0; 4]; 4];
+        for k in 0..4 {
+            let h = 1e-7 * u[k].abs().max(1.0);
+            let mut up = u;
+            up[k] += h;
+            let (mut rk, smooth) = eval(up);
+            let mut hk = h;
+            if !smooth {
+                up[k] = u[k] - h;
+                rk = eval(up).0;
+                hk = -h;
+            }
+            for i in 0..4 {
+                j[i][k] = (rk[i] - r[i]) / hk;
+            }
+        }
+        let d = solve4(j, r.map(|x| -x));
+        let mut f = 1.0;
+        let mut next: [f64; 4] = std::array::from_fn(|k| u[k] + d[k]);
+        while !eval(next).1 && f > 1e-9 {
+            f *= 0.5;
+            next = std::array::from_fn(|k| u[k] + f * d[k]);
+        }
+        let moved = (0..4).map(|k| (next[k] - u[k]).abs()).fold(0.0, f64::max);
+        u = next;
+        if moved < 1e-12 {
+            break;
+        }
+    }
+    u
 }

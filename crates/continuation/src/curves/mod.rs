@@ -33,6 +33,7 @@ use crate::branches::Continuation;
 use crate::error::ContinuationError;
 use crate::job::ContinuationJob;
 use crate::parameter::Parameter;
+use rayon::prelude::*;
 pub use system::{Condition, CurvePoint, Plane};
 use walk::{CurveEnd, CurveSteps, CurveWalk, Met};
 
@@ -177,38 +178,66 @@ pub fn continue_curves(job: &ContinuationJob, c: &Continuation) -> Result<Option
         max_points: cj.max_points as usize,
     };
     let l2 = plane.second.get(&plane.problem.base);
+    // Each special point's start on its curve's system, then both walks of every curve, in
+    // parallel: curves are independent once started, and each result goes to its own slot,
+    // so nothing depends on the thread count.
+    let starts: Vec<((u32, u32), Condition, CurvePoint)> = c
+        .special
+        .par_iter()
+        .filter_map(|sp| {
+            let p = &c.branches[sp.branch as usize].points[sp.point];
+            if p.fold_limit.is_some() {
+                return None;
+            }
+            let cond = condition_of(sp.kind, p, &k.kinds)?;
+            let guess = [p.y[0], p.y[1], p.lambda, l2];
+            let start = plane.pinned(cond, p.period, guess, 3, l2, [0.0, 0.0, 0.0, 1.0]).ok()?;
+            Some(((sp.branch, sp.point as u32), cond, start))
+        })
+        .collect();
+    let walked: Vec<(CurveWalk, CurveWalk)> = starts
+        .par_iter()
+        .map(|(_, cond, start)| {
+            rayon::join(
+                || walk::walk(&plane, *cond, start.clone(), 1.0, &steps),
+                || walk::walk(&plane, *cond, start.clone(), -1.0, &steps),
+            )
+        })
+        .collect();
+    // In the special points' order, a start that lies on a curve kept already (the same kind
+    // and period) is that curve: it is listed, not kept twice.
     let mut out = Curves { plane, curves: Vec::new(), codim2: Vec::new(), same_curve: Vec::new() };
-    for sp in &c.special {
-        let p = &c.branches[sp.branch as usize].points[sp.point];
-        if p.fold_limit.is_some() {
+    let mut found: Vec<Vec<Codim2>> = Vec::new();
+    for ((from, cond, start), (plus, minus)) in starts.into_iter().zip(walked) {
+        if let Some(same) = out.curves.iter().find(|c| {
+            c.condition == cond && c.period == start.period && passes_through(&out.plane, c, &start)
+        }) {
+            out.same_curve.push((from.0, from.1, same.id));
             continue;
         }
-        let Some(cond) = condition_of(sp.kind, p, &k.kinds) else { continue };
-        let guess = [p.y[0], p.y[1], p.lambda, l2];
-        let Ok(start) = out.plane.pinned(cond, p.period, guess, 3, l2, [0.0, 0.0, 0.0, 1.0]) else {
-            continue;
-        };
-        if let Some(same) = out
-            .curves
-            .iter()
-            .find(|c| c.condition == cond && c.period == p.period && passes_through(&out.plane, c, &start))
-        {
-            out.same_curve.push((sp.branch, sp.point as u32, same.id));
-            continue;
-        }
-        let plus = walk::walk(&out.plane, cond, start.clone(), 1.0, &steps);
-        let minus = (plus.end != CurveEnd::Closed).then(|| walk::walk(&out.plane, cond, start, -1.0, &steps));
-        record(&mut out, cond, (sp.branch, sp.point as u32), minus, plus);
-        let curve = out.curves.last_mut().expect("just recorded");
-        criticality::degenerate_doublings(&out.plane, curve, &mut out.codim2, criticality::FLIP_STEP);
+        let minus = (plus.end != CurveEnd::Closed).then_some(minus);
+        let (curve, codim2) = record(&out.plane, out.curves.len() as u32, cond, from, minus, plus);
+        out.curves.push(curve);
+        found.push(codim2);
     }
+    let plane = &out.plane;
+    out.curves.par_iter_mut().zip(found.par_iter_mut()).for_each(|(curve, codim2)| {
+        criticality::degenerate_doublings(plane, curve, codim2, criticality::FLIP_STEP);
+    });
+    out.codim2 = found.into_iter().flatten().collect();
     merge_codim2(&mut out.codim2);
     Ok(Some(out))
 }
 
-/// Joins the two walks of a curve into one and records its codimension-two points and ends.
-fn record(out: &mut Curves, cond: Condition, from: (u32, u32), minus: Option<CurveWalk>, plus: CurveWalk) {
-    let id = out.curves.len() as u32;
+/// Joins the two walks of a curve into one curve `id`, with its codimension-two points and ends.
+fn record(
+    plane: &Plane,
+    id: u32,
+    cond: Condition,
+    from: (u32, u32),
+    minus: Option<CurveWalk>,
+    plus: CurveWalk,
+) -> (Curve, Vec<Codim2>) {
     let mut points: Vec<CurvePoint> = Vec::new();
     let mut met: Vec<Met> = Vec::new();
     let first_end = match minus {
@@ -225,8 +254,9 @@ fn record(out: &mut Curves, cond: Condition, from: (u32, u32), minus: Option<Cur
     points.extend(plus.points);
     let last = points.len() - 1;
     let period = points[start].period;
+    let mut codim2 = Vec::new();
     for m in met {
-        out.codim2.push(Codim2 {
+        codim2.push(Codim2 {
             kind: m.kind,
             curves: vec![id],
             at: m.at,
@@ -235,8 +265,8 @@ fn record(out: &mut Curves, cond: Condition, from: (u32, u32), minus: Option<Cur
         });
     }
     for (end, at) in [(&first_end, 0), (&plus.end, last)] {
-        if let Some(detail) = end_detail(end, &out.plane) {
-            out.codim2.push(Codim2 {
+        if let Some(detail) = end_detail(end, plane) {
+            codim2.push(Codim2 {
                 kind: Codim2Kind::End,
                 curves: vec![id],
                 at,
@@ -245,7 +275,7 @@ fn record(out: &mut Curves, cond: Condition, from: (u32, u32), minus: Option<Cur
             });
         }
     }
-    out.curves.push(Curve {
+    let curve = Curve {
         id,
         condition: cond,
         period,
@@ -254,7 +284,8 @@ fn record(out: &mut Curves, cond: Condition, from: (u32, u32), minus: Option<Cur
         from,
         ends: [first_end, plus.end],
         flip: Vec::new(),
-    });
+    };
+    (curve, codim2)
 }
 
 /// Why a curve ends, for an `end` row; `None` for the ends that are codimension-two points of
@@ -268,6 +299,10 @@ pub fn end_detail(end: &CurveEnd, plane: &Plane) -> Option<String> {
         CurveEnd::Failed { reason, why: Some(e) } => Some(format!("{reason}: {e}")),
         CurveEnd::Failed { reason, why: None } => Some(reason.to_string()),
         CurveEnd::MaxPoints => Some("max-points".to_string()),
+        CurveEnd::Unlocated { kind } => Some(format!(
+            "not-located: a {} inside the step could not be located down to the smallest step",
+            kind.as_str()
+        )),
         CurveEnd::Grazing { .. } | CurveEnd::GrazingEnd { .. } | CurveEnd::Closed => None,
     }
 }
@@ -280,6 +315,7 @@ pub fn end_word(end: &CurveEnd) -> String {
         CurveEnd::GrazingEnd { .. } => "grazing-end".to_string(),
         CurveEnd::Failed { reason, .. } => reason.to_string(),
         CurveEnd::MaxPoints => "max-points".to_string(),
+        CurveEnd::Unlocated { .. } => "not-located".to_string(),
         CurveEnd::Closed => "closed".to_string(),
     }
 }

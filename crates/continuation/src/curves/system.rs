@@ -204,6 +204,9 @@ pub enum Fourth {
 /// point on a grazing is solved for: well inside [`MARGIN_TOL`].
 const GRAZING_OFFSET: f64 = 2e-12;
 
+/// A codimension-two point is converged once Newton's step moves neither parameter by more.
+const CODIM2_STEP: f64 = 1e-11;
+
 /// At most this many halvings of the Newton steps of a codimension-two solve on a grazing.
 const MAX_HALVINGS: u32 = 40;
 
@@ -331,26 +334,35 @@ impl Plane {
         let mut u = guess;
         let mut last = f64::INFINITY;
         let mut worse = 0;
-        // On a grazing, the last step and the crossings of its edge before it: a step that
-        // takes the orbit across the edge is halved until it does not (see below).
-        let mut stepped: Option<([f64; 4], [f64; 4], u32)> = None;
+        // On a grazing, the last step and the margin of its edge before it: a step that takes
+        // the orbit across the edge is halved until it does not (see below).
+        let mut stepped: Option<([f64; 4], [f64; 4], f64)> = None;
+        // The largest change of a parameter in the last Newton step: a codimension-two point is
+        // taken only once it is below `CODIM2_STEP` (its multiplier's tolerance alone leaves
+        // the parameters off by up to 1e-8 over the multiplier's slope, 4e-7 on the period-1
+        // orbit's tongue edge).
+        let mut moved = f64::INFINITY;
         let mut halvings = 0;
         let mut it = 0;
         while it <= MAX_NEWTON + 2 {
             let e = self.eval(conds, u, p)?;
             // The point is solved for on the side where the orbit does not cross the edge, and
             // the condition's derivatives are those of that side: a Newton step that lands
-            // where the orbit crosses (the edge's crossing count grew) sees the square-root
-            // term and is thrown off, so it is halved back towards the side it came from.
+            // where the orbit crosses (its extremum beyond the edge, however little: the
+            // survey counts no crossing shallower than its round-off guard, the map does) sees
+            // the square-root term and is thrown off, so it is halved back towards the side it
+            // came from.
             if let (Some(Condition::Grazing(edge)), Some((from, delta, before)), Some(sv)) =
                 (second, stepped, e.survey.as_ref())
-                && sv.crossings[edge] > before
+                && sv.margins[edge] < 0.0
+                && before >= 0.0
                 && halvings < MAX_HALVINGS
             {
                 halvings += 1;
                 let half = delta.map(|d| 0.5 * d);
                 u = std::array::from_fn(|k| from[k] + half[k]);
                 stepped = Some((from, half, before));
+                moved = half[2].abs().max(half[3].abs());
                 continue;
             }
             let r = [e.fy[0] - u[0], e.fy[1] - u[1]];
@@ -368,7 +380,16 @@ impl Plane {
                 };
                 let ok = match second {
                     None => Self::satisfied(cond, e.c[0], &mult),
-                    Some(c) => codim2(cond, e.c[0]) && codim2(c, e.c[1] + GRAZING_OFFSET),
+                    Some(c) => {
+                        let smooth = match (c, e.survey.as_ref()) {
+                            (Condition::Grazing(edge), Some(sv)) => sv.margins[edge] > 0.0,
+                            _ => true,
+                        };
+                        codim2(cond, e.c[0])
+                            && codim2(c, e.c[1] + GRAZING_OFFSET)
+                            && smooth
+                            && (moved < CODIM2_STEP || it >= MAX_NEWTON)
+                    }
                 };
                 if ok {
                     let survey = match e.survey {
@@ -414,15 +435,34 @@ impl Plane {
                 break;
             }
             stepped = e.survey.as_ref().zip(second).and_then(|(sv, c)| match c {
-                Condition::Grazing(edge) => Some((u, delta, sv.crossings[edge])),
+                Condition::Grazing(edge) => Some((u, delta, sv.margins[edge])),
                 _ => None,
             });
+            moved = delta[2].abs().max(delta[3].abs());
             for k in 0..4 {
                 u[k] += delta[k];
             }
             it += 1;
         }
         Err(Failure::Newton)
+    }
+
+    /// The tangent at `p`, a codimension-two point where the curve of `cond` meets `other`, of
+    /// the curve of `cond` through it, and the rows of that curve's Jacobian: the condition's
+    /// row by the one-sided differences of the side where the orbit does not cross the edge (as
+    /// [`Plane::solve`] takes them), so the tangent of the smooth side. Oriented along `along`.
+    pub fn tangent_of(
+        &self,
+        cond: Condition,
+        other: Condition,
+        p: &CurvePoint,
+        along: [f64; 4],
+    ) -> Result<([f64; 4], [[f64; 4]; 3]), Failure> {
+        let conds = [Some(cond), Some(other)];
+        let e = self.eval(conds, p.u, p.period)?;
+        let j = self.jacobian(conds, p.u, p.period, &e)?;
+        let rows = [j[0], j[1], j[2]];
+        Ok((null_vector(&rows, along), rows))
     }
 
     /// The point at arclength `s` from `from` along `t` (the pseudo-arclength corrector).

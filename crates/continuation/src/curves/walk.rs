@@ -45,6 +45,11 @@ pub enum CurveEnd {
         why: Option<OrbitError>,
     },
     MaxPoints,
+    /// A sign change of a test function (a codimension-two point of `kind`) inside the step
+    /// could not be located, down to the smallest step.
+    Unlocated {
+        kind: Codim2Kind,
+    },
     /// It came back to its first point: the curve is closed.
     Closed,
 }
@@ -108,34 +113,110 @@ fn structure_changes(cond: Condition, a: &CurvePoint, b: &CurvePoint) -> Vec<usi
 }
 
 /// The change between `a` and `b` located on the arclength: Illinois on `value`, bracketed by
-/// `same_side` (true on `a`'s side), until the bracket is [`LAMBDA_TOL`] narrow in both
-/// parameters and the point on `b`'s side `arrived`. Returns the arclength and that point.
+/// `same_side` (true on `a`'s side), until the bracket is `width` narrow in both parameters
+/// and the point on `b`'s side `arrived`. Returns both ends of the bracket (arclength, point),
+/// or `None` if the corrector failed inside the step or the far end never arrived.
 #[allow(clippy::too_many_arguments)]
-fn locate(
+fn bracket(
     plane: &Plane,
     cond: Condition,
-    a: &CurvePoint,
-    b: &CurvePoint,
+    (a, b): (&CurvePoint, &CurvePoint),
     t: [f64; 4],
     s: f64,
+    width: f64,
     value: impl Fn(&CurvePoint) -> f64,
     same_side: impl Fn(&CurvePoint) -> bool,
     arrived: impl Fn(&CurvePoint) -> bool,
-) -> Option<(f64, CurvePoint)> {
-    let (_, hi) = illinois(
+) -> Option<((f64, CurvePoint), (f64, CurvePoint))> {
+    let (lo, hi) = illinois(
         (a, b),
         s,
         |m| plane.step(cond, a, t, m).ok(),
         value,
         same_side,
-        |lo, hi| (0..2).all(|k| (hi.u[2 + k] - lo.u[2 + k]).abs() < LAMBDA_TOL) && arrived(hi),
+        |lo, hi| (0..2).all(|k| (hi.u[2 + k] - lo.u[2 + k]).abs() < width) && arrived(hi),
         |_| true,
     )?;
-    arrived(&hi.p).then_some((hi.s, hi.p))
+    arrived(&hi.p).then_some(((lo.s, lo.p), (hi.s, hi.p)))
 }
 
-/// The grazing of `edge` between `a` and `b`: the point where the extremum nearest the edge is
-/// on it, on `b`'s side of the crossing count.
+/// Illinois brackets a point next to a grazing only this narrowly: the point itself is then
+/// solved for on the side where the orbit does not cross the edge.
+const BRACKET: f64 = 1e-7;
+
+/// Whether `q` lies inside the step from `a` to `b`: ahead of `a` along `t`, and no further
+/// from either end than the step is long (with room for the curve's bend).
+fn inside_step(a: &CurvePoint, b: &CurvePoint, t: [f64; 4], q: &CurvePoint) -> bool {
+    let len = dist4(a.u, b.u);
+    let ahead = dot4(std::array::from_fn(|k| q.u[k] - a.u[k]), t);
+    ahead >= -1e-9 * (1.0 + len) && dist4(q.u, a.u) <= 1.5 * len + 1e-9 && dist4(q.u, b.u) <= 1.5 * len + 1e-9
+}
+
+/// The codimension-two point where the curve of `cond` meets the grazing of `edge`, solved for
+/// from `guess` on the side where the orbit does not cross the edge (where the map is
+/// smooth): the fixed point, the curve's condition and the margin together (four equations in
+/// four unknowns, [`Plane::solve`]).
+///
+/// From the side where the orbit crosses the edge the square-root term can throw Newton's
+/// iteration off (a fold or doubling curve there meets the grazing tangentially, its margin
+/// going like the square of the distance). Then the point is found on the grazing curve
+/// instead: from the grazing point in the plane through `guess` across `t`, a short walk of
+/// that curve (smooth, its orbit touching the edge) to where the fold or doubling test changes
+/// sign, located as on any grazing curve.
+fn solve_on_grazing(
+    plane: &Plane,
+    cond: Condition,
+    guess: &CurvePoint,
+    t: [f64; 4],
+    edge: usize,
+    steps: &CurveSteps,
+) -> Vec<CurvePoint> {
+    let graze = Condition::Grazing(edge);
+    if let Ok(q) = plane.solve(cond, guess.period, guess.u, Fourth::Condition(graze), t) {
+        return vec![q];
+    }
+    if matches!(cond, Condition::Grazing(_)) {
+        return Vec::new();
+    }
+    let Ok(on) = plane.correct(graze, guess.period, guess.u, t, t) else { return Vec::new() };
+    let reach = steps.max_step;
+    let short = CurveSteps {
+        step: steps.step.min(reach / 8.0).max(steps.min_step),
+        min_step: steps.min_step,
+        max_step: (reach / 8.0).max(steps.min_step),
+        max_points: 64,
+    };
+    let kind = grazing_kind(cond);
+    let mut found = Vec::new();
+    for direction in [1.0, -1.0] {
+        let along = walk(plane, graze, on.clone(), direction, &short);
+        found.extend(along.met.iter().filter(|m| m.kind == kind).map(|m| along.points[m.at].clone()));
+    }
+    found
+}
+
+/// The point `q` of a curve of `other`, a codimension-two point where it meets `cond`, as a
+/// point of the curve of `cond`: its tangent and Jacobian those of that curve (from the smooth
+/// side), its condition that curve's.
+fn as_point_of(
+    plane: &Plane,
+    cond: Condition,
+    other: Condition,
+    q: CurvePoint,
+    t: [f64; 4],
+) -> Option<CurvePoint> {
+    let (tangent, jacobian) = plane.tangent_of(cond, other, &q, t).ok()?;
+    let condition = match cond {
+        Condition::Grazing(e) => q.survey.margins[e],
+        Condition::Fold => q.fold_test(),
+        Condition::PeriodDoubling => q.flip_test(),
+    };
+    Some(CurvePoint { tangent, jacobian, condition, ..q })
+}
+
+/// The grazing of `edge` between `a` and `b` (its crossing count changes): the bracket by
+/// Illinois on the margin, then the point solved for from the bracket's end where the orbit
+/// does not cross the edge. `None` if it could not be found inside the step.
 fn locate_grazing(
     plane: &Plane,
     cond: Condition,
@@ -143,76 +224,83 @@ fn locate_grazing(
     t: [f64; 4],
     s: f64,
     edge: usize,
-) -> Option<(f64, CurvePoint)> {
+    steps: &CurveSteps,
+) -> Option<CurvePoint> {
     let crossings = a.survey.crossings[edge];
-    locate(
+    let mut guesses = Vec::new();
+    if let Some(((_, lo), (_, hi))) = bracket(
         plane,
         cond,
-        a,
-        b,
+        (a, b),
         t,
         s,
+        BRACKET,
         |p| p.survey.margins[edge],
         |p| p.survey.crossings[edge] == crossings,
-        |p| p.survey.margins[edge].abs() <= 1e-10,
-    )
+        |_| true,
+    ) {
+        guesses.push(if lo.survey.margins[edge] > 0.0 { lo } else { hi });
+    }
+    guesses.extend([a, b].into_iter().filter(|p| p.survey.margins[edge] > 0.0).cloned());
+    guesses
+        .iter()
+        .flat_map(|g| solve_on_grazing(plane, cond, g, t, edge, steps))
+        .find(|q| inside_step(a, b, t, q))
 }
+
+/// A sign change of a test function inside a step that could not be located: the step is
+/// refused and halved.
+#[derive(Debug, Clone, Copy)]
+struct Unlocated(Codim2Kind);
 
 /// The codimension-two points inside a step of a curve of `cond` that do not end it: on a
 /// grazing curve, a fold or doubling (its multiplier through ±1); on a fold curve, a cusp (the
 /// curve's direction in the parameter plane reverses: its tangent there lies in the state
-/// space alone). Each is located; the first along the step is returned.
+/// space alone). Each is located; the first along the step is returned. A fold or doubling on
+/// a grazing curve is bracketed by Illinois and then solved for on the side of the edge where
+/// the orbit does not cross it ([`Plane::solve`]): on the grazing curve itself the orbit lies
+/// on either side of the edge by round-off, and on the crossing side the multipliers carry a
+/// term in the square root of the depth. A sign change that cannot be located is
+/// [`Unlocated`]: the walk refuses the step.
 fn inner_event(
     plane: &Plane,
     cond: Condition,
     (a, b): (&CurvePoint, &CurvePoint),
     t: [f64; 4],
     s: f64,
-) -> Option<(f64, CurvePoint, Codim2Kind, String)> {
+) -> Result<Option<(f64, CurvePoint, Codim2Kind, String)>, Unlocated> {
     let mut found: Vec<(f64, CurvePoint, Codim2Kind, String)> = Vec::new();
     if let Condition::Grazing(e) = cond {
-        let sign = |f: f64| f > 0.0;
-        if sign(a.fold_test()) != sign(b.fold_test()) {
-            let s_a = sign(a.fold_test());
-            if let Some((m, p)) = locate(
-                plane,
-                cond,
-                a,
-                b,
-                t,
-                s,
-                |p| p.fold_test(),
-                |p| sign(p.fold_test()) == s_a,
-                |p| p.distance_to(1.0) <= 1e-8,
-            ) {
-                found.push((
-                    m,
-                    p,
-                    Codim2Kind::FoldGrazing,
-                    format!("a fold at the grazing of the {}", flank(e)),
-                ));
+        let tests: [(Condition, Codim2Kind, fn(&CurvePoint) -> f64, &str); 2] = [
+            (Condition::Fold, Codim2Kind::FoldGrazing, CurvePoint::fold_test, "a fold"),
+            (
+                Condition::PeriodDoubling,
+                Codim2Kind::PeriodDoublingGrazing,
+                CurvePoint::flip_test,
+                "a period doubling",
+            ),
+        ];
+        for (other, kind, test, what) in tests {
+            let sign = |p: &CurvePoint| test(p) > 0.0;
+            if sign(a) == sign(b) {
+                continue;
             }
-        }
-        if sign(a.flip_test()) != sign(b.flip_test()) {
-            let s_a = sign(a.flip_test());
-            if let Some((m, p)) = locate(
-                plane,
-                cond,
-                a,
-                b,
-                t,
-                s,
-                |p| p.flip_test(),
-                |p| sign(p.flip_test()) == s_a,
-                |p| p.distance_to(-1.0) <= 1e-8,
-            ) {
-                found.push((
-                    m,
-                    p,
-                    Codim2Kind::PeriodDoublingGrazing,
-                    format!("a period doubling at the grazing of the {}", flank(e)),
-                ));
+            let s_a = sign(a);
+            let mut guesses = Vec::new();
+            if let Some(((_, lo), (_, hi))) =
+                bracket(plane, cond, (a, b), t, s, BRACKET, test, |p| sign(p) == s_a, |_| true)
+            {
+                guesses.extend([hi, lo]);
             }
+            guesses.extend([a.clone(), b.clone()]);
+            let located = guesses.iter().find_map(|g| {
+                let q = plane.solve(other, g.period, g.u, Fourth::Condition(cond), t).ok()?;
+                let q = as_point_of(plane, cond, other, q, t)?;
+                inside_step(a, b, t, &q).then_some(q)
+            });
+            let Some(q) = located else { return Err(Unlocated(kind)) };
+            let m = dot4(std::array::from_fn(|k| q.u[k] - a.u[k]), t).max(0.0);
+            found.push((m, q, kind, format!("{what} at the grazing of the {}", flank(e))));
         }
     }
     if cond == Condition::Fold {
@@ -221,9 +309,12 @@ fn inner_event(
             let q = p.plane_tangent();
             pa[0] * q[0] + pa[1] * q[1]
         };
-        if along(b) < 0.0
-            && let Some((m, p)) = locate(plane, cond, a, b, t, s, along, |p| along(p) > 0.0, |_| true)
-        {
+        if along(b) < 0.0 {
+            let Some((_, (m, p))) =
+                bracket(plane, cond, (a, b), t, s, LAMBDA_TOL, along, |p| along(p) > 0.0, |_| true)
+            else {
+                return Err(Unlocated(Codim2Kind::Cusp));
+            };
             let q = p.plane_tangent();
             found.push((
                 m,
@@ -236,7 +327,7 @@ fn inner_event(
             ));
         }
     }
-    found.into_iter().min_by(|x, y| x.0.total_cmp(&y.0))
+    Ok(found.into_iter().min_by(|x, y| x.0.total_cmp(&y.0)))
 }
 
 /// The strobe point of `start`'s orbit (a cyclic shift by a multiple of the base period) that
@@ -278,18 +369,11 @@ fn near_grazing(plane: &Plane, cond: Condition, p: &CurvePoint) -> Option<usize>
         .min_by(|&a, &b| p.survey.margins[a].abs().total_cmp(&p.survey.margins[b].abs()))
 }
 
-/// The grazing of `edge` ahead of `cur` on the curve, solved for directly: the fixed point,
-/// the curve's condition and the margin together (four equations in four unknowns). Next to a
-/// grazing the monodromy matrix has a square-root term in the distance to it, so the curve's
-/// tangent turns ever faster and the steps shrink with the distance: the walk creeps towards
-/// the grazing. Taken only ahead along `t` and within `reach`.
-///
-/// From the side where the orbit crosses the edge the square-root term throws Newton's
-/// iteration off (a fold or doubling curve there meets the grazing tangentially, its margin
-/// going like the square of the distance). There the point is found on the grazing curve
-/// instead: from the grazing point in the plane through `cur` across `t`, a short walk of that
-/// curve (smooth, its orbit touching the edge) to where the fold or doubling test changes
-/// sign, located as on any grazing curve.
+/// The grazing of `edge` ahead of `cur` on the curve, solved for directly
+/// ([`solve_on_grazing`]). Next to a grazing the monodromy matrix has a square-root term in
+/// the distance to it, so the curve's tangent turns ever faster and the steps shrink with the
+/// distance: the walk creeps towards the grazing. Taken only ahead along `t` and within
+/// `max_step`.
 fn grazing_ahead(
     plane: &Plane,
     cond: Condition,
@@ -298,28 +382,64 @@ fn grazing_ahead(
     edge: usize,
     steps: &CurveSteps,
 ) -> Option<CurvePoint> {
-    let reach = steps.max_step;
-    let taken = |q: CurvePoint| {
+    solve_on_grazing(plane, cond, cur, t, edge, steps).into_iter().find(|q| {
         let ahead = dot4(std::array::from_fn(|k| q.u[k] - cur.u[k]), t) > 0.0;
-        (ahead && dist4(q.u, cur.u) < reach && outside(&plane.ranges, q.u).is_none()).then_some(q)
-    };
-    let solved = plane.solve(cond, cur.period, cur.u, Fourth::Condition(Condition::Grazing(edge)), t).ok();
-    if let Some(q) = solved.and_then(taken) {
-        return Some(q);
+        ahead && dist4(q.u, cur.u) < steps.max_step && outside(&plane.ranges, q.u).is_none()
+    })
+}
+
+/// The first step of a curve of `cond` beyond `p`, the codimension-two point where it meets the
+/// grazing of `edge` (solved for on the side where the orbit does not cross the edge), reached
+/// from `cur`: the curve goes on with the other contact structure. Returns the direction out of
+/// `p`, the step and the point it gives.
+///
+/// Into the side where the orbit does not cross the edge the map is smooth and the curve leaves
+/// along its tangent there ([`Plane::solve`]'s one-sided one). Into the side where it crosses,
+/// a fold or doubling condition has a term in the square root of the depth, so the curve leaves
+/// tangent to the grazing curve (its depth grows like the square of the distance): the step is
+/// predicted along the grazing curve's tangent. A grazing curve meeting the other edge is C¹
+/// there (the margin carries the square root only in its derivative) and goes on along its
+/// tangent. Each direction is tried both ways; a step is taken where the orbit lands on the
+/// other contact structure with a chord along the direction, halved down to `min_step`.
+fn beyond(
+    plane: &Plane,
+    cond: Condition,
+    p: &CurvePoint,
+    cur: &CurvePoint,
+    t: [f64; 4],
+    edge: usize,
+    steps: &CurveSteps,
+) -> Option<([f64; 4], f64, CurvePoint)> {
+    let here = p.survey.crossings[edge];
+    let into_crossing = cur.survey.crossings[edge] == here;
+    let mut directions = Vec::new();
+    if into_crossing && !matches!(cond, Condition::Grazing(_)) {
+        if let Ok((g, _)) = plane.tangent_of(Condition::Grazing(edge), cond, p, t) {
+            directions.push(g);
+        }
     }
-    if matches!(cond, Condition::Grazing(_)) || cur.survey.margins[edge] >= 0.0 {
-        return None;
+    directions.push(p.tangent);
+    let mut h = steps.step.clamp(steps.min_step, steps.max_step);
+    while h >= steps.min_step {
+        for d in &directions {
+            let first = if dot4(*d, t) >= 0.0 { 1.0 } else { -1.0 };
+            for sign in [first, -first] {
+                let d = d.map(|c| sign * c);
+                let Ok(q) = plane.step(cond, p, d, h) else { continue };
+                let len = dist4(q.u, p.u).max(f64::MIN_POSITIVE);
+                let chord: [f64; 4] = std::array::from_fn(|k| (q.u[k] - p.u[k]) / len);
+                let other = 1 - edge;
+                let side = (q.survey.crossings[edge] != here) == into_crossing
+                    && (cond == Condition::Grazing(other)
+                        || q.survey.crossings[other] == p.survey.crossings[other]);
+                if side && dot4(chord, d) > 0.9 && dot4(q.tangent, d) > 0.5 {
+                    return Some((d, h, q));
+                }
+            }
+        }
+        h *= 0.5;
     }
-    let on = plane.correct(Condition::Grazing(edge), cur.period, cur.u, t, t).ok()?;
-    let short = CurveSteps {
-        step: steps.step.min(reach / 8.0).max(steps.min_step),
-        min_step: steps.min_step,
-        max_step: (reach / 8.0).max(steps.min_step),
-        max_points: 64,
-    };
-    let along = walk(plane, Condition::Grazing(edge), on, 1.0, &short);
-    let kind = grazing_kind(cond);
-    along.met.iter().find(|m| m.kind == kind).and_then(|m| taken(along.points[m.at].clone()))
+    None
 }
 
 /// The load at a grazing curve's extremum on `edge`, relative to its largest value: `x''` there
@@ -359,6 +479,12 @@ fn grazing_end_near(
 }
 
 /// Follows the curve of `cond` from `start` along `direction · start.tangent`.
+///
+/// Every sign change of a test function inside a step is located or the step is refused and
+/// halved (as the one-parameter walk does); one that cannot be located down to `min_step` ends
+/// the curve ([`CurveEnd::Unlocated`]). A change of the contact structure is a codimension-two
+/// point inside the curve, not its end: the curve goes on beyond it with the other piece
+/// sequence ([`beyond`]).
 pub fn walk(
     plane: &Plane,
     cond: Condition,
@@ -382,38 +508,81 @@ pub fn walk(
             CurveEnd::Failed { reason: reason.as_str(), why }
         })
     };
+    let unlocated = |s: &mut f64, kind: Codim2Kind| -> Option<CurveEnd> {
+        *s *= 0.5;
+        (*s < steps.min_step).then_some(CurveEnd::Unlocated { kind })
+    };
     let mut tried = f64::INFINITY;
     let mut tried_end = f64::INFINITY;
     let mut creeping = 0;
+    // After a grazing passed: the edge, the index of its point, and the first step beyond it
+    // (already corrected), whose change of that edge's crossings is the one just located.
+    let mut leaving: Option<(usize, usize)> = None;
+    let mut prepared: Option<CurvePoint> = None;
+    // Passes a grazing of `edge` at the located point `q`: records it and prepares the first
+    // step beyond, or says why the curve ends there.
+    let pass = |points: &mut Vec<CurvePoint>,
+                met: &mut Vec<Met>,
+                cur: &CurvePoint,
+                t: &mut [f64; 4],
+                s: &mut f64,
+                mut q: CurvePoint,
+                edge: usize|
+     -> Result<(Option<(usize, usize)>, CurvePoint), CurveEnd> {
+        let out = beyond(plane, cond, &q, cur, *t, edge, steps);
+        if let Some((d, _, _)) = &out {
+            q.tangent = *d;
+        }
+        points.push(q);
+        let (kind, detail) = (grazing_kind(cond), grazing_detail(cond, edge));
+        met.push(Met { at: points.len() - 1, kind, detail });
+        match out {
+            Some((d, h, first)) => {
+                *t = d;
+                *s = h;
+                Ok((Some((edge, points.len() - 1)), first))
+            }
+            None => Err(CurveEnd::Failed { reason: "not-continued-past-grazing", why: None }),
+        }
+    };
     let end = loop {
         if points.len() >= steps.max_points {
             break CurveEnd::MaxPoints;
         }
         let cur = points.last().expect("a walk has its start").clone();
+        let leaving_edge = leaving.filter(|&(_, at)| at == points.len() - 1).map(|(e, _)| e);
         // A step that turns sharply is refused, unless it crossed a grazing: next to one the
         // monodromy matrix has a square-root term in the distance to it, the curve's tangent
         // turns ever faster, and the walk would creep towards the grazing without reaching it.
-        let next = match plane.step(cond, &cur, t, s) {
-            Ok(p) if trusted(&cur, &p, t) || !structure_changes(cond, &cur, &p).is_empty() => Ok(p),
-            Ok(_) => Err(Failure::Newton),
-            Err(f) => Err(f),
+        let next = match prepared.take() {
+            Some(q) => Ok(q),
+            None => match plane.step(cond, &cur, t, s) {
+                Ok(p) if trusted(&cur, &p, t) || !structure_changes(cond, &cur, &p).is_empty() => Ok(p),
+                Ok(_) => Err(Failure::Newton),
+                Err(f) => Err(f),
+            },
         };
         // A refused or small step next to a grazing: try the grazing itself, again only once
         // the margin has halved since the last try.
         let small = next.is_err() || s <= 1e-3 * steps.max_step;
-        creeping = if small && near_grazing(plane, cond, &cur).is_some() { creeping + 1 } else { 0 };
+        let near = near_grazing(plane, cond, &cur).filter(|&e| Some(e) != leaving_edge);
+        creeping = if small && near.is_some() { creeping + 1 } else { 0 };
         if creeping > MAX_CREEP {
             break CurveEnd::Failed { reason: "grazing-not-reached", why: None };
         }
-        if small && let Some(edge) = near_grazing(plane, cond, &cur) {
+        if small && let Some(edge) = near {
             let margin = cur.survey.margins[edge].abs();
             if margin <= 0.5 * tried {
                 tried = margin;
                 if let Some(q) = grazing_ahead(plane, cond, &cur, t, edge, steps) {
-                    points.push(q);
-                    let (kind, detail) = (grazing_kind(cond), grazing_detail(cond, edge));
-                    met.push(Met { at: points.len() - 1, kind, detail });
-                    break CurveEnd::Grazing { edge };
+                    match pass(&mut points, &mut met, &cur, &mut t, &mut s, q, edge) {
+                        Ok((l, first)) => {
+                            (leaving, prepared) = (l, Some(first));
+                            (tried, creeping) = (f64::INFINITY, 0);
+                            continue;
+                        }
+                        Err(end) => break end,
+                    }
                 }
             }
         }
@@ -462,19 +631,25 @@ pub fn walk(
                 }
             }
         }
-        // A change of the contact structure ends a fold or doubling curve at the grazing.
-        let changed = structure_changes(cond, &cur, &next);
+        // A change of the contact structure: the grazing is located and passed.
+        let changed: Vec<usize> =
+            structure_changes(cond, &cur, &next).into_iter().filter(|&e| Some(e) != leaving_edge).collect();
         if let Some(&edge) = changed.first() {
-            match locate_grazing(plane, cond, (&cur, &next), t, s, edge) {
-                Some((_, p)) if outside(&plane.ranges, p.u).is_none() => {
-                    points.push(p);
-                    let (kind, detail) = (grazing_kind(cond), grazing_detail(cond, edge));
-                    met.push(Met { at: points.len() - 1, kind, detail });
-                    break CurveEnd::Grazing { edge };
+            match locate_grazing(plane, cond, (&cur, &next), t, s, edge, steps) {
+                Some(q) if outside(&plane.ranges, q.u).is_none() => {
+                    match pass(&mut points, &mut met, &cur, &mut t, &mut s, q, edge) {
+                        Ok((l, first)) => {
+                            (leaving, prepared) = (l, Some(first));
+                            (tried, creeping) = (f64::INFINITY, 0);
+                            continue;
+                        }
+                        Err(end) => break end,
+                    }
                 }
+                // Beyond a bound: the curve ends on the bound first (below).
                 Some(_) => {}
                 None => {
-                    if let Some(end) = halve(&mut s, Failure::Newton) {
+                    if let Some(end) = unlocated(&mut s, grazing_kind(cond)) {
                         break end;
                     }
                     continue;
@@ -497,12 +672,25 @@ pub fn walk(
                 }
             }
         }
-        if let Some((sigma, p, kind, detail)) = inner_event(plane, cond, (&cur, &next), t, s) {
-            travelled += sigma;
-            t = p.tangent;
-            points.push(p);
-            met.push(Met { at: points.len() - 1, kind, detail });
-            continue;
+        match inner_event(plane, cond, (&cur, &next), t, s) {
+            Ok(Some((sigma, p, kind, detail))) => {
+                travelled += sigma;
+                t = p.tangent;
+                points.push(p);
+                met.push(Met { at: points.len() - 1, kind, detail });
+                // Still on the first step out of a grazing: its change of crossings is that one.
+                if let Some(edge) = leaving_edge {
+                    leaving = Some((edge, points.len() - 1));
+                }
+                continue;
+            }
+            Ok(None) => {}
+            Err(Unlocated(kind)) => {
+                if let Some(end) = unlocated(&mut s, kind) {
+                    break end;
+                }
+                continue;
+            }
         }
         travelled += dist4(cur.u, next.u);
         let iterations = next.newton_iterations.max(1) as f64;
