@@ -415,7 +415,9 @@ impl Plane {
                 break;
             }
             let size = res.max(e.c[0].abs()).max(e.c[1].abs());
-            if size >= last {
+            // At a converged fixed point the residuals are round-off and need not decrease
+            // (a codimension-two point takes its last steps there, see `CODIM2_STEP`).
+            if size >= last && res >= tol {
                 worse += 1;
                 if worse >= 2 {
                     break;

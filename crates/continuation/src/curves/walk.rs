@@ -140,6 +140,10 @@ fn bracket(
     arrived(&hi.p).then_some(((lo.s, lo.p), (hi.s, hi.p)))
 }
 
+/// A located point this close to the start of its step (relative to the state's scale) is the
+/// start itself.
+const SAME_STATE: f64 = 1e-9;
+
 /// Illinois brackets a point next to a grazing only this narrowly: the point itself is then
 /// solved for on the side where the orbit does not cross the edge.
 const BRACKET: f64 = 1e-7;
@@ -172,10 +176,11 @@ fn solve_on_grazing(
     steps: &CurveSteps,
 ) -> Vec<CurvePoint> {
     let graze = Condition::Grazing(edge);
-    if let Ok(q) = plane.solve(cond, guess.period, guess.u, Fourth::Condition(graze), t) {
+    let solved = plane.solve(cond, guess.period, guess.u, Fourth::Condition(graze), t);
+    if let Ok(q) = solved {
         return vec![q];
     }
-    if matches!(cond, Condition::Grazing(_)) {
+    if matches!(cond, Condition::Grazing(_)) || guess.survey.margins[edge] >= 0.0 {
         return Vec::new();
     }
     let Ok(on) = plane.correct(graze, guess.period, guess.u, t, t) else { return Vec::new() };
@@ -187,12 +192,8 @@ fn solve_on_grazing(
         max_points: 64,
     };
     let kind = grazing_kind(cond);
-    let mut found = Vec::new();
-    for direction in [1.0, -1.0] {
-        let along = walk(plane, graze, on.clone(), direction, &short);
-        found.extend(along.met.iter().filter(|m| m.kind == kind).map(|m| along.points[m.at].clone()));
-    }
-    found
+    let along = walk(plane, graze, on, 1.0, &short);
+    along.met.iter().filter(|m| m.kind == kind).map(|m| along.points[m.at].clone()).collect()
 }
 
 /// The point `q` of a curve of `other`, a codimension-two point where it meets `cond`, as a
@@ -299,6 +300,11 @@ fn inner_event(
                 inside_step(a, b, t, &q).then_some(q)
             });
             let Some(q) = located else { return Err(Unlocated(kind)) };
+            // The point the walk stands on (just located: its test function is at its zero,
+            // of either sign, and changes sign again on the next step) is not met twice.
+            if dist4(q.u, a.u) <= SAME_STATE * (1.0 + a.u.iter().fold(0.0, |m: f64, c| m.max(c.abs()))) {
+                continue;
+            }
             let m = dot4(std::array::from_fn(|k| q.u[k] - a.u[k]), t).max(0.0);
             found.push((m, q, kind, format!("{what} at the grazing of the {}", flank(e))));
         }
@@ -412,15 +418,21 @@ fn beyond(
 ) -> Option<([f64; 4], f64, CurvePoint)> {
     let here = p.survey.crossings[edge];
     let into_crossing = cur.survey.crossings[edge] == here;
+    // The grazing curve's tangent first into the crossing side, the smooth side's own tangent
+    // first out of it; then the other, and the direction the curve came in along.
     let mut directions = Vec::new();
+    let grazing = plane.tangent_of(Condition::Grazing(edge), cond, p, t).ok().map(|g| g.0);
     if into_crossing && !matches!(cond, Condition::Grazing(_)) {
-        if let Ok((g, _)) = plane.tangent_of(Condition::Grazing(edge), cond, p, t) {
-            directions.push(g);
-        }
+        directions.extend(grazing);
+        directions.push(p.tangent);
+    } else {
+        directions.push(p.tangent);
+        directions.extend(grazing);
     }
-    directions.push(p.tangent);
+    directions.push(t);
     let mut h = steps.step.clamp(steps.min_step, steps.max_step);
-    while h >= steps.min_step {
+    let smallest = (h / 64.0).max(steps.min_step);
+    while h >= smallest {
         for d in &directions {
             let first = if dot4(*d, t) >= 0.0 { 1.0 } else { -1.0 };
             for sign in [first, -first] {
@@ -432,8 +444,15 @@ fn beyond(
                 let side = (q.survey.crossings[edge] != here) == into_crossing
                     && (cond == Condition::Grazing(other)
                         || q.survey.crossings[other] == p.survey.crossings[other]);
-                if side && dot4(chord, d) > 0.9 && dot4(q.tangent, d) > 0.5 {
-                    return Some((d, h, q));
+                // The point is on the curve through `p` if the chord runs along its tangent
+                // (the tangent at `p` itself, from one-sided differences, can be tens of
+                // degrees off next to the edge): the curve leaves `p` along the chord.
+                if side && dot4(chord, q.tangent).abs() > 0.9 {
+                    let mut q = q;
+                    if dot4(chord, q.tangent) < 0.0 {
+                        q.tangent = q.tangent.map(|c| -c);
+                    }
+                    return Some((chord, h, q));
                 }
             }
         }
