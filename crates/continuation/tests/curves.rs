@@ -570,3 +570,89 @@ fn independent(
     }
     u
 }
+
+/// The shipped job `continue2-period3` (the Fig. 4 orbit's curves over B1 ∈ [1, 6]).
+fn period3_run() -> &'static (gearbif_continuation::Continuation, Curves) {
+    static RUN: OnceLock<(gearbif_continuation::Continuation, Curves)> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../jobs/continue2-period3.toml");
+        curves_of(&std::fs::read_to_string(path).unwrap())
+    })
+}
+
+/// The codimension-two points of `continue2-period3`, (ω, B1) to ten digits (docs/continuation.md).
+const PERIOD3_POINTS: [(Codim2Kind, f64, f64); 11] = [
+    (Codim2Kind::Cusp, 1.4687760591, 3.4773527113),
+    (Codim2Kind::FoldGrazing, 1.4710726762, 3.4940421588),
+    (Codim2Kind::FoldGrazing, 1.4245667968, 3.2563973498),
+    (Codim2Kind::FoldGrazing, 1.4402740577, 3.2232606358),
+    (Codim2Kind::FoldGrazing, 1.4187772594, 3.3429139752),
+    (Codim2Kind::FoldGrazing, 1.3738422686, 5.1169223600),
+    (Codim2Kind::PeriodDoublingGrazing, 1.5093380468, 3.8508457793),
+    (Codim2Kind::PeriodDoublingGrazing, 1.4296155058, 4.9735255109),
+    (Codim2Kind::DoubleGrazing, 1.3758085708, 5.1113574124),
+    (Codim2Kind::DegeneratePeriodDoubling, 1.5367719196, 4.4169297953),
+    (Codim2Kind::DegeneratePeriodDoubling, 1.6799890169, 4.8191240318),
+];
+
+/// No two rows of one kind lie within 1e-6 of each other in both parameters.
+fn assert_no_duplicates(k: &Curves) {
+    for (i, p) in k.codim2.iter().enumerate() {
+        for q in &k.codim2[i + 1..] {
+            let close =
+                (p.point.u[2] - q.point.u[2]).abs() < 1e-6 && (p.point.u[3] - q.point.u[3]).abs() < 1e-6;
+            assert!(!(close && p.kind == q.kind), "{:?} twice: {:?} and {:?}", p.kind, p.point.u, q.point.u);
+        }
+    }
+}
+
+#[test]
+fn no_codimension_two_point_is_listed_twice() {
+    assert_no_duplicates(&default_run().1);
+    assert_no_duplicates(&period3_run().1);
+}
+
+/// Each codimension-two point of `continue2-period3` is found once, within 1e-7 of its pinned
+/// value in both parameters; the ones on a grazing (fold-, doubling- and double grazing) also
+/// within 1e-7 of the independent solve on the side where the orbit does not cross the edge
+/// (Dormand–Prince at 1e-12, one-sided differences). Before they were located from the
+/// crossing side the fold-grazing at (1.4710727, 3.4940422) was listed twice, 1.4e-6 apart.
+#[test]
+fn the_period3_codimension_two_points_are_each_found_once_where_an_independent_solve_puts_them() {
+    let (_, k) = period3_run();
+    for (kind, omega, b1) in PERIOD3_POINTS {
+        let near: Vec<_> = k
+            .codim2
+            .iter()
+            .filter(|p| {
+                p.kind == kind && (p.point.u[2] - omega).abs() < 1e-5 && (p.point.u[3] - b1).abs() < 1e-5
+            })
+            .collect();
+        assert_eq!(
+            near.len(),
+            1,
+            "{kind:?} near ({omega}, {b1}): {:?}",
+            near.iter().map(|p| p.point.u).collect::<Vec<_>>()
+        );
+        let q = &near[0].point;
+        assert!(
+            (q.u[2] - omega).abs() <= 1e-7 && (q.u[3] - b1).abs() <= 1e-7,
+            "{kind:?} at {:?}, pinned at ({omega}, {b1})",
+            q.u
+        );
+        let m = q.survey.margins;
+        let edge = if m[0].abs() <= m[1].abs() { 0 } else { 1 };
+        let conds = match kind {
+            Codim2Kind::FoldGrazing => [Test::Fold, Test::Margin(edge)],
+            Codim2Kind::PeriodDoublingGrazing => [Test::Flip, Test::Margin(edge)],
+            Codim2Kind::DoubleGrazing => [Test::Margin(0), Test::Margin(1)],
+            _ => continue,
+        };
+        let u = independent(&k.plane, q.period, conds, q.u);
+        assert!(
+            (u[2] - q.u[2]).abs() <= 1e-7 && (u[3] - q.u[3]).abs() <= 1e-7,
+            "{kind:?} at {:?}, the independent solve at {u:?}",
+            q.u
+        );
+    }
+}
