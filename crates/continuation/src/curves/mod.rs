@@ -3,14 +3,16 @@
 //! `(λ1, λ2)`, both ways, on its own defining system ([`system`]), and the codimension-two
 //! points met on the curves are located ([`walk`]).
 //!
-//! - A fold or doubling curve ends where its orbit's contact structure changes (a crossing
-//!   count of an edge changes): that end is located on the grazing margin, a `fold-grazing` or
-//!   `period-doubling-grazing` point, at both conditions.
+//! - Where a fold or doubling curve's orbit changes its contact structure (a crossing count of
+//!   an edge changes) the grazing is located, on the side where the orbit does not cross the
+//!   edge, as a `fold-grazing` or `period-doubling-grazing` point inside the curve, and the
+//!   curve goes on beyond it with the new piece sequence (`walk::walk`). Every sign change of a
+//!   test function is located or its step refused; one that cannot be located ends the curve.
 //! - A grazing curve goes on through folds and doublings (its orbit keeps touching its edge);
-//!   each is located on the fold or doubling test, a `fold-grazing` or
-//!   `period-doubling-grazing` point, and the curve ends where the other edge is touched too
-//!   (`double-grazing`), or where the extremum it follows turns into an inflection, `x'' = 0`
-//!   on the edge (`grazing-end`, solved for directly: [`system::Plane::grazing_end`]).
+//!   each is solved for on the smooth side, and where the other edge is touched too
+//!   (`double-grazing`) it goes on as well. It ends where the extremum it follows turns into an
+//!   inflection, `x'' = 0` on the edge (`grazing-end`, solved for directly:
+//!   [`system::Plane::grazing_end`]).
 //! - A fold curve whose direction in the parameter plane reverses passes a `cusp` (its tangent
 //!   lies in the state space alone there: `dλ1/ds = dλ2/ds = 0`).
 //! - Along a doubling curve the doubling's criticality is computed at every point, the
@@ -18,6 +20,8 @@
 //!   changes sign a `degenerate-period-doubling` point is located ([`criticality`]).
 //! - A curve that leaves either parameter's range, or whose corrector fails, ends there: an
 //!   `end` point, with why.
+//! - Curves are independent once started: their walks run in parallel (rayon), each into its
+//!   own slot, so the result does not depend on the thread count.
 //!
 //! Because `det M = exp(−(2ζ/ω)·2πp) < 1` on every orbit, the multipliers `(1, 1)`,
 //! `(−1, −1)` and `(1, −1)` (whose products are 1, 1 and −1) cannot occur: no Bogdanov–Takens,

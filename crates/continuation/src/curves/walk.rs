@@ -1,7 +1,8 @@
 //! Following a curve of special points in one direction: predictor along the tangent of the
 //! defining system, its Newton corrector, the arclength step control of the one-parameter walk
 //! (`crate::walk`), and the codimension-two points met on the way, each located on the
-//! arclength by Illinois.
+//! arclength by Illinois (those on a grazing then solved for on the side where the orbit does
+//! not cross the edge), the curve going on through a change of its contact structure.
 
 use super::system::{CurvePoint, Fourth, Plane, dist4, dot4, edge_acceleration};
 use super::{Codim2Kind, Condition};
@@ -102,9 +103,10 @@ fn trusted(a: &CurvePoint, b: &CurvePoint, t: [f64; 4]) -> bool {
     dot4(b.tangent, t) > 0.9 && dot4(chord, t) > 0.9 && dot4(chord, b.tangent) > 0.9
 }
 
-/// The edges whose crossing count differs between `a` and `b` and that end a curve of `cond`:
-/// any edge for a fold or doubling curve (its orbit's contact structure changed); for a
-/// grazing curve the other edge only (its own edge's count is that of an orbit touching it).
+/// The edges whose crossing count differs between `a` and `b` and whose grazing is a
+/// codimension-two point of a curve of `cond`: any edge for a fold or doubling curve (its
+/// orbit's contact structure changed); for a grazing curve the other edge only (its own edge's
+/// count is that of an orbit touching it).
 fn structure_changes(cond: Condition, a: &CurvePoint, b: &CurvePoint) -> Vec<usize> {
     (0..2)
         .filter(|&e| a.survey.crossings[e] != b.survey.crossings[e])
