@@ -251,6 +251,9 @@ fn locate_grazing(
         .find(|q| inside_step(a, b, t, q))
 }
 
+/// A test function of a curve point.
+type TestFn = fn(&CurvePoint) -> f64;
+
 /// A sign change of a test function inside a step that could not be located: the step is
 /// refused and halved.
 #[derive(Debug, Clone, Copy)]
@@ -274,7 +277,7 @@ fn inner_event(
 ) -> Result<Option<(f64, CurvePoint, Codim2Kind, String)>, Unlocated> {
     let mut found: Vec<(f64, CurvePoint, Codim2Kind, String)> = Vec::new();
     if let Condition::Grazing(e) = cond {
-        let tests: [(Condition, Codim2Kind, fn(&CurvePoint) -> f64, &str); 2] = [
+        let tests: [(Condition, Codim2Kind, TestFn, &str); 2] = [
             (Condition::Fold, Codim2Kind::FoldGrazing, CurvePoint::fold_test, "a fold"),
             (
                 Condition::PeriodDoubling,
