@@ -429,7 +429,7 @@ fn a_chain_hands_over_exactly_after_a_transient_longer_than_the_kept_head() {
     use gearbif_model::{Integrator, ModelParams, RunSpec, StiffnessParams, simulate_landed_from};
     use std::ops::ControlFlow;
     let dir = scratch("follow-long-transient");
-    let (transient, label) = (4200u64, 20u64);
+    let (transient, label) = (4200u64, 40u64);
     let b1 = [3.9, 4.0, 4.1];
     let text = format!(
         "name = \"lt\"\nseed = 11\n[model.stiffness]\nsigma_k = 0.05\n[integrator]\nmethod = \"exact\"\n[run]\ntransient = {transient}\nrecord = 4\n[sweep]\n\"model.b1\" = {{ list = [{}, {}, {}] }}\ninitial = {{ list = [[-9.0, 1.0]] }}\nfollow = \"model.b1\"\ndirection = \"up\"\n[analysis]\nlyapunov = true\nlabel_periods = {label}\nwindow = 10\n",
