@@ -33,6 +33,24 @@ pub enum Command {
     /// their stable branches with the sweep's attractors, into SWEEP_DIR/reconcile.parquet.
     #[command(long_about = RECONCILE_ABOUT)]
     Reconcile(ReconcileArgs),
+    /// Explain a finished sweep: continue every distinct periodic attractor of its catalogue
+    /// along its model axes into DIR, reconcile the sweep against them, and draw its figures
+    /// with the branches or curves over them.
+    Explain(ExplainArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct ExplainArgs {
+    /// A finished sweep's output directory (`gearbif run`) with one or two model axes;
+    /// reconcile.parquet and the figures are written into it.
+    #[arg(value_name = "SWEEP_DIR")]
+    pub sweep: PathBuf,
+    /// Where the continuations go [default: SWEEP_DIR/explain/]; a rerun reuses the finished ones.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// No summary lines.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 const RECONCILE_ABOUT: &str = "Pair a sweep's hysteresis ends and jumps with continuations' located special points, and their stable branches with the sweep's attractors, into SWEEP_DIR/reconcile.parquet (one row per event; docs/atlas.md, \"Reconcile\").

@@ -6,7 +6,7 @@
 //! The binary is only the command line; the work is done by the crates in `crates/`:
 //! `gearbif-model` (the gear), `gearbif-ode` (the integrator), `gearbif-sweep` (jobs, tasks,
 //! the parallel runner), `gearbif-continuation` (periodic orbits across a parameter), `gearbif-reconcile` (sweeps
-//! against continuations) and
+//! against continuations), `gearbif-explain` (a sweep explained by the continuations it seeds) and
 //! `gearbif-store` (Parquet).
 //!
 //! Exit codes: 0 on success, 2 for bad arguments or input files (with a message naming the file
@@ -15,6 +15,7 @@
 mod check;
 mod cli;
 mod continuation;
+mod explain;
 mod failure;
 mod model_input;
 mod plot;
@@ -42,6 +43,7 @@ fn main() -> ExitCode {
         cli::Command::Merge(args) => run::merge(&args),
         cli::Command::Continue(args) => continuation::run(&args),
         cli::Command::Reconcile(args) => reconcile::run(&args),
+        cli::Command::Explain(args) => explain::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

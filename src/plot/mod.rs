@@ -94,6 +94,20 @@ pub fn draw_with(dir: &Path, plot_from: Option<(&Path, &Job)>) -> Result<Vec<Pat
     draw_over(dir, plot_from, &[])
 }
 
+/// [`draw_over`] with those of the continuations in `over` that fit a figure of the run (the
+/// others are left out, not refused): `gearbif explain`'s, some of which run along an axis no
+/// figure has. Returns the figures and how many continuations were drawn.
+pub fn draw_fitting(dir: &Path, over: &[PathBuf]) -> Result<(Vec<PathBuf>, usize), Failure> {
+    let run = RunData::open(dir)?;
+    let mut fit = Vec::new();
+    for d in over {
+        if overlay::Overlay::open(d)?.fits(&run) {
+            fit.push(d.clone());
+        }
+    }
+    Ok((draw_over(dir, None, &fit)?, fit.len()))
+}
+
 /// [`draw_with`], with the continuations in `over` drawn over the figures they fit (each must
 /// fit one: its parameter the x axis of a bifurcation or response figure, or its curves over
 /// the atlas's two axes; else exit 2).

@@ -60,6 +60,11 @@ impl Overlay {
         })
     }
 
+    /// Whether it is drawn on some figure of the run.
+    pub fn fits(&self, run: &RunData) -> bool {
+        self.fits_line(run) || self.fits_atlas(run)
+    }
+
     /// Whether its parameter is the x axis of the run's line figures.
     fn fits_line(&self, run: &RunData) -> bool {
         let lines = run.job.plot.figures.iter().any(|f| matches!(f, Figure::Bifurcation | Figure::Response));
