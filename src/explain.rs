@@ -40,6 +40,24 @@ pub fn run(args: &ExplainArgs) -> Result<(), Failure> {
     for line in summary::lines(&report.rows) {
         eprintln!("  {line}");
     }
+    for c in &report.crises {
+        let saddle = c.saddle.as_ref().map_or(String::new(), |(d, b, p, dist)| {
+            format!(" saddle: branch {b} (period {p}, {dist:.3} from the attractor) of {}", d.display())
+        });
+        match (c.survives, c.escapes) {
+            (Some(s), Some(e)) => eprintln!(
+                "  boundary-crisis {} in ({}, {}): the chaotic attractor {} survives at {s:.9}, escapes at {e:.9};{saddle}",
+                c.parameter,
+                c.from_value,
+                c.to_value,
+                c.attractor_id.map_or("?".into(), |a| a.to_string())
+            ),
+            _ => eprintln!(
+                "  crisis {} in ({}, {}) not located: {}{saddle}",
+                c.parameter, c.from_value, c.to_value, c.note
+            ),
+        }
+    }
     for line in summary::unexplained(&report.rows) {
         eprintln!("  unexplained: {line}");
     }

@@ -31,6 +31,7 @@
 //! ```
 
 pub mod covered;
+pub mod crisis;
 pub mod directory;
 mod error;
 pub mod jobs;
@@ -85,6 +86,8 @@ pub struct Report {
     /// `SWEEP_DIR/reconcile.parquet` and its rows.
     pub reconcile: PathBuf,
     pub rows: Vec<ReconcileRow>,
+    /// Every chaotic side ending that reconcile left a likely crisis: located, or why not.
+    pub crises: Vec<crisis::Crisis>,
     pub notes: Vec<String>,
 }
 
@@ -221,7 +224,11 @@ pub fn explain(sweep_dir: &Path, out: Option<&Path>) -> Result<Report, ExplainEr
     }
     let report = gearbif_reconcile::reconcile(sweep_dir, &continuations)?;
     notes.extend(report.notes);
-    let rows = report.rows;
+    let mut rows = report.rows;
+    let crises = crisis::locate(&sweep, &continuations, &mut rows, &crisis::Escape::default())?;
+    if crises.iter().any(crisis::Crisis::located) {
+        crisis::rewrite(&report.path, &sweep, &continuations, &rows)?;
+    }
     dir.write_index(&serde_json::json!({
         "kind": directory::KIND,
         "state": "complete",
@@ -241,6 +248,7 @@ pub fn explain(sweep_dir: &Path, out: Option<&Path>) -> Result<Report, ExplainEr
             },
         })).collect::<Vec<_>>(),
         "failed": failed,
+        "crises": crises.iter().map(crisis::Crisis::to_json).collect::<Vec<_>>(),
     }))?;
     Ok(Report {
         dir: out,
@@ -249,6 +257,7 @@ pub fn explain(sweep_dir: &Path, out: Option<&Path>) -> Result<Report, ExplainEr
         continuations,
         reconcile: report.path,
         rows,
+        crises,
         notes,
     })
 }

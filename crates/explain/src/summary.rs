@@ -57,7 +57,7 @@ pub fn reason(r: &ReconcileRow) -> String {
     let cells = r.event.starts_with("cell-");
     match (r.explained_by.as_str(), cells) {
         ("likely-boundary-crisis", _) => {
-            "a chaotic side ends with no special point or curve between the two values, and no saddle was located".into()
+            "a chaotic side ends with no special point or curve between the two values, and no crisis was located".into()
         }
         (_, true) => "no curve of a fitting kind passes within one cell of the boundary".into(),
         _ => "no located special point of a fitting kind and period lies between the two values".into(),

@@ -53,6 +53,10 @@ pub struct ReconcileRow {
     /// A stretch: the sweep values inside it, and those where its orbit was found.
     pub sampled: Option<u32>,
     pub seen: Option<u32>,
+    /// A located `boundary-crisis`: its parameter's bracket, the value nearest the crisis where
+    /// the chaotic attractor survived long runs from every start, and the one where it escaped.
+    pub crisis_survives: Option<f64>,
+    pub crisis_escapes: Option<f64>,
 }
 
 /// Column buffers of `reconcile.parquet`.
@@ -77,8 +81,17 @@ const STRINGS: [(&str, bool); 10] = [
     ("explained_by", false),
     ("continuation", true),
 ];
-const FLOATS: [&str; 7] =
-    ["from_value", "to_value", "other_value", "x0", "v0", "special_point_value", "distance"];
+const FLOATS: [&str; 9] = [
+    "from_value",
+    "to_value",
+    "other_value",
+    "x0",
+    "v0",
+    "special_point_value",
+    "distance",
+    "crisis_survives",
+    "crisis_escapes",
+];
 const INTS: [&str; 10] = [
     "realization",
     "from_attractor",
@@ -109,7 +122,8 @@ const FLOAT_COLS: usize = FLOATS.len();
 impl ReconcileRows {
     /// `event`, `parameter`, `other_parameter`, `direction`, `from_label`, `to_label`,
     /// `from_regime`, `to_regime`, `explained_by`, `continuation` (strings); `from_value`,
-    /// `to_value`, `other_value`, `x0`, `v0`, `special_point_value`, `distance` (f64);
+    /// `to_value`, `other_value`, `x0`, `v0`, `special_point_value`, `distance`, `crisis_survives`,
+    /// `crisis_escapes` (f64);
     /// `realization`, `from_attractor`, `to_attractor`, `from_period`, `to_period`,
     /// `branch_id`, `special_point`, `curve_id`, `sampled`, `seen` (u32).
     pub fn schema() -> SchemaRef {
@@ -144,6 +158,8 @@ impl ReconcileRows {
             r.v0,
             r.special_point_value,
             r.distance,
+            r.crisis_survives,
+            r.crisis_escapes,
         ];
         for (b, f) in self.floats.iter_mut().zip(floats) {
             b.append_option(f);
