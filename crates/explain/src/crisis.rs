@@ -190,7 +190,8 @@ pub fn bracket(
         }
         low = seen - step * back as f64;
     }
-    let (seen, gone) = (low, if back == 0 { gone } else { low + step });
+    // The escaping end stays where the sweep saw the attractor gone.
+    let seen = low;
 
     // The surviving end: the largest value where every start survives.
     let bisect = |mut s: f64, mut e: f64, n: usize| {
