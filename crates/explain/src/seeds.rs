@@ -90,6 +90,7 @@ mod tests {
             axes: vec!["model.omega".into()],
             follow: None,
             model: serde_json::json!({}),
+            run: serde_json::json!({}),
             tasks: Vec::new(),
             hysteresis: Vec::new(),
             attractors: vec![
