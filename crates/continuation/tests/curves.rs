@@ -17,7 +17,7 @@ use std::f64::consts::TAU;
 use std::sync::OnceLock;
 
 mod support;
-use support::{LINEAR_DOUBLING, curves_of, job};
+use support::{LINEAR_DOUBLING, curves_of, job, linear_doubling};
 
 /// The ideal gear's period-1 orbit at ω ∈ [1.6, 2.2] around B1 = 4: its period doubling and
 /// its grazings, continued in B1 ∈ [3.5, 4.5].
@@ -205,43 +205,6 @@ fn codimension_two_points_satisfy_both_conditions() {
             }
         }
     }
-}
-
-type M2 = [[f64; 2]; 2];
-
-fn mul(a: M2, b: M2) -> M2 {
-    [
-        [a[0][0] * b[0][0] + a[0][1] * b[1][0], a[0][0] * b[0][1] + a[0][1] * b[1][1]],
-        [a[1][0] * b[0][0] + a[1][1] * b[1][0], a[1][0] * b[0][1] + a[1][1] * b[1][1]],
-    ]
-}
-
-/// The transition matrix over `h` of `x'' + c x' + kk x = 0` (underdamped).
-fn phi(kk: f64, c: f64, h: f64) -> M2 {
-    let w = (kk - c * c / 4.0).sqrt();
-    let (e, cs, sn) = ((-c * h / 2.0).exp(), (w * h).cos(), (w * h).sin() / w);
-    [[e * (cs + sn * c / 2.0), e * sn], [-e * kk * sn, e * (cs - sn * c / 2.0)]]
-}
-
-/// `det(M + I)` of the linear gear (teeth in contact throughout) at ω: `M` is the product of
-/// the high phase's exponential (`k_max` for `d·2π`) and the low phase's (`k_min`).
-fn linear_flip(omega: f64) -> f64 {
-    let (zeta, duty, k_max, k_min) = (0.08, 0.6, 1.0, 0.5);
-    let c = 2.0 * zeta / omega;
-    let m =
-        mul(phi(k_min / (omega * omega), c, (1.0 - duty) * TAU), phi(k_max / (omega * omega), c, duty * TAU));
-    (m[0][0] + 1.0) * (m[1][1] + 1.0) - m[0][1] * m[1][0]
-}
-
-/// The ω in `[a, b]` where `linear_flip` vanishes, by bisection.
-fn linear_doubling(mut a: f64, mut b: f64) -> f64 {
-    let fa = linear_flip(a);
-    assert!(fa * linear_flip(b) < 0.0);
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        if (linear_flip(m) > 0.0) == (fa > 0.0) { a = m } else { b = m }
-    }
-    0.5 * (a + b)
 }
 
 #[test]

@@ -5,9 +5,8 @@
 mod support;
 
 use gearbif_continuation::{ContinuationJob, continue_job};
-use std::f64::consts::TAU;
 use std::path::Path;
-use support::job;
+use support::{job, linear_doubling};
 
 const SETTINGS: [(f64, f64); 4] = [(0.01, 0.05), (0.005, 0.02), (0.05, 0.05), (0.1, 0.5)];
 
@@ -34,43 +33,6 @@ fn a_branch_started_on_its_bound_ends_on_it() {
         let on_bound = b.points.iter().filter(|p| p.lambda == 0.5).count();
         assert_eq!(on_bound, 1, "at ({step}, {max_step})");
     }
-}
-
-type M2 = [[f64; 2]; 2];
-
-fn mul(a: M2, b: M2) -> M2 {
-    [
-        [a[0][0] * b[0][0] + a[0][1] * b[1][0], a[0][0] * b[0][1] + a[0][1] * b[1][1]],
-        [a[1][0] * b[0][0] + a[1][1] * b[1][0], a[1][0] * b[0][1] + a[1][1] * b[1][1]],
-    ]
-}
-
-/// The transition matrix over `h` of `x'' + c x' + kk x = 0` (underdamped).
-fn phi(kk: f64, c: f64, h: f64) -> M2 {
-    let w = (kk - c * c / 4.0).sqrt();
-    let (e, cs, sn) = ((-c * h / 2.0).exp(), (w * h).cos(), (w * h).sin() / w);
-    [[e * (cs + sn * c / 2.0), e * sn], [-e * kk * sn, e * (cs - sn * c / 2.0)]]
-}
-
-/// `det(M + I)` of the gear with its teeth in contact throughout (the default ζ = 0.08, duty
-/// 0.6, k_max = 1, k_min = 0.5): the high phase's exponential times the low phase's.
-fn linear_flip(omega: f64) -> f64 {
-    let (zeta, duty, k_max, k_min) = (0.08, 0.6, 1.0, 0.5);
-    let c = 2.0 * zeta / omega;
-    let m =
-        mul(phi(k_min / (omega * omega), c, (1.0 - duty) * TAU), phi(k_max / (omega * omega), c, duty * TAU));
-    (m[0][0] + 1.0) * (m[1][1] + 1.0) - m[0][1] * m[1][0]
-}
-
-/// The ω in `[a, b]` where `linear_flip` vanishes, by bisection.
-fn linear_doubling(mut a: f64, mut b: f64) -> f64 {
-    let fa = linear_flip(a);
-    assert!(fa * linear_flip(b) < 0.0);
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        if (linear_flip(m) > 0.0) == (fa > 0.0) { a = m } else { b = m }
-    }
-    0.5 * (a + b)
 }
 
 /// The linear gear (B0 = 30 keeps the teeth in contact) over ω, from `omega` in `range`.
